@@ -1,0 +1,312 @@
+"""Checking coded bodies: scopes, names, calls, arity, types, returns, reachability."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import DiagnosticSink, Span, did_you_mean
+from ..signature import REAL, CalleeSig, SkillSig
+from ..syntax import ast as A
+
+ARITH = {"+", "-", "*", "/", "%"}
+ORDER = {"<", "<=", ">", ">="}
+EQUALITY = {"==", "!="}
+LOGIC = {"and", "or"}
+
+
+@dataclass
+class Scope:
+    names: dict[str, str] = field(default_factory=dict)  # name -> type
+    params: set[str] = field(default_factory=set)
+    parent: "Scope | None" = None
+
+    def lookup(self, name: str) -> str | None:
+        s: Scope | None = self
+        while s is not None:
+            if name in s.names:
+                return s.names[name]
+            s = s.parent
+        return None
+
+    def is_param(self, name: str) -> bool:
+        s: Scope | None = self
+        while s is not None:
+            if name in s.names:
+                return name in s.params
+            s = s.parent
+        return False
+
+    def visible(self) -> set[str]:
+        out: set[str] = set()
+        s: Scope | None = self
+        while s is not None:
+            out |= set(s.names)
+            s = s.parent
+        return out
+
+
+@dataclass
+class BodyContext:
+    """What a body check needs to know about the rest of the program."""
+
+    sink: DiagnosticSink
+    enums: dict[str, tuple[str, ...]]
+    callables: dict[str, CalleeSig]  # every skill and action in the program
+    sig: SkillSig
+    called: set[str] = field(default_factory=set)
+    loop_depth: int = 0
+
+    def member_types(self, member: str) -> list[str]:
+        return [e for e, ms in self.enums.items() if member in ms]
+
+
+def show_type(t: str | None) -> str:
+    return "real" if t == REAL else (f"enum {t}" if t else "?")
+
+
+def check_body(ctx: BodyContext, decl: A.SkillDecl, block: A.Block) -> None:
+    scope = Scope()
+    for p in ctx.sig.params:
+        scope.names[p.name] = p.type
+        scope.params.add(p.name)
+    always_returns = _block(ctx, block, Scope(parent=scope))
+    if ctx.sig.returns and not always_returns:
+        ret = ", ".join(f.name for f in ctx.sig.returns)
+        ctx.sink.error(Span.point(block.span.end_line, max(1, block.span.end_col - 1)),
+                       f"skill {decl.name.text} may reach the end of its body without "
+                       f"returning ({ret})", "missing-return",
+                       f"end every path with 'return {ret}'")
+    for name in decl.calls:
+        if name.text not in ctx.called and name.text in ctx.callables:
+            ctx.sink.warning(name.span, f"{name.text} is in the 'calls' list of "
+                             f"{decl.name.text} but its body never calls it", "unused-callee",
+                             "a learned model may still choose it; remove it if it is not "
+                             "meant to be called")
+
+
+def _block(ctx: BodyContext, block: A.Block, scope: Scope) -> bool:
+    """Check a block; True when every path through it ends in return/break/continue."""
+    ends = False
+    for stmt in block.stmts:
+        if ends:
+            ctx.sink.warning(_stmt_span(stmt), "unreachable code", "unreachable",
+                             "nothing after return, break or continue in a block runs")
+            break
+        ends = _stmt(ctx, stmt, scope)
+    return ends
+
+
+def _stmt_span(stmt) -> Span:
+    return stmt.span
+
+
+def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
+    sink = ctx.sink
+    if isinstance(stmt, A.Let):
+        if stmt.destructure:
+            types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
+        else:
+            types = [_expr(ctx, stmt.value, scope)]
+        for name, t in zip(stmt.targets, types):
+            if name.text == "_":
+                continue
+            if name.text in ctx.enums:
+                sink.error(name.span, f"'{name.text}' is an enum type, not a variable name",
+                           "bad-name")
+            scope.names[name.text] = t or REAL
+        return False
+    if isinstance(stmt, A.Assign):
+        target = stmt.target.text
+        t = scope.lookup(target)
+        vt = _expr(ctx, stmt.value, scope)
+        if t is None:
+            hint = did_you_mean(target, scope.visible()) or f"declare it with 'let {target} = ...'"
+            sink.error(stmt.target.span, f"assignment to undeclared variable '{target}'",
+                       "unknown-name", hint)
+        elif scope.is_param(target):
+            sink.error(stmt.target.span, f"cannot assign to parameter '{target}'", "assign-param",
+                       "a skill's arguments are fixed for its whole execution (HIL-MT Fig. 2); "
+                       "copy it into a 'let' variable")
+        elif vt is not None and vt != t:
+            sink.error(stmt.value.span, f"'{target}' holds {show_type(t)}, "
+                       f"cannot assign {show_type(vt)}", "type")
+        return False
+    if isinstance(stmt, A.If):
+        all_end = True
+        for cond, block in stmt.branches:
+            _condition(ctx, cond, scope)
+            all_end &= _block(ctx, block, Scope(parent=scope))
+        if stmt.orelse is not None:
+            all_end &= _block(ctx, stmt.orelse, Scope(parent=scope))
+        else:
+            all_end = False
+        return all_end
+    if isinstance(stmt, A.While):
+        _condition(ctx, stmt.cond, scope)
+        ctx.loop_depth += 1
+        _block(ctx, stmt.body, Scope(parent=scope))
+        ctx.loop_depth -= 1
+        return False  # the condition may be false on entry
+    if isinstance(stmt, (A.Break, A.Continue)):
+        word = "break" if isinstance(stmt, A.Break) else "continue"
+        if ctx.loop_depth == 0:
+            sink.error(stmt.span, f"'{word}' outside a loop", "bad-break")
+        return True
+    if isinstance(stmt, A.Return):
+        want = ctx.sig.returns
+        if len(stmt.values) != len(want):
+            declared = ", ".join(f"{f.name}: {f.type}" for f in want) or "nothing"
+            sink.error(stmt.span, f"{ctx.sig.name} returns {len(want)} value"
+                       f"{'s' if len(want) != 1 else ''} ({declared}), "
+                       f"this return gives {len(stmt.values)}", "return-arity")
+            for v in stmt.values:
+                _expr(ctx, v, scope)
+        else:
+            for v, f in zip(stmt.values, want):
+                t = _expr(ctx, v, scope, expected=f.type)
+                if t is not None and t != f.type:
+                    sink.error(v.span, f"return value '{f.name}' must be {show_type(f.type)}, "
+                               f"got {show_type(t)}", "type")
+        return True
+    if isinstance(stmt, A.CallStmt):
+        _call(ctx, stmt.call, scope)
+        return False
+    raise AssertionError(type(stmt))  # pragma: no cover
+
+
+def _condition(ctx: BodyContext, cond, scope: Scope) -> None:
+    t = _expr(ctx, cond, scope)
+    if t is not None and t != REAL:
+        ctx.sink.error(cond.span, f"a condition must be a number, got {show_type(t)}", "type",
+                       "compare it, e.g. 'd == plate'")
+
+
+def _call(ctx: BodyContext, call: A.Call, scope: Scope) -> CalleeSig | None:
+    """Check a call's callee and arguments; its signature, or None when unknown."""
+    name = call.callee.text
+    sig = ctx.callables.get(name)
+    allowed = {c.name for c in ctx.sig.calls}
+    if sig is None:
+        hint = did_you_mean(name, set(ctx.callables) | allowed)
+        ctx.sink.error(call.callee.span, f"unknown skill or action '{name}'", "unknown-name", hint)
+        for a in call.args:
+            _expr(ctx, a, scope)
+        return None
+    if name not in allowed:
+        ctx.sink.error(call.callee.span, f"{ctx.sig.name} calls {name}, which is not in its "
+                       "'calls' list", "not-callable", f"add it: calls "
+                       f"{', '.join(sorted(allowed | {name}))}")
+    ctx.called.add(name)
+    if len(call.args) != len(sig.params):
+        params = ", ".join(f"{f.name}: {f.type}" for f in sig.params)
+        ctx.sink.error(call.span, f"{name} takes {len(sig.params)} argument"
+                       f"{'s' if len(sig.params) != 1 else ''} ({params}), "
+                       f"given {len(call.args)}", "arity")
+        for a in call.args:
+            _expr(ctx, a, scope)
+        return sig
+    for a, f in zip(call.args, sig.params):
+        t = _expr(ctx, a, scope, expected=f.type)
+        if t is not None and t != f.type:
+            ctx.sink.error(a.span, f"argument '{f.name}' of {name} must be {show_type(f.type)}, "
+                           f"got {show_type(t)}", "type")
+    return sig
+
+
+def _call_returns(ctx: BodyContext, value, scope: Scope, n: int) -> list[str | None]:
+    if not isinstance(value, A.Call):
+        _expr(ctx, value, scope)
+        ctx.sink.error(value.span, "only a call can be destructured", "destructure")
+        return [None] * n
+    sig = _call(ctx, value, scope)
+    if sig is None:
+        return [None] * n
+    if len(sig.returns) != n:
+        ctx.sink.error(value.span, f"{sig.name} returns {len(sig.returns)} value"
+                       f"{'s' if len(sig.returns) != 1 else ''}, destructured into {n}",
+                       "destructure-arity")
+        return [None] * n
+    return [f.type for f in sig.returns]
+
+
+def _expr(ctx: BodyContext, e, scope: Scope, expected: str | None = None) -> str | None:
+    """The type of an expression, or None after an error (so errors do not cascade)."""
+    sink = ctx.sink
+    if isinstance(e, A.Num | A.Bool):
+        return REAL
+    if isinstance(e, A.Var):
+        t = scope.lookup(e.name)
+        if t is not None:
+            return t
+        owners = ctx.member_types(e.name)
+        if len(owners) == 1:
+            return owners[0]
+        if len(owners) > 1:
+            if expected in owners:
+                return expected
+            sink.error(e.span, f"'{e.name}' is a member of several enums "
+                       f"({', '.join(sorted(owners))})", "ambiguous",
+                       "qualify it: " + " or ".join(f"{o}.{e.name}" for o in sorted(owners)))
+            return None
+        pool = scope.visible() | {m for ms in ctx.enums.values() for m in ms}
+        hint = did_you_mean(e.name, pool)
+        what = "variable or enum member"
+        if e.name in ctx.callables:
+            hint = f"{e.name} is a skill or action: call it with {e.name}(...)"
+        elif e.name in ctx.enums:
+            what, hint = "value", f"{e.name} is an enum type; name a member, e.g. " \
+                f"{e.name}.{ctx.enums[e.name][0]}"
+        sink.error(e.span, f"unknown {what} '{e.name}'", "unknown-name", hint)
+        return None
+    if isinstance(e, A.Member):
+        en, mem = e.enum.text, e.member.text
+        if en not in ctx.enums:
+            sink.error(e.enum.span, f"unknown enum '{en}'", "unknown-name",
+                       did_you_mean(en, ctx.enums))
+            return None
+        if mem not in ctx.enums[en]:
+            sink.error(e.member.span, f"enum {en} has no member '{mem}'", "unknown-member",
+                       did_you_mean(mem, ctx.enums[en]) or
+                       f"members: {', '.join(ctx.enums[en])}")
+            return None
+        return en
+    if isinstance(e, A.Unary):
+        t = _expr(ctx, e.operand, scope)
+        if t is not None and t != REAL:
+            sink.error(e.span, f"'{e.op}' needs a number, got {show_type(t)}", "type")
+            return None
+        return REAL
+    if isinstance(e, A.Binary):
+        if e.op in EQUALITY:
+            lt = _expr(ctx, e.left, scope)
+            rt = _expr(ctx, e.right, scope, expected=lt)
+            if lt is None and rt is not None and isinstance(e.left, A.Var):
+                pass
+            if lt is not None and rt is not None and lt != rt:
+                sink.error(e.span, f"cannot compare {show_type(lt)} with {show_type(rt)}", "type")
+            return REAL
+        lt = _expr(ctx, e.left, scope)
+        rt = _expr(ctx, e.right, scope)
+        for side, t in ((e.left, lt), (e.right, rt)):
+            if t is not None and t != REAL:
+                sink.error(side.span, f"'{e.op}' needs numbers, got {show_type(t)}", "type")
+        return REAL
+    if isinstance(e, A.Call):
+        sig = _call(ctx, e, scope)
+        if sig is None:
+            return None
+        if len(sig.returns) != 1:
+            what = "nothing" if not sig.returns else f"{len(sig.returns)} values"
+            hint = ("call it as a statement" if not sig.returns else
+                    f"destructure it: let ({', '.join(f.name for f in sig.returns)}) = "
+                    f"{sig.name}(...)")
+            sink.error(e.span, f"{sig.name} returns {what}, so it cannot be used as a value",
+                       "call-value", hint)
+            return None
+        return sig.returns[0].type
+    if isinstance(e, A.Tuple):
+        for item in e.items:
+            _expr(ctx, item, scope)
+        sink.error(e.span, "a tuple can only be returned or destructured", "tuple")
+        return None
+    raise AssertionError(type(e))  # pragma: no cover

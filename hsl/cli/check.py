@@ -1,0 +1,56 @@
+"""`hsl check FILE...`: report every problem in the given sketches."""
+
+from __future__ import annotations
+
+import sys
+
+from ..check import analyze, read_source
+from ..errors import HslError, HslSyntaxError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("check", help="check sketches and report every problem",
+                       description="Check sketch files. Exit 0 when clean (warnings allowed), "
+                       "1 when any file has errors, 2 on usage errors.")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--robot", metavar="DIR", help="use the robot in DIR instead of the bundled one")
+    p.add_argument("-q", "--quiet", action="store_true", help="print errors only")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from .main import use_color
+    color = use_color(args)
+    status = 0
+    n_err = n_warn = 0
+    for f in args.files:
+        try:
+            text = read_source(f)
+        except HslSyntaxError as e:  # not text at all
+            print(e.render(), file=sys.stderr)
+            status, n_err = 1, n_err + 1
+            continue
+        except HslError as e:
+            print(e.render(), file=sys.stderr)
+            return 2
+        try:
+            _, diags = analyze(text, f, args.robot)
+        except HslSyntaxError as e:
+            diags = e.diagnostics
+        for d in diags:
+            if args.quiet and d.severity != "error":
+                continue
+            print(d.render(text, color), file=sys.stderr)
+        errors = sum(d.severity == "error" for d in diags)
+        n_err += errors
+        n_warn += len(diags) - errors
+        if errors:
+            status = 1
+    if n_err or n_warn:
+        print(f"{'Found' if n_err else 'Success:'} {n_err} error{'s' if n_err != 1 else ''}, "
+              f"{n_warn} warning{'s' if n_warn != 1 else ''} in {len(args.files)} "
+              f"file{'s' if len(args.files) != 1 else ''}", file=sys.stderr)
+    else:
+        print(f"Success: no issues found in {len(args.files)} file"
+              f"{'s' if len(args.files) != 1 else ''}", file=sys.stderr)
+    return status

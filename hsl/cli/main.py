@@ -1,0 +1,72 @@
+"""The `hsl` command: one small module per sub-command under hsl.cli."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from .. import __version__
+from ..errors import HslError
+
+# sub-command -> module under hsl.cli; each module has add_parser(subparsers) and run(args)
+COMMANDS = {
+    "check": "check", "fmt": "fmt", "graph": "graph", "run": "run", "trace": "trace",
+    "scene": "scene", "learn": "learn", "curve": "curve", "import": "importer",
+    "experiment": "experiment", "serve": "serve", "push": "client", "status": "client",
+    "token": "serve",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="hsl", description="Hierarchical robot programs whose skills are learned from "
+        "demonstrations.")
+    p.add_argument("--version", action="version", version=f"hsl {__version__}")
+    p.add_argument("--color", choices=["auto", "always", "never"], default="auto",
+                   help="colour diagnostics (default: when writing to a terminal)")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    seen = set()
+    for name, modname in COMMANDS.items():
+        try:
+            mod = importlib.import_module(f"hsl.cli.{modname}")
+        except ModuleNotFoundError as e:
+            if e.name == f"hsl.cli.{modname}":
+                continue  # command not built in this checkout
+            raise
+        if modname in seen:
+            continue
+        seen.add(modname)
+        mod.add_parser(sub)
+    return p
+
+
+def use_color(args) -> bool:
+    if getattr(args, "color", "auto") == "always":
+        return True
+    if getattr(args, "color", "auto") == "never" or os.environ.get("NO_COLOR"):
+        return False
+    return sys.stderr.isatty()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except HslError as e:
+        print(e.render(getattr(e, "sources", None), use_color(args)), file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("hsl: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

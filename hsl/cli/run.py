@@ -1,0 +1,134 @@
+"""`hsl run PROGRAM TASK`: run a task on its robot, optionally tracing demonstrations."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from ..check import check_file
+from ..demos.record import save_episode
+from ..errors import UsageError
+from ..interp import run_episode
+from ..interp.codegen import compile_program
+from ..robot import find_robot, load_adapter, load_manifest
+from .progress import Progress
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="run a task of a sketch on its robot",
+                       description="Run TASK of PROGRAM on the program's robot. Holes are "
+                       "filled by --policy (learned models) or --teacher. Exit 0 when every "
+                       "episode succeeds, 1 when any fails or errs, 2 on usage errors.")
+    p.add_argument("program", metavar="PROGRAM")
+    p.add_argument("task", metavar="TASK")
+    p.add_argument("--robot", metavar="DIR", help="robot folder (default: the bundled robot "
+                   "the program names)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0); "
+                   "episode i uses seed+i")
+    p.add_argument("--episodes", type=int, default=1, metavar="N")
+    p.add_argument("--trace", metavar="DIR", help="record every episode as a demonstration "
+                   "into the folder DIR")
+    p.add_argument("--teacher", metavar="KIND", help="fill holes with a teacher: oracle or "
+                   "keyboard (whatever the robot offers)")
+    p.add_argument("--teacher-option", action="append", default=[], metavar="KEY=VALUE",
+                   help="option for the teacher, e.g. error_scale=0 (repeatable)")
+    p.add_argument("--policy", metavar="FILE|URL", help="learned policy: a file from "
+                   "'hsl learn', or a server URL from 'hsl serve'")
+    p.add_argument("--learned", choices=["holes", "all"], default="holes",
+                   help="'all' replaces coded bodies by their learned models too")
+    p.add_argument("--render", metavar="FILE", help="record the first episode as .gif or .mp4")
+    p.add_argument("--max-steps", type=int, metavar="N", help="skill-step budget per episode")
+    p.add_argument("--max-depth", type=int, metavar="N", help="call-depth limit (default 10000)")
+    p.add_argument("--json", action="store_true", help="print one JSON object per episode")
+    p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
+    p.set_defaults(func=run)
+
+
+def _options(pairs: list[str]) -> dict:
+    out = {}
+    for pair in pairs:
+        key, eq, value = pair.partition("=")
+        if not eq or not key:
+            raise UsageError(f"--teacher-option wants KEY=VALUE, got '{pair}'")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+def load_policy(ref: str, program):
+    """A policy from a file or from a server (http/https URL)."""
+    if ref.startswith(("http://", "https://")):
+        from ..client import fetch_policy
+        return fetch_policy(ref, program)
+    from ..learn import Policy
+    return Policy.load(ref, program)
+
+
+def run(args) -> int:
+    if args.episodes < 1:
+        raise UsageError("--episodes must be at least 1")
+    program = check_file(args.program, args.robot)
+    if program.manifest is None:
+        raise UsageError(f"{args.program} names no robot ('robot NAME' at the top)")
+    if args.task not in program.tasks:
+        from ..errors import did_you_mean
+        hint = did_you_mean(args.task, program.tasks)
+        raise UsageError(f"{args.program} has no task '{args.task}'"
+                         + (f"; {hint}" if hint else f" (tasks: {', '.join(program.tasks)})"))
+    manifest = load_manifest(find_robot(program.manifest.name, args.robot))
+    if not manifest.adapter:
+        raise UsageError(f"robot {manifest.name} has no adapter: it describes recorded data "
+                         "and cannot be run")
+    policy = load_policy(args.policy, program) if args.policy else None
+    if args.learned == "all" and policy is None:
+        raise UsageError("--learned all needs --policy")
+    options = _options(args.teacher_option)
+    robot = load_adapter(manifest)(manifest)
+    compiled = compile_program(program)
+    recorder = None
+    if args.render:
+        from ..render import Recorder
+        recorder = Recorder(robot, Path(args.render))
+    bar = Progress(args.episodes, "episodes", enabled=None if args.episodes > 1 else False)
+    successes = failures = 0
+    try:
+        for i in range(args.episodes):
+            seed = args.seed + i
+            target = recorder.robot if recorder is not None and i == 0 else robot
+            ep = run_episode(program, args.task, target, seed=seed, teacher=args.teacher,
+                             policy=policy, learned_all=args.learned == "all",
+                             trace=bool(args.trace), max_steps=args.max_steps,
+                             max_depth=args.max_depth, teacher_options=options,
+                             compiled=compiled)
+            if recorder is not None and i == 0:
+                recorder.finish()
+            saved = None
+            if args.trace:
+                saved = save_episode(args.trace, program, ep, args.teacher,
+                                     {"command": "hsl run"})
+            successes += ep.success
+            failures += not ep.success
+            if args.json:
+                line = json.dumps({"episode": i, "seed": seed, **ep.outcome,
+                                   "trace": str(saved) if saved else None})
+            else:
+                status = "success" if ep.success else ("ERROR" if ep.error else "failure")
+                line = (f"episode {i + 1}/{args.episodes} seed {seed}: {status} "
+                        f"({ep.n_steps} steps, {ep.n_actions} actions, "
+                        f"{ep.sim_time:.1f} s simulated in {ep.wall_time:.2f} s)")
+                if saved:
+                    line += f" -> {saved}"
+            if not args.quiet:
+                bar.write(line)
+            if ep.error is not None:
+                print(ep.error.render(), file=sys.stderr)
+            bar.update(note=f"{successes} ok")
+    finally:
+        bar.close()
+        robot.close()
+    total = successes + failures
+    print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)")
+    return 0 if failures == 0 else 1

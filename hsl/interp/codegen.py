@@ -1,0 +1,173 @@
+"""Coded skill bodies -> Python generator functions that suspend at every call.
+
+Each hsl call becomes ``(yield (callee, args))``: the generator hands the operation to the
+driver (hsl.interp.machine) and resumes with the callee's return values.  Only names and
+literals the checker accepted reach the generated text; callee names appear as string
+literals and variables are renamed, so no program text can reach Python itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..check.program import Program, SkillInfo
+from ..syntax import ast as A
+
+_BINOPS = {"+": "+", "-": "-", "*": "*", "/": "/", "%": "%"}
+_CMPS = {"==", "!=", "<", "<=", ">", ">="}
+
+
+@dataclass
+class _Emitter:
+    skill: str
+    enums: dict
+    lines: list[str] = field(default_factory=list)
+    linemap: list[int] = field(default_factory=list)  # python line (0-based) -> hsl line
+    scopes: list[dict[str, str]] = field(default_factory=list)
+    counter: int = 0
+    hsl_line: int = 0
+
+    def emit(self, indent: int, text: str) -> None:
+        self.lines.append("    " * indent + text)
+        self.linemap.append(self.hsl_line)
+
+    def fresh(self, name: str) -> str:
+        self.counter += 1
+        return f"v{self.counter}_{name}"
+
+    def bind(self, name: str) -> str:
+        py = self.fresh(name)
+        self.scopes[-1][name] = py
+        return py
+
+    def lookup(self, name: str) -> str | None:
+        for s in reversed(self.scopes):
+            if name in s:
+                return s[name]
+        return None
+
+    # -- expressions
+    def expr(self, e) -> str:
+        if isinstance(e, A.Num):
+            return repr(float(e.value))
+        if isinstance(e, A.Bool):
+            return "1.0" if e.value else "0.0"
+        if isinstance(e, A.Var):
+            py = self.lookup(e.name)
+            return py if py is not None else repr(e.name)  # else an enum member
+        if isinstance(e, A.Member):
+            return repr(e.member.text)
+        if isinstance(e, A.Unary):
+            inner = self.expr(e.operand)
+            if e.op == "not":
+                return f"(0.0 if {inner} else 1.0)"
+            return f"({e.op}{inner})"
+        if isinstance(e, A.Binary):
+            left, right = self.expr(e.left), self.expr(e.right)
+            if e.op in _BINOPS:
+                return f"({left} {_BINOPS[e.op]} {right})"
+            if e.op in _CMPS:
+                return f"(1.0 if {left} {e.op} {right} else 0.0)"
+            if e.op == "and":
+                return f"(1.0 if ({left} and {right}) else 0.0)"
+            if e.op == "or":
+                return f"(1.0 if ({left} or {right}) else 0.0)"
+        if isinstance(e, A.Call):
+            return f"(yield {self.call(e)})[0]"
+        raise AssertionError(f"cannot compile {type(e).__name__}")  # checker forbids the rest
+
+    def call(self, c: A.Call) -> str:
+        args = ", ".join(self.expr(a) for a in c.args)
+        if len(c.args) == 1:
+            args += ","
+        return f"({c.callee.text!r}, ({args}))"
+
+    # -- statements
+    def block(self, block: A.Block, indent: int) -> None:
+        self.scopes.append({})
+        start = len(self.lines)
+        for s in block.stmts:
+            self.stmt(s, indent)
+        if len(self.lines) == start:
+            self.emit(indent, "pass")
+        self.scopes.pop()
+
+    def stmt(self, s, indent: int) -> None:
+        self.hsl_line = s.span.line
+        if isinstance(s, A.Let):
+            if s.destructure:
+                value = f"(yield {self.call(s.value)})"
+                tmp = self.fresh("t")
+                self.emit(indent, f"{tmp} = {value}")
+                for i, t in enumerate(s.targets):
+                    if t.text != "_":
+                        self.emit(indent, f"{self.bind(t.text)} = {tmp}[{i}]")
+            else:
+                value = self.expr(s.value)  # before binding: `let x = x + 1` reads the outer x
+                self.emit(indent, f"{self.bind(s.targets[0].text)} = {value}")
+        elif isinstance(s, A.Assign):
+            self.emit(indent, f"{self.lookup(s.target.text)} = {self.expr(s.value)}")
+        elif isinstance(s, A.If):
+            for i, (cond, body) in enumerate(s.branches):
+                self.hsl_line = cond.span.line
+                self.emit(indent, f"{'if' if i == 0 else 'elif'} {self.expr(cond)}:")
+                self.block(body, indent + 1)
+            if s.orelse is not None:
+                self.emit(indent, "else:")
+                self.block(s.orelse, indent + 1)
+        elif isinstance(s, A.While):
+            self.emit(indent, f"while {self.expr(s.cond)}:")
+            self.block(s.body, indent + 1)
+        elif isinstance(s, A.Break):
+            self.emit(indent, "break")
+        elif isinstance(s, A.Continue):
+            self.emit(indent, "continue")
+        elif isinstance(s, A.Return):
+            values = ", ".join(self.expr(v) for v in s.values)
+            if len(s.values) == 1:
+                values += ","
+            self.emit(indent, f"yield (None, ({values}))")
+            self.emit(indent, "return")
+        elif isinstance(s, A.CallStmt):
+            self.emit(indent, f"yield {self.call(s.call)}")
+        else:  # pragma: no cover
+            raise AssertionError(type(s))
+
+
+@dataclass(frozen=True)
+class CompiledSkill:
+    """A coded body as a generator function plus the map back to hsl source lines."""
+
+    name: str
+    func: object  # (*args) -> generator of operations
+    linemap: tuple[int, ...]
+    filename: str
+    source: str
+
+    def hsl_line(self, py_line: int) -> int:
+        i = py_line - 1
+        return self.linemap[i] if 0 <= i < len(self.linemap) else 0
+
+
+def compile_skill(info: SkillInfo, path: str) -> CompiledSkill:
+    decl = info.decl
+    assert isinstance(decl.body, A.Block), "holes are not compiled"
+    em = _Emitter(info.name, dict(info.sig.enums))
+    em.scopes.append({})
+    params = [em.bind(p.name) for p in info.sig.params]
+    em.hsl_line = decl.span.line
+    em.emit(0, f"def skill_{info.name}({', '.join(params)}):")
+    em.block(decl.body, 1)
+    em.hsl_line = decl.body.span.end_line
+    em.emit(1, "yield (None, ())")  # falling off the end returns nothing (checked: no returns)
+    source = "\n".join(em.lines) + "\n"
+    filename = f"<hsl {path}:{info.name}>"
+    namespace: dict = {"__builtins__": {}}
+    exec(compile(source, filename, "exec"), namespace)  # noqa: S102 - generated from the AST
+    return CompiledSkill(info.name, namespace[f"skill_{info.name}"], tuple(em.linemap),
+                         filename, source)
+
+
+def compile_program(program: Program) -> dict[str, CompiledSkill]:
+    return {name: compile_skill(info, program.path)
+            for name, info in program.skills.items() if not info.is_hole}

@@ -1,0 +1,99 @@
+"""Pictures of runs: a PNG of a scene, and episodes recorded as GIF or MP4 (headless)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .errors import UsageError
+
+VIDEO_SUFFIXES = (".gif", ".mp4")
+
+
+def ensure_headless_gl() -> None:
+    """Pick a headless OpenGL backend for MuJoCo unless the user chose one."""
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"
+        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+
+def write_png(image: np.ndarray, path: str | Path) -> Path:
+    from PIL import Image
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.asarray(image, dtype=np.uint8)).save(path)
+    return path
+
+
+def write_video(frames: list[np.ndarray], path: str | Path, fps: float = 10.0) -> Path:
+    path = Path(path)
+    if not frames:
+        raise UsageError("nothing to record: the episode produced no frames")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".gif":
+        from PIL import Image
+        images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
+        images[0].save(path, save_all=True, append_images=images[1:],
+                       duration=int(1000 / fps), loop=0, optimize=False)
+        return path
+    if path.suffix == ".mp4":
+        try:
+            import imageio_ffmpeg
+        except ImportError:
+            raise UsageError("writing .mp4 needs imageio-ffmpeg: pip install 'hsl[video]' "
+                             "(or record a .gif)") from None
+        h, w = frames[0].shape[:2]
+        writer = imageio_ffmpeg.write_frames(str(path), (w - w % 2, h - h % 2), fps=fps,
+                                             macro_block_size=1, quality=7)
+        writer.send(None)
+        for f in frames:
+            writer.send(np.ascontiguousarray(f[: h - h % 2, : w - w % 2]))
+        writer.close()
+        return path
+    raise UsageError(f"{path}: record to .gif or .mp4")
+
+
+class _RenderingRobot:
+    """A robot wrapper that keeps a frame after reset and after every action."""
+
+    def __init__(self, robot, frames: list, size: tuple[int, int]):
+        self._robot, self._frames, self._size = robot, frames, size
+
+    def __getattr__(self, name):
+        return getattr(self._robot, name)
+
+    def _grab(self) -> None:
+        self._frames.append(np.asarray(self._robot.render(*self._size)).copy())
+
+    def reset(self, task, seed=None):
+        self._robot.reset(task, seed)
+        hook = getattr(self._robot, "set_frame_hook", None)
+        if hook is not None:  # the adapter can offer frames during physics, not only between
+            hook(self._frames.append, fps=10.0, size=self._size)
+        self._grab()
+
+    def act(self, name, args):
+        out = self._robot.act(name, args)
+        if getattr(self._robot, "set_frame_hook", None) is None:
+            self._grab()
+        return out
+
+
+class Recorder:
+    """Records one episode of a robot; use ``recorder.robot`` in place of the robot."""
+
+    def __init__(self, robot, path: Path, size: tuple[int, int] = (480, 360), fps: float = 10.0):
+        if path.suffix not in VIDEO_SUFFIXES:
+            raise UsageError(f"--render {path}: the file must end in .gif or .mp4")
+        ensure_headless_gl()
+        self.path, self.fps = path, fps
+        self.frames: list[np.ndarray] = []
+        self.robot = _RenderingRobot(robot, self.frames, size)
+
+    def finish(self) -> Path:
+        hook = getattr(self.robot._robot, "set_frame_hook", None)
+        if hook is not None:
+            hook(None)
+        return write_video(self.frames, self.path, self.fps)

@@ -1,0 +1,457 @@
+"""Source text -> AST (hsl.syntax.ast).  The one entry point is :func:`parse`."""
+
+from __future__ import annotations
+
+import functools
+import re
+
+from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, \
+    UnexpectedToken
+from lark.visitors import Transformer_NonRecursive, VisitError
+
+from ..errors import Diagnostic, HslSyntaxError, Span
+from ..units import SUFFIXES, to_si
+from . import ast as A
+
+MAX_NESTING = 100  # expression and block nesting; far beyond what a person writes
+MAX_BYTES = 16 * 1024 * 1024
+
+
+@functools.cache
+def _lark() -> Lark:
+    return Lark.open("../grammar.lark", rel_to=__file__, parser="lalr",
+                     propagate_positions=True, maybe_placeholders=True, cache=False)
+
+
+def _span(meta_or_tok) -> Span:
+    m = meta_or_tok
+    if isinstance(m, Token):
+        return Span(m.line, m.column, m.end_line or m.line, m.end_column or m.column + len(m))
+    if getattr(m, "empty", False):
+        return Span(0, 0, 0, 0)
+    return Span(m.line, m.column, m.end_line, m.end_column)
+
+
+def _name(tok: Token) -> A.Name:
+    return A.Name(str(tok), _span(tok))
+
+
+class _TooDeep(Exception):
+    def __init__(self, span: Span):
+        self.span = span
+
+
+_QUANTITY = re.compile(r"^(.*?)[ \t]*([a-z]+)$")
+
+
+class _Builder(Transformer_NonRecursive):
+    """Parse tree -> AST, bottom-up without recursion, tracking nesting depth."""
+
+    def __init__(self):
+        super().__init__()
+        self.depth: dict[int, int] = {}
+
+    def _d(self, node, *children) -> object:
+        d = 1 + max((self.depth.get(id(c), 0) for c in children if c is not None), default=0)
+        if d > MAX_NESTING:
+            raise _TooDeep(node.span)
+        self.depth[id(node)] = d
+        return node
+
+    # -- expressions
+    def number(self, ch):
+        (tok,) = ch
+        return A.Num(float(tok), str(tok), _span(tok))
+
+    def quantity(self, ch):
+        (tok,) = ch
+        num, unit = _QUANTITY.match(str(tok)).groups()
+        return A.Num(to_si(float(num), unit), f"{num} {unit}", _span(tok))
+
+    def true(self, ch):
+        return A.Bool(True, _span(ch[0]))
+
+    def false(self, ch):
+        return A.Bool(False, _span(ch[0]))
+
+    def var(self, ch):
+        return A.Var(str(ch[0]), _span(ch[0]))
+
+    def member(self, ch):
+        e, m = _name(ch[0]), _name(ch[1])
+        return A.Member(e, m, e.span.to(m.span))
+
+    def unary(self, ch):
+        op, operand = ch
+        return self._d(A.Unary(str(op), operand, _span(op).to(operand.span)), operand)
+
+    def chain(self, ch):
+        node = ch[0]
+        for i in range(1, len(ch), 2):
+            op, right = ch[i], ch[i + 1]
+            node = self._d(A.Binary(str(op), node, right, node.span.to(right.span)), node, right)
+        return node
+
+    def call(self, ch):
+        name, args = ch
+        args = tuple(args or ())
+        # The span runs to the closing parenthesis, which the last child may not reach.
+        node = A.Call(_name(name), args, Span(name.line, name.column, *self._end))
+        return self._d(node, *args)
+
+    def tuple(self, ch):
+        items = tuple(ch)
+        return self._d(A.Tuple(items, items[0].span.to(items[-1].span)), *items)
+
+    def expr_list(self, ch):
+        return list(ch)
+
+    # -- statements
+    def let_stmt(self, ch):
+        name, value = ch
+        return self._d(A.Let((_name(name),), value, _span(name).to(value.span)), value)
+
+    def let_tuple(self, ch):
+        *names, value = ch
+        targets = tuple(_name(n) for n in names)
+        return self._d(A.Let(targets, value, targets[0].span.to(value.span), True), value)
+
+    def assign_stmt(self, ch):
+        name, value = ch
+        return self._d(A.Assign(_name(name), value, _span(name).to(value.span)), value)
+
+    def block(self, ch):
+        stmts = tuple(s for s in ch if s is not None)
+        return self._d(A.Block(stmts, self._blockspan), *stmts)
+
+    def empty_stmt(self, ch):
+        return None
+
+    def if_stmt(self, ch):
+        cond, then, *rest = ch
+        orelse = rest.pop() if rest and (rest[-1] is None or isinstance(rest[-1], A.Block)) \
+            else None
+        branches = ((cond, then),) + tuple(rest)
+        node = A.If(branches, orelse, cond.span)
+        parts = [x for b in branches for x in b] + [orelse]
+        return self._d(node, *parts)
+
+    def elif_part(self, ch):
+        return (ch[0], ch[1])
+
+    def else_part(self, ch):
+        return ch[0]
+
+    def while_stmt(self, ch):
+        cond, body = ch
+        return self._d(A.While(cond, body, cond.span), cond, body)
+
+    def break_stmt(self, ch):
+        return A.Break(self._kwspan)
+
+    def continue_stmt(self, ch):
+        return A.Continue(self._kwspan)
+
+    def return_none(self, ch):
+        return A.Return((), _span(ch[0]))
+
+    def return_empty(self, ch):
+        return A.Return((), _span(ch[0]))
+
+    def return_values(self, ch):
+        kw, values = ch
+        if len(values) == 1 and isinstance(values[0], A.Tuple):
+            values = list(values[0].items)
+        return self._d(A.Return(tuple(values), _span(kw).to(values[-1].span)), *values)
+
+    def call_stmt(self, ch):
+        (call,) = ch
+        return self._d(A.CallStmt(call, call.span), call)
+
+    # -- declarations
+    def robot_decl(self, ch):
+        n = _name(ch[0])
+        return A.RobotDecl(n, n.span)
+
+    def enum_decl(self, ch):
+        name, *members = ch
+        return A.EnumDecl(_name(name), tuple(_name(m) for m in members if m is not None),
+                          _name(name).span)
+
+    def task_decl(self, ch):
+        name, root, args = ch
+        args = tuple(args or ())
+        call = A.Call(_name(root), args, _name(root).span)
+        return self._d(A.TaskDecl(_name(name), call, _name(name).span), *args)
+
+    def params(self, ch):
+        return tuple(ch)
+
+    def param(self, ch):
+        name, typ, unit = ch
+        n = _name(name)
+        return A.Param(n, _name(typ), _name(unit) if unit is not None else None,
+                       n.span.to(_name(unit or typ).span))
+
+    def calls_clause(self, ch):
+        return ("calls", tuple(_name(n) for n in ch))
+
+    def model_clause(self, ch):
+        return ("model", ch[0])
+
+    def tolerance_clause(self, ch):
+        target, values = ch
+        return ("tolerance", A.Tolerance(target, tuple(values), target.span))
+
+    def tol_target(self, ch):
+        return _name(ch[0])
+
+    def model(self, ch):
+        if len(ch) == 1:
+            return ch[0]
+        return A.Choice(tuple(ch), ch[0].span.to(ch[-1].span))
+
+    def family(self, ch):
+        n = _name(ch[0])
+        return A.Family(n, None, n.span)
+
+    def family_n(self, ch):
+        n = _name(ch[0])
+        return A.Family(n, int(ch[1]), n.span)
+
+    def timed(self, ch):
+        kw, cap, inner = ch
+        return A.Timed(inner, int(cap) if cap is not None else None, _span(kw).to(inner.span))
+
+    def hole(self, ch):
+        return A.Hole(self._kwspan)
+
+    def skill_decl(self, ch):
+        name, params, _arrow, returns, *rest = ch
+        body = rest.pop()
+        calls, model, tols = (), None, []
+        n_calls = n_model = 0
+        for kind, value in rest:
+            if kind == "calls":
+                calls += value
+                n_calls += 1
+            elif kind == "model":
+                model = model or value
+                n_model += 1
+            else:
+                tols.append(value)
+        n = _name(name)
+        return A.SkillDecl(n, tuple(params or ()), tuple(returns or ()), calls, model,
+                           tuple(tols), body, n.span, n_calls, n_model)
+
+    def start(self, ch):
+        return tuple(ch)
+
+    def __default__(self, data, children, meta):  # pragma: no cover - grammar is closed
+        raise AssertionError(f"unhandled rule {data}")
+
+
+class _MetaBuilder(_Builder):
+    """Feeds the tree's meta (positions) to the rules that need it."""
+
+    def _call_userfunc(self, tree, new_children=None):
+        m = tree.meta
+        if not getattr(m, "empty", True):
+            self._end = (m.end_line, m.end_column)
+            self._blockspan = Span(m.line, m.column, m.end_line, m.end_column)
+            self._kwspan = Span(m.line, m.column, m.line, m.column + 1)
+        else:
+            self._end = (0, 0)
+            self._blockspan = self._kwspan = Span(0, 0, 0, 0)
+        return super()._call_userfunc(tree, new_children)
+
+
+# ----------------------------------------------------------------------- error messages
+
+_PRETTY = {
+    "NAME": "a name", "NUMBER": "a number", "QUANTITY": "a number with a unit", "INT": "an integer",
+    "RETURN_BARE": "'return'", "RETURN_KW": "'return'", "COMP_OP": "a comparison",
+    "ADD_OP": "'+' or '-'", "MUL_OP": "'*', '/' or '%'", "ARROW": "'->'", "$END": "end of file",
+}
+
+
+def _pretty(term: str) -> str:
+    if term in _PRETTY:
+        return _PRETTY[term]
+    for t in _lark().terminals:
+        if t.name == term:
+            pat = t.pattern
+            if pat.type == "str":
+                return f"'{pat.value}'"
+    return term.lower()
+
+
+def _expected(names) -> str:
+    shown = sorted({_pretty(n) for n in names if not n.startswith("__")})
+    if len(shown) > 6:
+        return ""
+    if len(shown) == 1:
+        return f", expected {shown[0]}"
+    return ", expected " + ", ".join(shown[:-1]) + " or " + shown[-1]
+
+
+_OPENERS = {"(": ")", "{": "}", "[": "]"}
+_CLOSERS = {v: k for k, v in _OPENERS.items()}
+_CONTEXT_WORDS = {"skill", "enum", "if", "elif", "else", "while"}
+
+
+def _bracket_problem(text: str) -> tuple[Span, str, str | None] | None:
+    """Unbalanced brackets, described the way a person would ("missing '}' to close...")."""
+    stack: list[tuple[str, int, int, str]] = []
+    line, col = 1, 1
+    context, context_pos = "", (1, 1)
+    word = ""
+    word_start = (1, 1)
+    skill_name_next = False
+    i, n = 0, len(text)
+    while i < n:
+        ch = text[i]
+        if ch == "#":
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            col += j - i
+            i = j
+            continue
+        if ch.isalnum() or ch == "_":
+            if not word:
+                word_start = (line, col)
+            word += ch
+        else:
+            if word:
+                if skill_name_next:
+                    context = f"{context} {word}"
+                    skill_name_next = False
+                if word in _CONTEXT_WORDS:
+                    context, context_pos = word, word_start
+                    skill_name_next = word in ("skill", "enum")
+                word = ""
+            if ch in _OPENERS:
+                what = context if ch == "{" and context else ""
+                pos = context_pos if what else (line, col)
+                stack.append((ch, pos[0], pos[1], what or f"'{ch}'"))
+                if ch == "{":
+                    context = ""
+            elif ch in _CLOSERS:
+                if not stack:
+                    return (Span.point(line, col), f"unmatched '{ch}'", None)
+                opener, l0, c0, what = stack.pop()
+                if opener != _CLOSERS[ch]:
+                    return (Span.point(line, col),
+                            f"'{ch}' does not match {what} opened at {l0}:{c0}",
+                            f"expected '{_OPENERS[opener]}' here")
+        if ch == "\n":
+            line, col = line + 1, 1
+        else:
+            col += 1
+        i += 1
+    if stack:
+        opener, l0, c0, what = stack[-1]
+        close = _OPENERS[opener]
+        label = what if what.startswith("'") else what
+        return (Span.point(l0, c0, len(what) if not what.startswith("'") else 1),
+                f"missing '{close}' to close {label} opened at {l0}:{c0}", None)
+    return None
+
+
+def _describe_token(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of file"
+    text = str(tok)
+    if len(text) > 30:
+        text = text[:27] + "..."
+    return f"'{text}'"
+
+
+def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
+    hint = None
+    if isinstance(e, UnexpectedCharacters):
+        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
+        shown = repr(ch)[1:-1] if not ch.isprintable() else ch
+        msg = f"unexpected character '{shown}'"
+        if ch == "\"" or ch == "'":
+            hint = "hsl has no strings: enum members are plain names"
+        elif ch == "[" or ch == "]":
+            hint = "hsl has no lists: pass values as separate arguments"
+        return Diagnostic(path, Span.point(e.line, e.column), "error", msg, "syntax", hint)
+    if isinstance(e, UnexpectedToken):
+        tok = e.token
+        if tok.type == "$END":
+            prob = _bracket_problem(text)
+            if prob:
+                span, msg, hint = prob
+                return Diagnostic(path, span, "error", msg, "syntax", hint)
+            lines = text.splitlines() or [""]
+            span = Span.point(len(lines), len(lines[-1]) + 1)
+            return Diagnostic(path, span, "error",
+                              "unexpected end of file" + _expected(e.expected), "syntax")
+        msg = f"unexpected {_describe_token(tok)}" + _expected(e.expected)
+        if tok.type == "NAME" and "ASSIGN" in str(e.expected):
+            hint = None
+        if str(tok) in ("=",) and "COMP_OP" in e.expected:
+            hint = "use '==' to compare"
+        if str(tok) in ("&&", "||", "!"):
+            hint = "use 'and', 'or', 'not'"
+        span = _span(tok)
+        return Diagnostic(path, span, "error", msg, "syntax", hint)
+    if isinstance(e, UnexpectedEOF):
+        lines = text.splitlines() or [""]
+        return Diagnostic(path, Span.point(len(lines), len(lines[-1]) + 1), "error",
+                          "unexpected end of file", "syntax")
+    return Diagnostic(path, Span.point(getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1),
+                      "error", "syntax error", "syntax")
+
+
+def decode(path: str, data: bytes) -> str:
+    """Bytes of a sketch file -> text, or a diagnostic saying why it is not text."""
+    if len(data) > MAX_BYTES:
+        raise HslSyntaxError("file too large", [Diagnostic(
+            path, Span(0, 0, 0, 0), "error",
+            f"file is {len(data)} bytes; sketches are limited to {MAX_BYTES}", "syntax")])
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        before = data[:e.start]
+        line = before.count(b"\n") + 1
+        col = e.start - (before.rfind(b"\n") + 1) + 1
+        raise HslSyntaxError("not UTF-8", [Diagnostic(
+            path, Span.point(line, col), "error",
+            f"file is not UTF-8 text (byte 0x{data[e.start]:02x})", "syntax",
+            "hsl sketches are UTF-8 text files")]) from None
+    return text
+
+
+def parse(text: str, path: str = "<string>") -> A.Module:
+    """Parse one sketch.  Raises HslSyntaxError carrying a rendered-ready diagnostic."""
+    if "\x00" in text:
+        i = text.index("\x00")
+        line = text.count("\n", 0, i) + 1
+        col = i - (text.rfind("\n", 0, i) + 1) + 1
+        raise HslSyntaxError("NUL byte", [Diagnostic(
+            path, Span.point(line, col), "error", "unexpected NUL byte: this is not a text file",
+            "syntax")])
+    try:
+        tree = _lark().parse(text)
+    except UnexpectedInput as e:
+        d = _syntax_diag(path, text, e)
+        raise HslSyntaxError(d.message, [d]) from None
+    except RecursionError:  # pragma: no cover - the LALR parser is iterative
+        raise HslSyntaxError("too deep", [Diagnostic(
+            path, Span.point(1, 1), "error", "program nested too deeply", "syntax")]) from None
+    try:
+        items = _MetaBuilder().transform(tree)
+    except VisitError as ve:
+        e = ve.orig_exc
+        if not isinstance(e, _TooDeep):
+            raise
+        raise HslSyntaxError("too deep", [Diagnostic(
+            path, e.span, "error", f"nested more than {MAX_NESTING} levels deep", "syntax",
+            "split the expression or block with 'let' or a sub-skill")]) from None
+    return A.Module(path, tuple(items))
+
+
+__all__ = ["parse", "decode", "SUFFIXES", "Tree"]

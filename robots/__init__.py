@@ -1,0 +1,1 @@
+"""Robots bundled with hsl: one folder each (manifest, scene, adapter, teachers)."""
