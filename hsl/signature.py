@@ -128,7 +128,8 @@ def diff_signatures(expected: Mapping[str, SkillSig], found: Mapping[str, SkillS
 def describe_change(a: SkillSig, b: SkillSig) -> str:
     """Why signature b (the data's) differs from a (the sketch's), in one phrase."""
     def types(fs):
-        return ", ".join(f"{f.name}: {f.type}" for f in fs) or "none"
+        return ", ".join(f"{f.name}: {f.type}" + (f" {f.unit}" if f.unit else "")
+                         for f in fs) or "none"
     if [(f.type, f.unit) for f in a.params] != [(f.type, f.unit) for f in b.params]:
         return f"arguments were ({types(b.params)}), now ({types(a.params)})"
     if [(f.type, f.unit) for f in a.returns] != [(f.type, f.unit) for f in b.returns]:

@@ -48,7 +48,7 @@ class _Frame:
     __slots__ = ("skill", "info", "args", "cnt", "prev", "ret", "act", "coded", "calls",
                  "kind")
 
-    def __init__(self, skill, info, args, act, kind):
+    def __init__(self, skill, info, args, act, coded, calls, kind):
         self.skill = skill
         self.info = info
         self.args = args
@@ -56,8 +56,8 @@ class _Frame:
         self.prev = None
         self.ret = ()
         self.act = act
-        self.coded = isinstance(act, CodedActivation)
-        self.calls = {c.name: c for c in info.sig.calls}
+        self.coded = coded
+        self.calls = calls
         self.kind = kind
 
 
@@ -130,19 +130,21 @@ def run_episode(program: Program, task: str, robot: Robot, *, seed: int | None =
     returned: tuple = ()
     error: HslRuntimeError | None = None
 
+    # Per skill, everything a push needs, looked up once per episode.
+    table = {}
+    for name, info in skills.items():
+        body = bodies.get(name)
+        kind = bodies.kind(name)
+        table[name] = (info, body, kind == "coded", {c.name: c for c in info.sig.calls}, kind)
+
     def push(name: str, args: tuple) -> None:
-        info = skills[name]
-        body: Body | None = bodies.get(name)
+        info, body, coded, calls, kind = table[name]
         if body is None:
             raise HslRuntimeError(f"{name} has no body", hint=bodies.missing_hint(name))
         if len(stack) >= max_depth:
             raise HslRuntimeError(f"call depth limit of {max_depth} reached calling {name}",
                                   hint="deep recursion? raise it with --max-depth")
-        try:
-            act = body.start(args)
-        except HslError:
-            raise
-        stack.append(_Frame(name, info, args, act, bodies.kind(name)))
+        stack.append(_Frame(name, info, args, body.start(args), coded, calls, kind))
 
     try:
         push(spec.root, spec.args)

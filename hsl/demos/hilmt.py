@@ -1,0 +1,542 @@
+"""Importing the HIL-MT authors' real-robot demonstrations (Python 2 pickles) without running them.
+
+The authors (BerkeleyAutomation/HIL-MT, ``data/``) saved each demonstration as a pickled list of
+time steps, one per robot action: ``{act_name, act_arg, info}``, where ``info`` is the list of
+skill steps taken since the previous action (dishes) or a mapping whose ``steps`` is that list
+(pyramid).  A skill step ``{name, arg, cnt, ret_name, ret_val, sub_name, sub_arg}`` is one
+step of Fig. 2 and becomes one hsl :class:`~hsl.demos.format.Step`.
+
+Loading a pickle can run any code, so :func:`load_pickle` admits only the three globals those
+files use and rebuilds them itself.  Values are converted by the sketch's signatures: a real
+stays a float, and where the sketch declares an enum the authors' numeric code ``k`` becomes
+the enum's ``k``-th member (so the members must be listed in the authors' code order).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import math
+import pickle
+import re
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy
+
+from ..check.program import Program
+from ..errors import DataError
+from ..signature import REAL, Field, SkillSig
+from .format import Header, Step
+
+AUTHORS_REPOSITORY = "BerkeleyAutomation/HIL-MT"
+AUTHORS_COMMIT = "8b0dfd0f50d506538825e8d619596114e928f58c"  # 2019-03-15, README of the data
+SOURCE_KIND = "hilmt import"
+STEP_KEYS = ("name", "arg", "cnt", "ret_name", "ret_val", "sub_name", "sub_arg")
+# The authors' recorder named a teleoperated action "Record_X" and their fix.py renamed it.
+RECORD_PREFIX = "Record_"
+
+
+# ------------------------------------------------------------------------ safe unpickling
+
+class RefusedGlobal(pickle.UnpicklingError):
+    """A pickle asked for a class or function outside the three the authors' files use."""
+
+
+class _DictTree(dict):
+    """The authors' ``utils.dicttree.DictTree`` read as a plain dict: its items are its state."""
+
+    __slots__ = ()
+
+    def __setstate__(self, state: Any) -> None:
+        if not isinstance(state, dict) or not all(isinstance(k, str) for k in state):
+            raise pickle.UnpicklingError("a DictTree's state must be a mapping with text keys")
+        self.update(state)
+
+
+# Numeric dtypes only: an object dtype would let numpy hand back whatever the pickle holds.
+_DTYPES = frozenset({"f2", "f4", "f8", "i1", "i2", "i4", "i8", "u1", "u2", "u4", "u8", "b1"})
+
+
+class _DType:
+    """What ``numpy.dtype(code, align, copy)`` plus its pickled state say, checked."""
+
+    __slots__ = ("code", "order")
+
+    def __init__(self, code: str) -> None:
+        self.code = code
+        self.order = "="
+
+    def __setstate__(self, state: Any) -> None:
+        if not (isinstance(state, tuple) and len(state) >= 2 and state[1] in ("<", ">", "|", "=")):
+            raise pickle.UnpicklingError(f"unexpected state for numpy dtype {self.code}")
+        self.order = state[1]
+
+    def numpy(self) -> numpy.dtype:
+        dt = numpy.dtype(self.code)
+        return dt.newbyteorder(self.order) if self.order in "<>" else dt
+
+
+def _dtype(code: Any, align: Any = False, copy: Any = True) -> _DType:
+    if isinstance(code, bytes):
+        code = code.decode("latin1")
+    if code not in _DTYPES:
+        raise RefusedGlobal(f"refused numpy dtype {code!r} (only numeric dtypes are read)")
+    return _DType(code)
+
+
+def _scalar(dtype: Any, data: Any = None) -> float | int | bool:
+    """``numpy.core.multiarray.scalar``: one number decoded from its raw bytes by numpy."""
+    if not isinstance(dtype, _DType):
+        raise pickle.UnpicklingError("numpy scalar without a numeric dtype")
+    raw = data.encode("latin1") if isinstance(data, str) else data
+    dt = dtype.numpy()
+    if not isinstance(raw, bytes) or len(raw) != dt.itemsize:
+        raise pickle.UnpicklingError(f"numpy {dtype.code} scalar with malformed data")
+    return numpy.frombuffer(raw, dtype=dt)[0].item()
+
+
+_ALLOWED = {
+    ("utils.dicttree", "DictTree"): _DictTree,
+    ("numpy.core.multiarray", "scalar"): _scalar,
+    ("numpy", "dtype"): _dtype,
+}
+
+
+class _Unpickler(pickle.Unpickler):
+    def find_class(self, module: str, name: str) -> Any:
+        try:
+            return _ALLOWED[(module, name)]
+        except KeyError:
+            raise RefusedGlobal(f"refused global '{module}.{name}' (a HIL-MT trace holds only "
+                                "utils.dicttree.DictTree and numpy scalars)") from None
+
+
+def unpickle(data: bytes) -> Any:
+    """The object in ``data``; raises ``pickle.UnpicklingError`` for anything not allowed."""
+    return _Unpickler(io.BytesIO(data), encoding="latin1").load()
+
+
+def load_pickle(path: str | Path) -> tuple[Any, bytes]:
+    """Read one trace file safely: its object and its original bytes."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise DataError(f"{path}: cannot read ({e.strerror})") from None
+    if not data:
+        raise DataError(f"{path}: empty file")
+    try:
+        return unpickle(data), data
+    except RefusedGlobal as e:
+        raise DataError(f"{path}: {e}; nothing in it was run") from None
+    except EOFError:
+        raise DataError(f"{path}: truncated pickle (the file ends early)") from None
+    except RecursionError:
+        raise DataError(f"{path}: pickle nested too deeply") from None
+    except Exception as e:  # any failure of the unpickler on untrusted bytes is bad data
+        raise DataError(f"{path}: not a readable HIL-MT trace pickle "
+                        f"({type(e).__name__}: {e})") from None
+
+
+# ------------------------------------------------------------------------ the authors' records
+
+@dataclass(frozen=True, slots=True)
+class RawStep:
+    """One skill step as the authors recorded it (vectors as tuples of floats)."""
+
+    name: str
+    arg: tuple
+    cnt: int
+    ret_name: str | None
+    ret_val: tuple
+    sub_name: str | None
+    sub_arg: tuple
+
+
+@dataclass(frozen=True)
+class Trace:
+    """One trace file, read and checked for shape but not yet matched to a sketch."""
+
+    path: Path
+    sha256: str
+    steps: tuple[RawStep, ...]
+    n_actions: int
+    act_mismatches: int  # actions whose executed arguments differ from the recorded step's
+    wall_time: float | None  # from the pyramid files' timestamps
+
+
+def _name(v: Any, where: str) -> str | None:
+    if v is None:
+        return None
+    if not isinstance(v, str) or not v:
+        raise DataError(f"{where}: a skill or action name must be text, got {v!r}")
+    return v[len(RECORD_PREFIX):] if v.startswith(RECORD_PREFIX) else v
+
+
+def _vector(v: Any, where: str) -> tuple:
+    if v is None:  # the authors' "no arguments" / "no return values"
+        return ()
+    if not isinstance(v, (list, tuple)):
+        raise DataError(f"{where}: expected a list of numbers, got {type(v).__name__}")
+    out = []
+    for x in v:
+        if not isinstance(x, (int, float)):  # bool is an int: the authors' success flag
+            raise DataError(f"{where}: {x!r} is not a number")
+        x = float(x)
+        if not math.isfinite(x):
+            raise DataError(f"{where}: non-finite value {x}")
+        out.append(x)
+    return tuple(out)
+
+
+def _raw_step(s: Any, where: str) -> RawStep:
+    if not isinstance(s, dict):
+        raise DataError(f"{where}: a skill step must be a mapping, got {type(s).__name__}")
+    missing = [k for k in STEP_KEYS if k not in s]
+    if missing:
+        raise DataError(f"{where}: skill step lacks {', '.join(missing)}")
+    name = _name(s["name"], where)
+    if name is None:
+        raise DataError(f"{where}: skill step without a skill name")
+    cnt = s["cnt"]
+    if not isinstance(cnt, int) or isinstance(cnt, bool) or cnt < 0:
+        raise DataError(f"{where}: step counter {cnt!r} is not a non-negative integer")
+    return RawStep(name, _vector(s["arg"], f"{where} arg"), cnt,
+                   _name(s["ret_name"], where), _vector(s["ret_val"], f"{where} ret_val"),
+                   _name(s["sub_name"], where), _vector(s["sub_arg"], f"{where} sub_arg"))
+
+
+def parse_trace(obj: Any, path: Path, data: bytes) -> Trace:
+    """Check the shape of an unpickled trace and flatten its skill steps in order."""
+    if not isinstance(obj, list) or not obj:
+        raise DataError(f"{path}: expected a non-empty list of time steps, got "
+                        f"{type(obj).__name__}")
+    steps: list[RawStep] = []
+    n_actions = mismatches = 0
+    stamps = []
+    for t, ts in enumerate(obj):
+        where = f"{path}: time step {t}"
+        if not isinstance(ts, dict) or not {"act_name", "act_arg", "info"} <= set(ts):
+            raise DataError(f"{where}: expected a mapping with act_name, act_arg and info")
+        info = ts["info"]
+        if isinstance(info, dict):
+            info = info.get("steps")
+        if not isinstance(info, list):
+            raise DataError(f"{where}: 'info' must be a list of skill steps or a mapping "
+                            "with 'steps'")
+        for i, s in enumerate(info):
+            steps.append(_raw_step(s, f"{where}, skill step {i}"))
+        act = _name(ts["act_name"], where)
+        if act is not None:
+            n_actions += 1
+            last = steps[-1] if steps else None
+            if last is None or last.sub_name != act or \
+                    last.sub_arg != _vector(ts["act_arg"], f"{where} act_arg"):
+                mismatches += 1
+        if isinstance(ts.get("timestamp"), (int, float)):
+            stamps.append(float(ts["timestamp"]))
+    if not steps:
+        raise DataError(f"{path}: the trace holds no skill steps")
+    wall = round(stamps[-1] - stamps[0], 3) if len(stamps) >= 2 else None
+    return Trace(path, hashlib.sha256(data).hexdigest(), tuple(steps), n_actions, mismatches,
+                 wall)
+
+
+def read_trace(path: str | Path) -> Trace:
+    path = Path(path)
+    obj, data = load_pickle(path)
+    return parse_trace(obj, path, data)
+
+
+# ------------------------------------------------------------------------ conversion
+
+@dataclass(frozen=True)
+class Converted:
+    """One trace as an hsl demonstration, with what was odd about it."""
+
+    header: Header
+    steps: list[Step]
+    notes: tuple[str, ...]
+
+
+def snake(folder: str) -> str:
+    """The task a folder of the authors' data holds: ClearTable -> clear_table, Pyramid3 -> pyramid3."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", folder).lower()
+
+
+def _values(raw: tuple, fields: Sequence[Field], enums: Mapping[str, tuple[str, ...]],
+            where: str) -> tuple:
+    if len(raw) != len(fields):
+        names = ", ".join(f.name for f in fields) or "none"
+        raise DataError(f"{where}: {len(raw)} value{'s' if len(raw) != 1 else ''} where the "
+                        f"sketch has {len(fields)} ({names})")
+    out: list = []
+    for x, f in zip(raw, fields):
+        if f.type == REAL:
+            out.append(x)
+            continue
+        members = enums[f.type]
+        if x != int(x) or not 0 <= x < len(members):
+            raise DataError(f"{where}: '{f.name}' is {f.type}, but {x:g} is not one of its codes "
+                            f"0..{len(members) - 1} ({', '.join(members)})")
+        out.append(members[int(x)])
+    return tuple(out)
+
+
+def _where(trace: Trace, i: int, s: RawStep) -> str:
+    return f"{trace.path}: skill step {i} ({s.name}, counter {s.cnt})"
+
+
+def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
+                  enums: Mapping[str, tuple[str, ...]], program: str) -> tuple[list[Step], Counter]:
+    """Map every raw step to a Step, rebuilding the call stack for depths and consistency notes."""
+    out: list[Step] = []
+    notes: Counter = Counter()
+    # Frames: [skill, arguments its caller passed, next expected counter]
+    stack: list[list] = []
+    for i, s in enumerate(trace.steps):
+        where = _where(trace, i, s)
+        sig = sigs.get(s.name)
+        if sig is None:
+            raise DataError(f"{where}: skill {s.name} is not in sketch {program}")
+        if not stack:
+            if out:
+                raise DataError(f"{where}: steps go on after the root skill returned")
+            stack.append([s.name, None, 0])
+        top = stack[-1]
+        if top[0] != s.name:
+            raise DataError(f"{where}: {s.name} takes a step while {top[0]} is active (the "
+                            "trace is not one call tree)")
+        args = _values(s.arg, sig.params, enums, f"{where}: arguments of {s.name}")
+        if top[1] is not None and top[1] != args:
+            notes[f"{s.name} was recorded with other arguments than its caller passed"] += 1
+        if s.cnt != top[2]:
+            notes[f"{s.name}'s counter was recorded as {s.cnt} where {top[2]} was due"] += 1
+        top[2] = s.cnt + 1
+        if s.ret_name is None:
+            if s.ret_val:
+                raise DataError(f"{where}: return values without a callee that returned them")
+            ret: tuple = ()
+        else:
+            prev = sig.callee(s.ret_name)
+            if prev is None:
+                raise DataError(f"{where}: previous callee {s.ret_name} is not one that "
+                                f"{s.name} calls in sketch {program}")
+            ret = _values(s.ret_val, prev.returns, enums, f"{where}: returns of {s.ret_name}")
+        if s.sub_name is None:
+            op_args = _values(s.sub_arg, sig.returns, enums, f"{where}: returns of {s.name}")
+        else:
+            callee = sig.callee(s.sub_name)
+            if callee is None:
+                raise DataError(f"{where}: {s.name} calls {s.sub_name}, which sketch {program} "
+                                f"does not list in its 'calls'")
+            op_args = _values(s.sub_arg, callee.params, enums,
+                              f"{where}: arguments of {s.sub_name}")
+        out.append(Step(s.name, args, s.cnt, s.ret_name, ret, s.sub_name, op_args,
+                        len(stack) - 1))
+        if s.sub_name is None:
+            stack.pop()
+        elif sig.callee(s.sub_name).kind == "skill":
+            stack.append([s.sub_name, op_args, 0])
+    if stack:
+        notes[f"the trace ends before {stack[0][0]} returned (inside "
+              f"{' > '.join(f[0] for f in stack[1:]) or 'it'})"] += 1
+    return out, notes
+
+
+def choose_task(trace: Trace, steps: list[Step], program: Program) -> str:
+    """The task from the trace's folder name, else from the root step's arguments."""
+    root = steps[0]
+    matching = [t.name for t in program.tasks.values()
+                if t.root == root.skill and tuple(t.args) == tuple(root.args)]
+    folder = snake(trace.path.parent.name)
+    shown = f"{root.skill}({', '.join(str(a) for a in root.args)})"
+    if folder in program.tasks:
+        if matching and folder not in matching:
+            raise DataError(f"{trace.path}: its folder says task {folder}, but the root step "
+                            f"{shown} is task {matching[0]}")
+        if program.tasks[folder].root != root.skill:
+            raise DataError(f"{trace.path}: task {folder} starts "
+                            f"{program.tasks[folder].root}, the trace starts {root.skill}")
+        return folder
+    if len(matching) != 1:
+        raise DataError(f"{trace.path}: the root step {shown} matches "
+                        f"{'no task' if not matching else 'several tasks'} of sketch "
+                        f"{program.name} (tasks: {', '.join(program.tasks) or 'none'})")
+    return matching[0]
+
+
+def source_path(path: Path) -> str | None:
+    """Where the file sits in the authors' repository, when its folder is one of theirs."""
+    folder = path.parent.name
+    if folder in ("ClearTable", "SetTable"):
+        return f"data/dishes/{folder}/{path.name}"
+    if re.fullmatch(r"Pyramid\d*", folder):
+        return f"data/pyramid/{folder}/{path.name}"
+    return None
+
+
+def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None = None) -> Converted:
+    """One trace as an hsl demonstration of ``program`` (raises DataError when it does not fit)."""
+    steps, notes = convert_steps(trace, program.signatures, program.enums, program.name)
+    task = choose_task(trace, steps, program)
+    if trace.act_mismatches:
+        notes["the robot executed other arguments than the skill step records (the steps "
+              "are kept)"] += trace.act_mismatches
+    n_actions = sum(1 for s in steps
+                    if s.op is not None and program.signatures[s.skill].callee(s.op).kind
+                    == "action")
+    text = tuple(f"{msg} ({n} step{'s' if n != 1 else ''})" for msg, n in sorted(notes.items()))
+    source: dict[str, Any] = {
+        "kind": SOURCE_KIND, "file": trace.path.name, "folder": trace.path.parent.name,
+        "sha256": trace.sha256, "repository": AUTHORS_REPOSITORY, "commit": AUTHORS_COMMIT,
+        "success": "not recorded; every published trace is one the authors trained on",
+    }
+    if source_path(trace.path):
+        source["path"] = source_path(trace.path)
+    if text:
+        source["notes"] = list(text)
+    outcome: dict[str, Any] = {"success": True, "steps": len(steps), "actions": n_actions}
+    if trace.wall_time is not None:
+        outcome["wall_time"] = trace.wall_time
+    header = Header(program=program.name, signatures=program.signatures,
+                    robot=program.robot or "", task=task, seed=None, outcome=outcome,
+                    versions=dict(versions or {}), teacher="hilmt-authors", source=source)
+    return Converted(header, steps, text)
+
+
+# ------------------------------------------------------------------------ importing many files
+
+BUNDLED_SKETCHES = Path(__file__).resolve().parent.parent.parent / "programs" / "hilmt"
+DEFAULT_SKETCHES = ("dishes.hsl", "pyramid.hsl")  # the enum variant is the default for dishes
+
+
+@dataclass(frozen=True)
+class FileResult:
+    """What became of one trace file."""
+
+    path: Path
+    status: str  # "imported" | "duplicate" | "failed"
+    output: Path | None = None
+    task: str | None = None
+    program: str | None = None
+    steps: int = 0
+    message: str = ""
+    notes: tuple[str, ...] = ()
+
+
+def find_traces(paths: Sequence[str | Path]) -> list[Path]:
+    """Every ``.pkl`` file under the given files and folders, in a stable order."""
+    from ..errors import UsageError
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_file():
+            found = [p]
+        elif p.is_dir():
+            found = sorted(f for f in p.rglob("*.pkl") if f.is_file())
+            if not found:
+                raise UsageError(f"{p}: no .pkl trace files in this folder")
+        else:
+            raise UsageError(f"{p}: no such file or folder")
+        out.extend(f for f in found if f not in out)
+    return out
+
+
+def existing_sources(folder: Path) -> tuple[dict[str, str], dict[str, SkillSig]]:
+    """sha256 -> file of the HIL-MT imports already in ``folder``, and their signatures."""
+    import json
+    shas: dict[str, str] = {}
+    sigs: dict[str, SkillSig] = {}
+    if not folder.is_dir():
+        return shas, sigs
+    from .format import SUFFIX, parse_header
+    for f in sorted(folder.glob(f"*{SUFFIX}")):
+        if f.name.startswith("."):
+            continue
+        try:
+            with f.open(encoding="utf-8") as fh:
+                header = parse_header(json.loads(fh.readline()), str(f))
+        except (OSError, ValueError, DataError):
+            continue  # not ours to judge here; `hsl learn` will say what is wrong with it
+        sigs.update(header.signatures)
+        if header.source.get("kind") == SOURCE_KIND and header.source.get("sha256"):
+            shas[str(header.source["sha256"])] = f.name
+    return shas, sigs
+
+
+def import_traces(paths: Sequence[str | Path], out: str | Path,
+                  program: Program | None = None, robot_dir: str | Path | None = None,
+                  ) -> list[FileResult]:
+    """Convert every trace under ``paths`` into a demonstration in ``out``.
+
+    A file that cannot be read or does not fit the sketch is reported and skipped; the others
+    are still imported.  Without ``program`` the bundled sketch whose root skill starts the
+    trace is used.  A trace already imported into ``out`` (same sha256) is not written again.
+    """
+    from ..check import check_file
+    from ..errors import UsageError
+    from .format import check_signatures, save
+    from .record import versions
+    out = Path(out)
+    files = find_traces(paths)
+    traces: list[Trace | FileResult] = []
+    for f in files:
+        try:
+            traces.append(read_trace(f))
+        except DataError as e:
+            traces.append(FileResult(f, "failed", message=e.message))
+    programs = [program] if program else [check_file(BUNDLED_SKETCHES / n, robot_dir)
+                                          for n in DEFAULT_SKETCHES
+                                          if (BUNDLED_SKETCHES / n).is_file()]
+    if not programs:
+        raise UsageError("the bundled HIL-MT sketches are not installed; pass --program FILE")
+
+    def pick(t: Trace) -> Program | None:
+        root = t.steps[0].name
+        for p in programs:
+            if any(task.root == root for task in p.tasks.values()):
+                return p
+        return programs[0] if program else None
+
+    chosen = {t.path: pick(t) for t in traces if isinstance(t, Trace)}
+    names = sorted({p.name for p in chosen.values() if p is not None})
+    if len(names) > 1:
+        raise UsageError(f"these traces belong to {len(names)} sketches ({', '.join(names)}); "
+                         "import each into a folder of its own, e.g. the dishes and the "
+                         "pyramid folders separately")
+    seen, old_sigs = existing_sources(out)
+    for p in {p.name: p for p in chosen.values() if p is not None}.values():
+        try:
+            check_signatures(Header(p.name, old_sigs, "", "", None), p.signatures, str(out))
+        except DataError as e:
+            raise UsageError(f"{out} already holds demonstrations of another sketch: "
+                             f"{e.message.split(': ', 2)[-1]}") from None
+    vers = versions()
+    results: list[FileResult] = []
+    for t in traces:
+        if isinstance(t, FileResult):
+            results.append(t)
+            continue
+        p = chosen[t.path]
+        if p is None:
+            results.append(FileResult(t.path, "failed", message=(
+                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
+                "--program FILE")))
+            continue
+        if t.sha256 in seen:
+            results.append(FileResult(t.path, "duplicate", program=p.name,
+                                      message=f"same bytes as {seen[t.sha256]}"))
+            continue
+        try:
+            c = convert(t, p, vers)
+        except DataError as e:
+            results.append(FileResult(t.path, "failed", program=p.name, message=e.message))
+            continue
+        dest = save(out, c.header, c.steps)
+        seen[t.sha256] = dest.name
+        results.append(FileResult(t.path, "imported", dest, c.header.task, p.name,
+                                  len(c.steps), notes=c.notes))
+    return results

@@ -1,0 +1,227 @@
+"""Step semantics of the call-stack machine (HIL-MT Fig. 2) on the toy robot."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from hsl.demos.format import Step
+from hsl.interp import run_episode
+
+MOVE_HOME = """
+task count = Top(2)
+
+skill Top(k: real) calls Home, Move {
+    Home()
+    let n = 0
+    while n < k {
+        Move(0.5)
+        n = n + 1
+    }
+}
+
+skill Home() calls Noop, Move {
+    Noop()
+    Move(0)
+    Noop()
+}
+"""
+
+
+def test_counters_prev_and_returns_follow_fig2(sketch, toy):
+    ep = run_episode(sketch(MOVE_HOME), "count", toy, seed=0)
+    assert ep.error is None and ep.success
+    assert ep.steps == [
+        Step("Top", (2.0,), 0, None, (), "Home", (), 0),
+        Step("Home", (), 0, None, (), "Noop", (), 1),
+        Step("Home", (), 1, "Noop", (), "Move", (0.0,), 1),
+        Step("Home", (), 2, "Move", (0.0,), "Noop", (), 1),
+        Step("Home", (), 3, "Noop", (), None, (), 1),
+        Step("Top", (2.0,), 1, "Home", (), "Move", (0.5,), 0),
+        Step("Top", (2.0,), 2, "Move", (0.5,), "Move", (0.5,), 0),
+        Step("Top", (2.0,), 3, "Move", (1.0,), None, (), 0),
+    ]
+    assert ep.n_steps == 8 and ep.n_actions == 5
+
+
+def test_calls_inside_expressions_are_steps_in_order(sketch, toy):
+    prog = sketch("""
+task count = A()
+skill A() calls B, Move {
+    let y = B(1) + B(2) * B(3)
+    if y == 7 and B(4) == 4 { Move(0.25) }
+}
+skill B(v: real) -> (v: real) { return v }
+""")
+    ep = run_episode(prog, "count", toy)
+    top = [(s.cnt, s.op, s.op_args) for s in ep.steps if s.skill == "A"]
+    assert top == [(0, "B", (1.0,)), (1, "B", (2.0,)), (2, "B", (3.0,)), (3, "B", (4.0,)),
+                   (4, "Move", (0.25,)), (5, None, ())]
+
+
+def test_while_condition_call_is_reevaluated_and_ends_loop(sketch, toy):
+    prog = sketch("""
+task count = A()
+skill A() calls Below {
+    let n = 0
+    while Below(n, 3) { n = n + 1 }
+}
+skill Below(n: real, k: real) -> (ok: real) { return n < k }
+""")
+    ep = run_episode(prog, "count", toy)
+    calls = [s.op_args for s in ep.steps if s.skill == "A" and s.op]
+    assert calls == [(0.0, 3.0), (1.0, 3.0), (2.0, 3.0), (3.0, 3.0)]
+
+
+def test_destructuring_and_enum_returns(sketch, toy):
+    prog = sketch("""
+task reach = A()
+skill A() -> (s: Side) calls Look, Sense {
+    let (x, _) = Sense()
+    let s = Look()
+    if s == left { return right }
+    return s
+}
+""")
+    ep = run_episode(prog, "reach", toy, seed=1)
+    assert ep.returned == ("right",)
+    assert ep.steps[-1] == Step("A", (), 2, "Look", ("right",), None, ("right",), 0)
+
+
+DEEP = """
+task count = Down(DEPTH)
+skill Down(n: real) calls Down, Noop {
+    if n > 0 { Down(n - 1) } else { Noop() }
+}
+"""
+
+
+def test_deep_recursion_never_touches_python_recursion_limit(sketch, toy):
+    depth = sys.getrecursionlimit() * 20
+    prog = sketch(DEEP.replace("DEPTH", str(depth)))
+    ep = run_episode(prog, "count", toy, trace=False, max_depth=depth + 5, max_steps=10**7)
+    assert ep.error is None, ep.error and ep.error.render()
+    assert ep.n_steps == 2 * (depth + 1) and ep.n_actions == 1
+
+
+def test_depth_limit_is_a_clear_error(sketch, toy):
+    ep = run_episode(sketch(DEEP.replace("DEPTH", "1000")), "count", toy, max_depth=50)
+    assert not ep.success
+    assert "call depth limit of 50" in ep.error.message
+    assert len(ep.error.stack) == 50
+    assert "--max-depth" in ep.error.render()
+
+
+def test_step_budget_ends_an_endless_loop(sketch, toy):
+    prog = sketch("task count = A()\nskill A() calls Noop {\n while true { Noop() }\n}")
+    ep = run_episode(prog, "count", toy, max_steps=100)
+    assert "step budget of 100" in ep.error.message
+    assert ep.n_steps == 101
+
+
+def test_division_by_zero_reports_hsl_line_and_stack(sketch, toy):
+    prog = sketch("""
+task count = A(0)
+skill A(z: real) calls B {
+    B(z)
+}
+skill B(z: real) calls Noop {
+    Noop()
+    let q = 1 / z
+}
+""")
+    ep = run_episode(prog, "count", toy)
+    text = ep.error.render()
+    assert ep.error.message == "division by zero"
+    assert [(e.skill, e.line) for e in ep.error.stack] == [("A", 5), ("B", 9)]
+    assert "t.hsl:9: error: division by zero" in text
+    assert "in B(0)" in text and "Traceback" not in text
+
+
+def test_action_argument_out_of_range(sketch, toy):
+    prog = sketch("task count = A()\nskill A() calls Move {\n    Move(2 m)\n}")
+    ep = run_episode(prog, "count", toy)
+    assert "Move: argument 'dx' = 200cm is out of range [-100cm, 100cm]" in ep.error.message
+    assert ep.error.stack[-1].line == 4
+
+
+def test_hole_without_body_says_how_to_fill_it(sketch, toy):
+    prog = sketch("task reach = A()\nskill A() calls Step { Step() }\nskill Step() ?")
+    ep = run_episode(prog, "reach", toy)
+    assert ep.error.message == "Step has no body"
+    assert "--teacher oracle or --policy FILE" in ep.error.render()
+
+
+class _Scripted:
+    """A body that plays back fixed operations, as a teacher or learned model would."""
+
+    def __init__(self, ops):
+        self.ops, self.seen = ops, []
+
+    def start(self, args):
+        self.seen.append(("start", args))
+        return self
+
+    def step(self, cnt, prev, ret):
+        self.seen.append((cnt, prev, ret))
+        return self.ops[cnt]
+
+
+class _Policy:
+    def __init__(self, bodies):
+        self.bodies = bodies
+
+    def body(self, name):
+        return self.bodies.get(name)
+
+
+HOLE = "task reach = A()\nskill A() calls Step { Step(1) }\n" \
+       "skill Step(g: real) -> (x: real) calls Move, Sense ?"
+
+
+def test_non_coded_bodies_see_exactly_the_fig2_inputs(sketch, toy):
+    body = _Scripted([("Move", (0.5,)), ("Sense", ()), (None, (7,))])
+    ep = run_episode(sketch(HOLE), "reach", toy, seed=0, policy=_Policy({"Step": body}))
+    assert ep.error is None
+    assert body.seen[0] == ("start", (1.0,))
+    assert body.seen[1:] == [(0, None, ()), (1, "Move", (0.5,)), (2, "Sense", (0.5, toy.goal))]
+    ret = [s for s in ep.steps if s.skill == "Step" and s.op is None]
+    assert ret[0].op_args == (7.0,) and isinstance(ret[0].op_args[0], float)
+    assert ep.kinds["Step"] == "learned" and ep.kinds["A"] == "coded"
+
+
+def test_pre_executed_teacher_op_is_recorded_not_repeated(sketch, toy):
+    body = _Scripted([("Move", (0.3,), (42.0,)), (None, (1.0,))])
+    ep = run_episode(sketch(HOLE), "reach", toy, policy=_Policy({"Step": body}))
+    assert toy.x == 0.0  # the robot was not moved by the interpreter
+    assert ep.steps[1].op == "Move" and ep.steps[2].ret == (42.0,)
+
+
+@pytest.mark.parametrize("ops, message", [
+    ([("Look", ())], "chose Look, which is not in its 'calls' list"),
+    ([("Move", (1, 2))], "argument of Move: expected 1 values, got 2"),
+    ([("Move", ("far",))], "'dx' must be a number"),
+    ([(None, ())], "Step returned: expected 1 values, got 0"),
+    (["junk"], "not an operation"),
+])
+def test_bad_operations_from_models_are_runtime_errors(sketch, toy, ops, message):
+    ep = run_episode(sketch(HOLE), "reach", toy, policy=_Policy({"Step": _Scripted(ops)}))
+    assert message in ep.error.message
+    assert ep.error.stack[-1].skill == "Step [learned]"
+
+
+def test_teacher_fills_holes_and_same_seed_gives_same_trace(toy):
+    from hsl.check import check_file
+    prog = check_file("programs/examples/reach.hsl")
+    a = run_episode(prog, "reach", toy, seed=5, teacher="oracle", teacher_options={"error": 0.01})
+    b = run_episode(prog, "reach", toy, seed=5, teacher="oracle", teacher_options={"error": 0.01})
+    c = run_episode(prog, "reach", toy, seed=6, teacher="oracle", teacher_options={"error": 0.01})
+    assert a.steps == b.steps and a.steps != c.steps
+    assert a.kinds["Step"] == "teacher"
+
+
+def test_unknown_task_is_a_usage_error(sketch, toy):
+    from hsl.errors import UsageError
+    with pytest.raises(UsageError, match="no task 'cuont'; did you mean 'count'"):
+        run_episode(sketch(MOVE_HOME), "cuont", toy)
