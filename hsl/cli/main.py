@@ -51,6 +51,8 @@ def use_color(args) -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..render import ensure_headless_gl
+    ensure_headless_gl()  # before any robot imports mujoco
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
@@ -66,6 +68,13 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except Exception as e:  # a bug in hsl, not in the user's input
+        if os.environ.get("HSL_DEBUG"):
+            raise
+        print(f"hsl: internal error: {type(e).__name__}: {e}\n"
+              "hsl: this is a bug in hsl; rerun with HSL_DEBUG=1 for the Python traceback",
+              file=sys.stderr)
+        return 70
 
 
 if __name__ == "__main__":

@@ -94,6 +94,7 @@ def run(args) -> int:
         recorder = Recorder(robot, Path(args.render))
     bar = Progress(args.episodes, "episodes", enabled=None if args.episodes > 1 else False)
     successes = failures = 0
+    i = 0
     try:
         for i in range(args.episodes):
             seed = args.seed + i
@@ -126,6 +127,12 @@ def run(args) -> int:
             if ep.error is not None:
                 print(ep.error.render(), file=sys.stderr)
             bar.update(note=f"{successes} ok")
+    except KeyboardInterrupt:
+        bar.close()
+        kept = f"; the {i} finished before it are saved in {args.trace}" if args.trace else ""
+        print(f"hsl: interrupted during episode {i + 1}: its trace was not saved{kept}",
+              file=sys.stderr)
+        return 130
     finally:
         bar.close()
         robot.close()
