@@ -116,20 +116,13 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
             scope.names[name.text] = t or REAL
         return False
     if isinstance(stmt, A.Assign):
-        target = stmt.target.text
-        t = scope.lookup(target)
-        vt = _expr(ctx, stmt.value, scope)
-        if t is None:
-            hint = did_you_mean(target, scope.visible()) or f"declare it with 'let {target} = ...'"
-            sink.error(stmt.target.span, f"assignment to undeclared variable '{target}'",
-                       "unknown-name", hint)
-        elif scope.is_param(target):
-            sink.error(stmt.target.span, f"cannot assign to parameter '{target}'", "assign-param",
-                       "a skill's arguments are fixed for its whole execution (HIL-MT Fig. 2); "
-                       "copy it into a 'let' variable")
-        elif vt is not None and vt != t:
-            sink.error(stmt.value.span, f"'{target}' holds {show_type(t)}, "
-                       f"cannot assign {show_type(vt)}", "type")
+        _assign_to(ctx, scope, stmt.target, _expr(ctx, stmt.value, scope), stmt.value.span)
+        return False
+    if isinstance(stmt, A.AssignTuple):
+        types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
+        for name, vt in zip(stmt.targets, types):
+            if name.text != "_":
+                _assign_to(ctx, scope, name, vt, stmt.value.span)
         return False
     if isinstance(stmt, A.If):
         all_end = True
@@ -172,6 +165,22 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
         _call(ctx, stmt.call, scope)
         return False
     raise AssertionError(type(stmt))  # pragma: no cover
+
+
+def _assign_to(ctx: BodyContext, scope: Scope, name: A.Name, vt: str | None, vspan: Span) -> None:
+    sink, target = ctx.sink, name.text
+    t = scope.lookup(target)
+    if t is None:
+        hint = did_you_mean(target, scope.visible()) or f"declare it with 'let {target} = ...'"
+        sink.error(name.span, f"assignment to undeclared variable '{target}'",
+                   "unknown-name", hint)
+    elif scope.is_param(target):
+        sink.error(name.span, f"cannot assign to parameter '{target}'", "assign-param",
+                   "a skill's arguments are fixed for its whole execution (HIL-MT Fig. 2); "
+                   "copy it into a 'let' variable")
+    elif vt is not None and vt != t:
+        sink.error(vspan, f"'{target}' holds {show_type(t)}, cannot assign {show_type(vt)}",
+                   "type")
 
 
 def _condition(ctx: BodyContext, cond, scope: Scope) -> None:

@@ -13,6 +13,7 @@ from ..syntax import ast as A
 from ..syntax.parser import decode, parse
 from ..units import SUFFIXES, si_unit
 from .body import BodyContext, check_body, show_type
+from .learnable import check_learnable
 from .program import Program, SkillInfo, Task
 
 FAMILIES = {"linear": None, "quadratic": None, "table": None, "poly": (1, 6)}
@@ -279,6 +280,7 @@ def analyze(text: str, path: str = "<string>",
         skills[name] = SkillInfo(sig, s, tols)
         if not s.is_hole:
             check_body(BodyContext(sink, enums, callables, sig), s, s.body)
+            check_learnable(sink, s)
 
     tasks: dict[str, Task] = {}
     for t in module.tasks:

@@ -107,6 +107,12 @@ class _Emitter:
                 self.emit(indent, f"{self.bind(s.targets[0].text)} = {value}")
         elif isinstance(s, A.Assign):
             self.emit(indent, f"{self.lookup(s.target.text)} = {self.expr(s.value)}")
+        elif isinstance(s, A.AssignTuple):
+            tmp = self.fresh("t")
+            self.emit(indent, f"{tmp} = (yield {self.call(s.value)})")
+            for i, t in enumerate(s.targets):
+                if t.text != "_":
+                    self.emit(indent, f"{self.lookup(t.text)} = {tmp}[{i}]")
         elif isinstance(s, A.If):
             for i, (cond, body) in enumerate(s.branches):
                 self.hsl_line = cond.span.line

@@ -95,6 +95,15 @@ class Assign:
 
 
 @dataclass(frozen=True, slots=True)
+class AssignTuple:
+    """``a, b = Call(...)``: destructuring into variables declared before."""
+
+    targets: tuple[Name, ...]
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class Block:
     stmts: tuple["Stmt", ...]
     span: Span
@@ -136,7 +145,7 @@ class CallStmt:
     span: Span
 
 
-Stmt = Union[Let, Assign, If, While, Break, Continue, Return, CallStmt]
+Stmt = Union[Let, Assign, AssignTuple, If, While, Break, Continue, Return, CallStmt]
 
 
 # ------------------------------------------------------------------------ declarations

@@ -9,7 +9,7 @@ from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedEOF, Unexpec
     UnexpectedToken
 from lark.visitors import Transformer_NonRecursive, VisitError
 
-from ..errors import Diagnostic, HslSyntaxError, Span
+from ..errors import Diagnostic, HslSyntaxError, Span, did_you_mean
 from ..units import SUFFIXES, to_si
 from . import ast as A
 
@@ -37,8 +37,9 @@ def _name(tok: Token) -> A.Name:
 
 
 class _TooDeep(Exception):
-    def __init__(self, span: Span):
+    def __init__(self, span: Span, message: str):
         self.span = span
+        self.message = message
 
 
 _QUANTITY = re.compile(r"^(.*?)[ \t]*([a-z]+)$")
@@ -51,10 +52,12 @@ class _Builder(Transformer_NonRecursive):
         super().__init__()
         self.depth: dict[int, int] = {}
 
-    def _d(self, node, *children) -> object:
+    def _d(self, node, *children, chain: bool = False) -> object:
         d = 1 + max((self.depth.get(id(c), 0) for c in children if c is not None), default=0)
         if d > MAX_NESTING:
-            raise _TooDeep(node.span)
+            # A long flat `a + b + ...` is deep only inside; say what the person wrote.
+            raise _TooDeep(node.span, f"more than {MAX_NESTING} operators in one expression"
+                           if chain else f"nested more than {MAX_NESTING} levels deep")
         self.depth[id(node)] = d
         return node
 
@@ -89,7 +92,9 @@ class _Builder(Transformer_NonRecursive):
         node = ch[0]
         for i in range(1, len(ch), 2):
             op, right = ch[i], ch[i + 1]
-            node = self._d(A.Binary(str(op), node, right, node.span.to(right.span)), node, right)
+            chain = self.depth.get(id(node), 0) >= self.depth.get(id(right), 0)
+            node = self._d(A.Binary(str(op), node, right, node.span.to(right.span)), node, right,
+                           chain=chain)
         return node
 
     def call(self, ch):
@@ -119,6 +124,11 @@ class _Builder(Transformer_NonRecursive):
     def assign_stmt(self, ch):
         name, value = ch
         return self._d(A.Assign(_name(name), value, _span(name).to(value.span)), value)
+
+    def assign_tuple(self, ch):
+        *names, value = ch
+        targets = tuple(_name(n) for n in names)
+        return self._d(A.AssignTuple(targets, value, targets[0].span.to(value.span)), value)
 
     def block(self, ch):
         stmts = tuple(s for s in ch if s is not None)
@@ -338,12 +348,13 @@ def _bracket_problem(text: str) -> tuple[Span, str, str | None] | None:
                     context = ""
             elif ch in _CLOSERS:
                 if not stack:
-                    return (Span.point(line, col), f"unmatched '{ch}'", None)
+                    return (Span.point(line, col), f"unmatched '{ch}'",
+                            "nothing is open here for it to close")
                 opener, l0, c0, what = stack.pop()
                 if opener != _CLOSERS[ch]:
                     return (Span.point(line, col),
-                            f"'{ch}' does not match {what} opened at {l0}:{c0}",
-                            f"expected '{_OPENERS[opener]}' here")
+                            f"missing '{_OPENERS[opener]}' to close {what} opened at {l0}:{c0}",
+                            f"close it before this '{ch}'")
         if ch == "\n":
             line, col = line + 1, 1
         else:
@@ -355,6 +366,23 @@ def _bracket_problem(text: str) -> tuple[Span, str, str | None] | None:
         label = what if what.startswith("'") else what
         return (Span.point(l0, c0, len(what) if not what.startswith("'") else 1),
                 f"missing '{close}' to close {label} opened at {l0}:{c0}", None)
+    return None
+
+
+_RESERVED = {"let", "if", "elif", "else", "while", "break", "continue", "return", "and", "or",
+             "not", "true", "false"}
+
+
+def _unknown_unit(text: str, tok: Token) -> Token | None:
+    """The name in `5 furlongs` when that is what broke the parse (a number, then a name)."""
+    try:
+        toks = list(_lark().lex(text[:tok.end_pos or tok.start_pos]))
+    except UnexpectedInput:
+        return None
+    for j in (len(toks) - 1, len(toks) - 2):
+        if j >= 1 and toks[j].type == "NAME" and toks[j - 1].type == "NUMBER" \
+                and toks[j].line == toks[j - 1].line:
+            return toks[j]
     return None
 
 
@@ -377,6 +405,12 @@ def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
             hint = "hsl has no strings: enum members are plain names"
         elif ch == "[" or ch == "]":
             hint = "hsl has no lists: pass values as separate arguments"
+        elif ch in "&|!":
+            hint = "use 'and', 'or', 'not'"
+        elif ch == "\ufeff":
+            hint = "a byte order mark is allowed only at the start of the file"
+        elif ch.isalpha():
+            hint = "names are ASCII letters, digits and '_'"
         return Diagnostic(path, Span.point(e.line, e.column), "error", msg, "syntax", hint)
     if isinstance(e, UnexpectedToken):
         tok = e.token
@@ -389,15 +423,23 @@ def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
             span = Span.point(len(lines), len(lines[-1]) + 1)
             return Diagnostic(path, span, "error",
                               "unexpected end of file" + _expected(e.expected), "syntax")
+        prob = _bracket_problem(text)
+        if prob and (prob[0].line, prob[0].col) <= (tok.line, tok.column):
+            span, msg, hint = prob
+            return Diagnostic(path, span, "error", msg, "syntax", hint)
+        unit = _unknown_unit(text, tok)
+        if unit is not None:
+            return Diagnostic(path, _span(unit), "error", f"unknown unit '{unit}'", "syntax",
+                              did_you_mean(str(unit), SUFFIXES) or
+                              "units: " + ", ".join(SUFFIXES))
         msg = f"unexpected {_describe_token(tok)}" + _expected(e.expected)
-        if tok.type == "NAME" and "ASSIGN" in str(e.expected):
-            hint = None
-        if str(tok) in ("=",) and "COMP_OP" in e.expected:
+        if str(tok) == "=" and "COMP_OP" in e.expected:
             hint = "use '==' to compare"
-        if str(tok) in ("&&", "||", "!"):
-            hint = "use 'and', 'or', 'not'"
-        span = _span(tok)
-        return Diagnostic(path, span, "error", msg, "syntax", hint)
+        elif str(tok) == "|" and "OR" in e.expected:
+            hint = "use 'or'"
+        elif str(tok) in _RESERVED:
+            hint = f"'{tok}' is a reserved word"
+        return Diagnostic(path, _span(tok), "error", msg, "syntax", hint)
     if isinstance(e, UnexpectedEOF):
         lines = text.splitlines() or [""]
         return Diagnostic(path, Span.point(len(lines), len(lines[-1]) + 1), "error",
@@ -449,7 +491,7 @@ def parse(text: str, path: str = "<string>") -> A.Module:
         if not isinstance(e, _TooDeep):
             raise
         raise HslSyntaxError("too deep", [Diagnostic(
-            path, e.span, "error", f"nested more than {MAX_NESTING} levels deep", "syntax",
+            path, e.span, "error", e.message, "syntax",
             "split the expression or block with 'let' or a sub-skill")]) from None
     return A.Module(path, tuple(items))
 

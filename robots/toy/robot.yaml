@@ -9,8 +9,8 @@ enums:
   Side: [left, right]
 actions:
   Move:
-    doc: move the cart by dx (at most 1 m per call)
-    args: [{name: dx, unit: m, min: -1, max: 1}]
+    doc: move the cart by dx (at most 10 m per call)
+    args: [{name: dx, unit: m, min: -10, max: 10}]
     returns: [{name: x, unit: m}]
   Sense:
     doc: where the cart and the goal are

@@ -62,7 +62,7 @@ class ToyRobot:
 
 
 class _StepToGoal:
-    """Oracle for a hole `Step(x, goal) -> (x)` : one Move of the whole way (capped)."""
+    """Oracle for the hole `Step(x, goal) -> (x, goal)`: Move the whole way, then Sense."""
 
     def __init__(self, robot, rng, error):
         self.robot, self.rng, self.error = robot, rng, error
@@ -72,11 +72,13 @@ class _StepToGoal:
 
     def step(self, cnt, prev, ret):
         if cnt == 0:
-            dx = float(np.clip(self.robot.goal - self.robot.x, -1, 1))
+            dx = float(np.clip(self.robot.goal - self.robot.x, -10, 10))
             if self.error:
                 dx += float(self.rng.normal(0, self.error))
             return ("Move", (dx,))
-        return (None, (ret[0],))
+        if cnt == 1:
+            return ("Sense", ())
+        return (None, ret)
 
 
 class ToyOracle:

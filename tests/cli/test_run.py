@@ -47,6 +47,8 @@ def test_trace_show_prints_table_ii_with_units(tmp_path, capsys):
     capsys.readouterr()
     assert main(["trace", "show", str(path), "--skill", "Step"]) == 0
     out = capsys.readouterr().out
-    assert "Active skill (arguments) | Step | Prev. callee (returns) | Operation (arguments)" in out
+    header = [c.strip() for c in out.splitlines()[2].split("|")]
+    assert header == ["Active skill (arguments)", "Step", "Prev. callee (returns)",
+                      "Operation (arguments)"]
     assert "Step(0cm, " in out and "| Move(" in out and "return (" in out
     assert "Reach(" not in out.split("\n", 3)[3]

@@ -140,9 +140,9 @@ skill B(z: real) calls Noop {
 
 
 def test_action_argument_out_of_range(sketch, toy):
-    prog = sketch("task count = A()\nskill A() calls Move {\n    Move(2 m)\n}")
+    prog = sketch("task count = A()\nskill A() calls Move {\n    Move(20 m)\n}")
     ep = run_episode(prog, "count", toy)
-    assert "Move: argument 'dx' = 200cm is out of range [-100cm, 100cm]" in ep.error.message
+    assert "Move: argument 'dx' = 2000cm is out of range [-1000cm, 1000cm]" in ep.error.message
     assert ep.error.stack[-1].line == 4
 
 
@@ -178,6 +178,7 @@ class _Policy:
 
 HOLE = "task reach = A()\nskill A() calls Step { Step(1) }\n" \
        "skill Step(g: real) -> (x: real) calls Move, Sense ?"
+
 
 
 def test_non_coded_bodies_see_exactly_the_fig2_inputs(sketch, toy):
