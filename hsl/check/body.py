@@ -12,6 +12,7 @@ ARITH = {"+", "-", "*", "/", "%"}
 ORDER = {"<", "<=", ">", ">="}
 EQUALITY = {"==", "!="}
 LOGIC = {"and", "or"}
+MAX_LOOP_NESTING = 16  # generated code runs on CPython, which allows 20 nested loops
 
 
 @dataclass
@@ -136,6 +137,9 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
         return all_end
     if isinstance(stmt, A.While):
         _condition(ctx, stmt.cond, scope)
+        if ctx.loop_depth == MAX_LOOP_NESTING:
+            sink.error(stmt.span, f"loops nested more than {MAX_LOOP_NESTING} deep",
+                       "too-deep", "move the inner loops into a sub-skill")
         ctx.loop_depth += 1
         _block(ctx, stmt.body, Scope(parent=scope))
         ctx.loop_depth -= 1
@@ -186,8 +190,9 @@ def _assign_to(ctx: BodyContext, scope: Scope, name: A.Name, vt: str | None, vsp
 def _condition(ctx: BodyContext, cond, scope: Scope) -> None:
     t = _expr(ctx, cond, scope)
     if t is not None and t != REAL:
+        member = ctx.enums[t][0] if ctx.enums.get(t) else "..."
         ctx.sink.error(cond.span, f"a condition must be a number, got {show_type(t)}", "type",
-                       "compare it, e.g. 'd == plate'")
+                       f"compare it with a member, e.g. '... == {member}'")
 
 
 def _call(ctx: BodyContext, call: A.Call, scope: Scope) -> CalleeSig | None:
@@ -209,7 +214,7 @@ def _call(ctx: BodyContext, call: A.Call, scope: Scope) -> CalleeSig | None:
     if len(call.args) != len(sig.params):
         params = ", ".join(f"{f.name}: {f.type}" for f in sig.params)
         ctx.sink.error(call.span, f"{name} takes {len(sig.params)} argument"
-                       f"{'s' if len(sig.params) != 1 else ''} ({params}), "
+                       f"{'s' if len(sig.params) != 1 else ''}{f' ({params})' if params else ''}, "
                        f"given {len(call.args)}", "arity")
         for a in call.args:
             _expr(ctx, a, scope)

@@ -86,7 +86,7 @@ def _fields(sink: DiagnosticSink, params: tuple[A.Param, ...], enums, what: str)
         if typ != REAL and typ not in enums:
             sink.error(p.type.span, f"unknown type '{typ}'", "unknown-type",
                        did_you_mean(typ, set(enums) | {REAL}) or
-                       f"types: real, {', '.join(sorted(enums))}" if enums else None)
+                       f"types: {', '.join([REAL, *sorted(enums)])}")
             typ = REAL
         unit = ""
         if p.unit is not None:
@@ -279,16 +279,20 @@ def analyze(text: str, path: str = "<string>",
             tols[target] = tuple(values)
         skills[name] = SkillInfo(sig, s, tols)
         if not s.is_hole:
+            errors_before = sum(d.severity == "error" for d in sink.items)
             check_body(BodyContext(sink, enums, callables, sig), s, s.body)
-            check_learnable(sink, s)
+            if sum(d.severity == "error" for d in sink.items) == errors_before:
+                check_learnable(sink, s)  # only meaningful for a body that is otherwise right
 
     tasks: dict[str, Task] = {}
+    task_decls: dict[str, A.TaskDecl] = {}  # every task seen, also those with errors
     for t in module.tasks:
         tname = t.name.text
-        if tname in tasks:
+        if tname in task_decls:
             sink.error(t.name.span, f"task {tname} is already defined at "
-                       f"{tasks[tname].decl.span}", "duplicate")
+                       f"{task_decls[tname].span}", "duplicate")
             continue
+        task_decls[tname] = t
         if manifest and manifest.tasks and tname not in manifest.tasks:
             sink.error(t.name.span, f"robot {manifest.name} has no task '{tname}'",
                        "unknown-task", did_you_mean(tname, manifest.tasks) or
@@ -334,7 +338,10 @@ def check_source(text: str, path: str = "<string>",
     program, diags = analyze(text, path, robot_dir)
     if program is None:
         errors = [d for d in diags if d.severity == "error"]
-        err = HslCheckError(f"{len(errors)} error{'s' if len(errors) != 1 else ''} in {path}",
+        # The message names the first error, so that str(e) alone says what is wrong.
+        more = f" (and {len(errors) - 1} more error{'s' if len(errors) != 2 else ''})" \
+            if len(errors) > 1 else ""
+        err = HslCheckError(f"{errors[0].path}:{errors[0].span}: {errors[0].message}{more}",
                             diags)
         err.sources = {path: text}
         raise err

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import functools
+import math
 import re
 
-from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, \
-    UnexpectedToken
-from lark.visitors import Transformer_NonRecursive, VisitError
+from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, \
+    UnexpectedInput, UnexpectedToken
 
 from ..errors import Diagnostic, HslSyntaxError, Span, did_you_mean
 from ..units import SUFFIXES, to_si
@@ -19,57 +19,37 @@ MAX_BYTES = 16 * 1024 * 1024
 
 @functools.cache
 def _lark() -> Lark:
-    return Lark.open("../grammar.lark", rel_to=__file__, parser="lalr",
-                     propagate_positions=True, maybe_placeholders=True, cache=False)
+    # The AST is built during the parse (the transformer runs at each LALR reduction), with
+    # positions taken from tokens: no parse tree, no propagated positions.  This is several
+    # times faster; the builder keeps no state, so the one parser is safe to share.
+    return Lark.open("../grammar.lark", rel_to=__file__, parser="lalr", lexer="contextual",
+                     transformer=_Builder(), maybe_placeholders=True, cache=False)
 
 
-def _span(meta_or_tok) -> Span:
-    m = meta_or_tok
-    if isinstance(m, Token):
-        return Span(m.line, m.column, m.end_line or m.line, m.end_column or m.column + len(m))
-    if getattr(m, "empty", False):
-        return Span(0, 0, 0, 0)
-    return Span(m.line, m.column, m.end_line, m.end_column)
+def _span(tok: Token) -> Span:
+    return Span(tok.line, tok.column, tok.end_line or tok.line,
+                tok.end_column or tok.column + len(tok))
 
 
 def _name(tok: Token) -> A.Name:
     return A.Name(str(tok), _span(tok))
 
 
-class _TooDeep(Exception):
-    def __init__(self, span: Span, message: str):
-        self.span = span
-        self.message = message
-
-
 _QUANTITY = re.compile(r"^(.*?)[ \t]*([a-z]+)$")
 
 
-class _Builder(Transformer_NonRecursive):
-    """Parse tree -> AST, bottom-up without recursion, tracking nesting depth."""
-
-    def __init__(self):
-        super().__init__()
-        self.depth: dict[int, int] = {}
-
-    def _d(self, node, *children, chain: bool = False) -> object:
-        d = 1 + max((self.depth.get(id(c), 0) for c in children if c is not None), default=0)
-        if d > MAX_NESTING:
-            # A long flat `a + b + ...` is deep only inside; say what the person wrote.
-            raise _TooDeep(node.span, f"more than {MAX_NESTING} operators in one expression"
-                           if chain else f"nested more than {MAX_NESTING} levels deep")
-        self.depth[id(node)] = d
-        return node
+class _Builder(Transformer):
+    """Parse-tree rules -> AST nodes, called bottom-up by the LALR parser (no recursion)."""
 
     # -- expressions
     def number(self, ch):
         (tok,) = ch
-        return A.Num(float(tok), str(tok), _span(tok))
+        return A.Num(_finite(tok, float(tok)), str(tok), _span(tok))
 
     def quantity(self, ch):
         (tok,) = ch
         num, unit = _QUANTITY.match(str(tok)).groups()
-        return A.Num(to_si(float(num), unit), f"{num} {unit}", _span(tok))
+        return A.Num(_finite(tok, to_si(float(num), unit)), f"{num} {unit}", _span(tok))
 
     def true(self, ch):
         return A.Bool(True, _span(ch[0]))
@@ -86,27 +66,23 @@ class _Builder(Transformer_NonRecursive):
 
     def unary(self, ch):
         op, operand = ch
-        return self._d(A.Unary(str(op), operand, _span(op).to(operand.span)), operand)
+        return A.Unary(str(op), operand, _span(op).to(operand.span))
 
     def chain(self, ch):
         node = ch[0]
         for i in range(1, len(ch), 2):
             op, right = ch[i], ch[i + 1]
-            chain = self.depth.get(id(node), 0) >= self.depth.get(id(right), 0)
-            node = self._d(A.Binary(str(op), node, right, node.span.to(right.span)), node, right,
-                           chain=chain)
+            node = A.Binary(str(op), node, right, node.span.to(right.span))
         return node
 
     def call(self, ch):
-        name, args = ch
-        args = tuple(args or ())
-        # The span runs to the closing parenthesis, which the last child may not reach.
-        node = A.Call(_name(name), args, Span(name.line, name.column, *self._end))
-        return self._d(node, *args)
+        name, args, close = ch
+        # The span runs to the closing parenthesis, which the last argument may not reach.
+        return A.Call(_name(name), tuple(args or ()), _span(name).to(_span(close)))
 
     def tuple(self, ch):
         items = tuple(ch)
-        return self._d(A.Tuple(items, items[0].span.to(items[-1].span)), *items)
+        return A.Tuple(items, items[0].span.to(items[-1].span))
 
     def expr_list(self, ch):
         return list(ch)
@@ -114,25 +90,26 @@ class _Builder(Transformer_NonRecursive):
     # -- statements
     def let_stmt(self, ch):
         name, value = ch
-        return self._d(A.Let((_name(name),), value, _span(name).to(value.span)), value)
+        return A.Let((_name(name),), value, _span(name).to(value.span))
 
     def let_tuple(self, ch):
         *names, value = ch
         targets = tuple(_name(n) for n in names)
-        return self._d(A.Let(targets, value, targets[0].span.to(value.span), True), value)
+        return A.Let(targets, value, targets[0].span.to(value.span), True)
 
     def assign_stmt(self, ch):
         name, value = ch
-        return self._d(A.Assign(_name(name), value, _span(name).to(value.span)), value)
+        return A.Assign(_name(name), value, _span(name).to(value.span))
 
     def assign_tuple(self, ch):
         *names, value = ch
         targets = tuple(_name(n) for n in names)
-        return self._d(A.AssignTuple(targets, value, targets[0].span.to(value.span)), value)
+        return A.AssignTuple(targets, value, targets[0].span.to(value.span))
 
     def block(self, ch):
-        stmts = tuple(s for s in ch if s is not None)
-        return self._d(A.Block(stmts, self._blockspan), *stmts)
+        opening, *stmts, closing = ch
+        return A.Block(tuple(s for s in stmts if s is not None),
+                       _span(opening).to(_span(closing)))
 
     def empty_stmt(self, ch):
         return None
@@ -141,10 +118,7 @@ class _Builder(Transformer_NonRecursive):
         cond, then, *rest = ch
         orelse = rest.pop() if rest and (rest[-1] is None or isinstance(rest[-1], A.Block)) \
             else None
-        branches = ((cond, then),) + tuple(rest)
-        node = A.If(branches, orelse, cond.span)
-        parts = [x for b in branches for x in b] + [orelse]
-        return self._d(node, *parts)
+        return A.If(((cond, then),) + tuple(rest), orelse, cond.span)
 
     def elif_part(self, ch):
         return (ch[0], ch[1])
@@ -154,13 +128,13 @@ class _Builder(Transformer_NonRecursive):
 
     def while_stmt(self, ch):
         cond, body = ch
-        return self._d(A.While(cond, body, cond.span), cond, body)
+        return A.While(cond, body, cond.span)
 
     def break_stmt(self, ch):
-        return A.Break(self._kwspan)
+        return A.Break(_span(ch[0]))
 
     def continue_stmt(self, ch):
-        return A.Continue(self._kwspan)
+        return A.Continue(_span(ch[0]))
 
     def return_none(self, ch):
         return A.Return((), _span(ch[0]))
@@ -172,11 +146,11 @@ class _Builder(Transformer_NonRecursive):
         kw, values = ch
         if len(values) == 1 and isinstance(values[0], A.Tuple):
             values = list(values[0].items)
-        return self._d(A.Return(tuple(values), _span(kw).to(values[-1].span)), *values)
+        return A.Return(tuple(values), _span(kw).to(values[-1].span))
 
     def call_stmt(self, ch):
         (call,) = ch
-        return self._d(A.CallStmt(call, call.span), call)
+        return A.CallStmt(call, call.span)
 
     # -- declarations
     def robot_decl(self, ch):
@@ -190,9 +164,8 @@ class _Builder(Transformer_NonRecursive):
 
     def task_decl(self, ch):
         name, root, args = ch
-        args = tuple(args or ())
-        call = A.Call(_name(root), args, _name(root).span)
-        return self._d(A.TaskDecl(_name(name), call, _name(name).span), *args)
+        call = A.Call(_name(root), tuple(args or ()), _name(root).span)
+        return A.TaskDecl(_name(name), call, _name(name).span)
 
     def params(self, ch):
         return tuple(ch)
@@ -227,14 +200,14 @@ class _Builder(Transformer_NonRecursive):
 
     def family_n(self, ch):
         n = _name(ch[0])
-        return A.Family(n, int(ch[1]), n.span)
+        return A.Family(n, _int(ch[1]), n.span)
 
     def timed(self, ch):
         kw, cap, inner = ch
-        return A.Timed(inner, int(cap) if cap is not None else None, _span(kw).to(inner.span))
+        return A.Timed(inner, _int(cap) if cap is not None else None, _span(kw).to(inner.span))
 
     def hole(self, ch):
-        return A.Hole(self._kwspan)
+        return A.Hole(_span(ch[0]))
 
     def skill_decl(self, ch):
         name, params, _arrow, returns, *rest = ch
@@ -257,23 +230,95 @@ class _Builder(Transformer_NonRecursive):
     def start(self, ch):
         return tuple(ch)
 
-    def __default__(self, data, children, meta):  # pragma: no cover - grammar is closed
-        raise AssertionError(f"unhandled rule {data}")
+
+class _Refused(Exception):
+    """Text that parses but that hsl will not take (too deep, a number too large)."""
+
+    def __init__(self, span: Span, message: str, hint: str | None = None):
+        self.span = span
+        self.message = message
+        self.hint = hint
 
 
-class _MetaBuilder(_Builder):
-    """Feeds the tree's meta (positions) to the rules that need it."""
+def _finite(tok: Token, value: float) -> float:
+    if not math.isfinite(value):
+        raise _Refused(_span(tok), f"number {tok} is too large", "the largest is about 1e308")
+    return value
 
-    def _call_userfunc(self, tree, new_children=None):
-        m = tree.meta
-        if not getattr(m, "empty", True):
-            self._end = (m.end_line, m.end_column)
-            self._blockspan = Span(m.line, m.column, m.end_line, m.end_column)
-            self._kwspan = Span(m.line, m.column, m.line, m.column + 1)
-        else:
-            self._end = (0, 0)
-            self._blockspan = self._kwspan = Span(0, 0, 0, 0)
-        return super()._call_userfunc(tree, new_children)
+
+def _int(tok: Token) -> int:
+    if len(tok) > 9:  # int() of thousands of digits is slow, and Python refuses it
+        shown = tok if len(tok) <= 12 else tok[:12] + "..."
+        raise _Refused(_span(tok), f"integer {shown} is too large")
+    return int(tok)
+
+
+def _inner(n) -> tuple:
+    """The AST nodes directly inside ``n`` that count towards its nesting depth."""
+    t = type(n)
+    if t is A.Binary:
+        return (n.left, n.right)
+    if t is A.Call:
+        return n.args
+    if t is A.Block:
+        return n.stmts
+    if t is A.Let or t is A.Assign or t is A.AssignTuple:
+        return (n.value,)
+    if t is A.CallStmt:
+        return (n.call,)
+    if t is A.Unary:
+        return (n.operand,)
+    if t is A.Return:
+        return n.values
+    if t is A.If:
+        parts = [x for b in n.branches for x in b]
+        return tuple(parts + [n.orelse]) if n.orelse is not None else tuple(parts)
+    if t is A.While:
+        return (n.cond, n.body)
+    if t is A.Tuple:
+        return n.items
+    return ()
+
+
+_DEEP = frozenset({A.Binary, A.Call, A.Block, A.Let, A.Assign, A.AssignTuple, A.CallStmt,
+                   A.Unary, A.Return, A.If, A.While, A.Tuple})
+
+
+def _check_depth(items: tuple) -> None:
+    """Raise _Refused at the first node (bottom-up) nested deeper than MAX_NESTING.
+
+    Everything after the parser (checker, formatter, code generation) may recurse over the
+    AST, so depth is bounded here, iteratively."""
+    roots: list = []
+    for item in items:
+        if isinstance(item, A.SkillDecl):
+            roots.extend(v for t in item.tolerances for v in t.values)
+            if isinstance(item.body, A.Block):
+                roots.append(item.body)
+        elif isinstance(item, A.TaskDecl):
+            roots.extend(item.root.args)
+    depth: dict[int, int] = {}
+    for root in roots:
+        stack = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            if type(node) not in _DEEP:
+                continue
+            kids = _inner(node)
+            if not done:
+                stack.append((node, True))
+                stack.extend((k, False) for k in reversed(kids))
+                continue
+            d = 1 + max((depth.get(id(k), 0) for k in kids), default=0)
+            if d > MAX_NESTING:
+                # A long flat `a + b + ...` is deep only inside; say what the person wrote.
+                chain = type(node) is A.Binary and \
+                    depth.get(id(node.left), 0) >= depth.get(id(node.right), 0)
+                raise _Refused(node.span, f"more than {MAX_NESTING} operators in one "
+                               "expression" if chain else "blocks and expressions nested "
+                               "too deeply", "split the expression or block with 'let' or a "
+                               "sub-skill")
+            depth[id(node)] = d
 
 
 # ----------------------------------------------------------------------- error messages
@@ -299,7 +344,9 @@ def _pretty(term: str) -> str:
 def _expected(names) -> str:
     shown = sorted({_pretty(n) for n in names if not n.startswith("__")})
     if len(shown) > 6:
-        return ""
+        # Too many to list; where any expression may come, say so.
+        return ", expected an expression" if {"NAME", "NUMBER", "QUANTITY"} <= set(names) \
+            else ""
     if len(shown) == 1:
         return f", expected {shown[0]}"
     return ", expected " + ", ".join(shown[:-1]) + " or " + shown[-1]
@@ -310,8 +357,11 @@ _CLOSERS = {v: k for k, v in _OPENERS.items()}
 _CONTEXT_WORDS = {"skill", "enum", "if", "elif", "else", "while"}
 
 
-def _bracket_problem(text: str) -> tuple[Span, str, str | None] | None:
-    """Unbalanced brackets, described the way a person would ("missing '}' to close...")."""
+def _bracket_problem(text: str, unclosed: bool = True) -> tuple[Span, str, str | None] | None:
+    """Unbalanced brackets, described the way a person would ("missing '}' to close...").
+
+    With ``unclosed`` False only a closer that closes nothing or the wrong thing is reported,
+    not brackets still open at the end of the text."""
     stack: list[tuple[str, int, int, str]] = []
     line, col = 1, 1
     context, context_pos = "", (1, 1)
@@ -360,7 +410,7 @@ def _bracket_problem(text: str) -> tuple[Span, str, str | None] | None:
         else:
             col += 1
         i += 1
-    if stack:
+    if stack and unclosed:
         opener, l0, c0, what = stack[-1]
         close = _OPENERS[opener]
         label = what if what.startswith("'") else what
@@ -423,7 +473,7 @@ def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
             span = Span.point(len(lines), len(lines[-1]) + 1)
             return Diagnostic(path, span, "error",
                               "unexpected end of file" + _expected(e.expected), "syntax")
-        prob = _bracket_problem(text)
+        prob = _bracket_problem(text, unclosed=False)
         if prob and (prob[0].line, prob[0].col) <= (tok.line, tok.column):
             span, msg, hint = prob
             return Diagnostic(path, span, "error", msg, "syntax", hint)
@@ -477,23 +527,15 @@ def parse(text: str, path: str = "<string>") -> A.Module:
             path, Span.point(line, col), "error", "unexpected NUL byte: this is not a text file",
             "syntax")])
     try:
-        tree = _lark().parse(text)
+        items = _lark().parse(text)
+        _check_depth(items)
     except UnexpectedInput as e:
         d = _syntax_diag(path, text, e)
         raise HslSyntaxError(d.message, [d]) from None
-    except RecursionError:  # pragma: no cover - the LALR parser is iterative
-        raise HslSyntaxError("too deep", [Diagnostic(
-            path, Span.point(1, 1), "error", "program nested too deeply", "syntax")]) from None
-    try:
-        items = _MetaBuilder().transform(tree)
-    except VisitError as ve:
-        e = ve.orig_exc
-        if not isinstance(e, _TooDeep):
-            raise
-        raise HslSyntaxError("too deep", [Diagnostic(
-            path, e.span, "error", e.message, "syntax",
-            "split the expression or block with 'let' or a sub-skill")]) from None
+    except _Refused as e:
+        raise HslSyntaxError(e.message, [Diagnostic(path, e.span, "error", e.message, "syntax",
+                                                    e.hint)]) from None
     return A.Module(path, tuple(items))
 
 
-__all__ = ["parse", "decode", "SUFFIXES", "Tree"]
+__all__ = ["parse", "decode", "SUFFIXES"]

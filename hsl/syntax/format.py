@@ -1,0 +1,411 @@
+"""`hsl fmt`'s engine: a sketch printed in the one canonical layout, its comments kept."""
+
+from __future__ import annotations
+
+import bisect
+import dataclasses
+from dataclasses import dataclass
+
+from ..errors import Diagnostic, HslCheckError, HslError, Span
+from . import ast as A
+from .parser import parse
+
+INDENT = "    "
+WIDTH = 100  # longer headers and lists wrap; an enum gets one member per line
+
+# Binding strength of each operator, as the grammar's rules nest (higher binds tighter).
+_PREC = {"or": 1, "and": 2, "==": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4,
+         "+": 5, "-": 5, "*": 6, "/": 6, "%": 6}
+_NOT, _SIGN, _ATOM = 3, 7, 9
+_COMPARE = 4
+
+
+@dataclass(frozen=True, slots=True)
+class _Line:
+    """One output line of code and the source lines it stands for."""
+
+    indent: int
+    text: str
+    first: int  # source line where the construct starts
+    last: int  # source line where it ends (a construct written over several lines is joined)
+    blank: str  # blank line before: "force", "keep" (as in the source), "never", "tight"
+    inner: bool = False  # comments just before this line belong to the block it closes
+
+
+@dataclass(frozen=True, slots=True)
+class _Comment:
+    line: int
+    text: str
+    own_line: bool  # nothing but whitespace before it on its line
+
+
+def format_source(text: str, path: str = "<string>") -> str:
+    """The canonical layout of a sketch; HslError when it does not parse or cannot be kept."""
+    module = parse(text, path)
+    _refuse_unrepresentable(module, path)
+    src = text.split("\n")  # lark counts lines by "\n" alone
+    comments = _comments(src)
+    code = _Printer(comments, src).module(module)
+    out = _weave(code, comments, src)
+    # Formatting must never change the program; if it would, that is a bug in this module and
+    # the file is left alone rather than rewritten wrongly.
+    if strip_spans(parse(out, path)) != strip_spans(module):
+        raise HslError(f"{path}: internal error: formatting would change the program; "
+                       "the file was left unchanged (please report this)")
+    return out
+
+
+def strip_spans(node):
+    """An AST as nested tuples without source positions, for comparing two parses."""
+    if isinstance(node, A.Module):
+        return ("Module", strip_spans(node.items))
+    if isinstance(node, A.Name):
+        return node.text
+    if isinstance(node, tuple):
+        return tuple(strip_spans(x) for x in node)
+    if dataclasses.is_dataclass(node):
+        return (type(node).__name__,) + tuple(
+            strip_spans(getattr(node, f.name)) for f in dataclasses.fields(node)
+            if f.name != "span")
+    return node
+
+
+def _refuse_unrepresentable(module: A.Module, path: str) -> None:
+    # The AST keeps only the first of several `model` clauses and merges `calls` clauses, so
+    # such a skill cannot be printed back faithfully.
+    diags = []
+    for s in module.skills:
+        for what, n in (("calls", s.calls_clauses), ("model", s.model_clauses)):
+            if n > 1:
+                diags.append(Diagnostic(
+                    path, s.name.span, "error", f"skill {s.name.text} has {n} '{what}' clauses",
+                    "fmt", "merge them into one before formatting"))
+    if diags:
+        raise HslCheckError(f"{path}: cannot format: {diags[0].message}", diags)
+
+
+def _comments(src: list[str]) -> list[_Comment]:
+    out = []
+    for i, line in enumerate(src, 1):
+        # hsl has no strings, so in a file that parses every '#' starts a comment.
+        j = line.find("#")
+        if j >= 0:
+            out.append(_Comment(i, line[j:].rstrip(), not line[:j].strip()))
+    return out
+
+
+# --------------------------------------------------------------------------- expressions
+
+def _wrap(e, need: int) -> str:
+    text, prec = _expr(e)
+    return text if prec >= need else f"({text})"
+
+
+def _expr(e) -> tuple[str, int]:
+    """Text of an expression with the fewest parentheses, and how tightly it binds."""
+    if isinstance(e, A.Num):
+        return e.text, _ATOM
+    if isinstance(e, A.Bool):
+        return ("true" if e.value else "false"), _ATOM
+    if isinstance(e, A.Var):
+        return e.name, _ATOM
+    if isinstance(e, A.Member):
+        return f"{e.enum.text}.{e.member.text}", _ATOM
+    if isinstance(e, A.Call):
+        return f"{e.callee.text}({_list(e.args)})", _ATOM
+    if isinstance(e, A.Tuple):
+        return f"({_list(e.items)})", _ATOM
+    if isinstance(e, A.Unary):
+        if e.op == "not":
+            return f"not {_wrap(e.operand, _NOT)}", _NOT
+        inner = _wrap(e.operand, _SIGN)
+        sep = " " if inner[0] in "+-" else ""  # `- -x`, not `--x`
+        return f"{e.op}{sep}{inner}", _SIGN
+    if isinstance(e, A.Binary):
+        p = _PREC[e.op]
+        # Comparisons do not chain; the other operators associate to the left.
+        left = _wrap(e.left, p + 1 if p == _COMPARE else p)
+        return f"{left} {e.op} {_wrap(e.right, p + 1)}", p
+    raise AssertionError(type(e))  # pragma: no cover - the AST is closed
+
+
+def _list(items) -> str:
+    return ", ".join(_wrap(x, 0) for x in items)
+
+
+def _model(m) -> str:
+    if isinstance(m, A.Choice):
+        return " | ".join(_model(o) for o in m.options)
+    if isinstance(m, A.Timed):
+        cap = f"({m.cap})" if m.cap is not None else ""
+        return f"timed{cap} {_model(m.inner)}"
+    return m.name.text + (f"({m.degree})" if m.degree is not None else "")
+
+
+def _end(e) -> int:
+    return max(e.span.end_line, e.span.line)
+
+
+# ---------------------------------------------------------------------------- statements
+
+@dataclass
+class _Printer:
+    """AST -> code lines (no comments yet), each tagged with the source lines it covers."""
+
+    comments: list[_Comment]
+    src: list[str]
+    lines: list[_Line] = dataclasses.field(default_factory=list)
+
+    def emit(self, indent, text, first, last=None, blank="keep", inner=False) -> None:
+        last = first if last is None else max(first, last)
+        self.lines.append(_Line(indent, text, first, last, blank, inner))
+
+    def module(self, m: A.Module) -> list[_Line]:
+        prev = None
+        for item in m.items:
+            if prev is None:
+                blank = "never"
+            elif isinstance(item, A.SkillDecl) or type(item) is not type(prev):
+                blank = "force"
+            else:
+                blank = "keep"
+            self.item(item, blank)
+            prev = item
+        return self.lines
+
+    def item(self, item, blank: str) -> None:
+        if isinstance(item, A.RobotDecl):
+            self.emit(0, f"robot {item.name.text}", item.span.line, blank=blank)
+        elif isinstance(item, A.TaskDecl):
+            last = max([_end(a) for a in item.root.args] + [item.span.line])
+            self.emit(0, f"task {item.name.text} = {_expr(item.root)[0]}", item.span.line, last,
+                      blank)
+        elif isinstance(item, A.EnumDecl):
+            self.enum(item, blank)
+        else:
+            self.skill(item, blank)
+
+    def enum(self, e: A.EnumDecl, blank: str) -> None:
+        names = [m.text for m in e.members]
+        line = f"enum {e.name.text} {{ {', '.join(names)} }}" if names \
+            else f"enum {e.name.text} {{}}"
+        last = max([m.span.line for m in e.members] + [e.span.line])
+        close = _closing_line(self.src, e.name.span)
+        # Comments after the header line (on member lines or on the closing brace's) keep
+        # their places only when every member has its own line.
+        inside = any(e.span.line < c.line <= close for c in self.comments)
+        if not inside and len(line) <= WIDTH:
+            self.emit(0, line, e.span.line, last, blank)
+            return
+        self.emit(0, f"enum {e.name.text} {{", e.span.line, blank=blank)
+        for i, m in enumerate(e.members):
+            self.emit(1, f"{m.text},", m.span.line, blank="never" if i == 0 else "keep")
+        self.emit(0, "}", close, blank="tight", inner=True)
+
+    def skill(self, s: A.SkillDecl, blank: str) -> None:
+        params = [_param(p) for p in s.params]
+        head = _fill(f"skill {s.name.text}(", params, ")", 0)
+        if s.returns:
+            rets = [_param(p) for p in s.returns]
+            one = _fill(f"{head} -> (", rets, ")", 0)
+            # A header too long for one line gets its returns on a line of their own.
+            head = one if "\n" not in one else \
+                head + "\n" + _fill(" " * 8 + "-> (", rets, ")", 0)
+        last = max([p.span.end_line for p in (*s.params, *s.returns)] + [s.span.line])
+        self.emit(0, head, s.span.line, last, blank)
+        if s.calls:
+            self.emit(1, _fill("calls ", [c.text for c in s.calls], "", 1),
+                      s.calls[0].span.line, s.calls[-1].span.line, "tight")
+        if s.model is not None:
+            self.emit(1, f"model {_model(s.model)}", s.model.span.line, _end(s.model), "tight")
+        for t in s.tolerances:
+            self.emit(1, _fill(f"tolerance {t.target.text} (", [_wrap(v, 0) for v in t.values],
+                               ")", 1),
+                      t.span.line, max([_end(v) for v in t.values] + [t.span.line]), "tight")
+        if isinstance(s.body, A.Hole):
+            self.emit(1, "?", s.body.span.line, blank="tight")
+        else:
+            self.emit(0, "{", s.body.span.line, blank="tight")
+            self.block(s.body, 1)
+
+    def block(self, b: A.Block, indent: int, closer: str = "}") -> None:
+        """The statements of a block, then its closing line (`}` or `} else {` ...)."""
+        for i, st in enumerate(b.stmts):
+            self.stmt(st, indent, "never" if i == 0 else "keep")
+        if closer:
+            self.emit(indent - 1, closer, b.span.end_line, blank="tight", inner=True)
+
+    def stmt(self, st, ind: int, blank: str) -> None:
+        if isinstance(st, A.Let):
+            # `let (a, b) = F()` and `let a, b = F()` are one; the first is the documented one.
+            names = ", ".join(t.text for t in st.targets)
+            lhs = f"({names})" if st.destructure else names
+            self.emit(ind, f"let {lhs} = {_wrap(st.value, 0)}", st.span.line, _end(st.value),
+                      blank)
+        elif isinstance(st, A.Assign | A.AssignTuple):
+            names = st.target.text if isinstance(st, A.Assign) else \
+                ", ".join(t.text for t in st.targets)
+            self.emit(ind, f"{names} = {_wrap(st.value, 0)}", st.span.line, _end(st.value),
+                      blank)
+        elif isinstance(st, A.CallStmt):
+            self.emit(ind, _expr(st.call)[0], st.span.line, _end(st.call), blank)
+        elif isinstance(st, A.Return):
+            text = "return" + (" " + _list(st.values) if st.values else "")
+            last = max([_end(v) for v in st.values] + [st.span.line])
+            self.emit(ind, text, st.span.line, last, blank)
+        elif isinstance(st, A.Break):
+            self.emit(ind, "break", st.span.line, blank=blank)
+        elif isinstance(st, A.Continue):
+            self.emit(ind, "continue", st.span.line, blank=blank)
+        elif isinstance(st, A.While):
+            self.emit(ind, f"while {_wrap(st.cond, 0)} {{", st.cond.span.line,
+                      st.body.span.line, blank)
+            self.block(st.body, ind + 1)
+        elif isinstance(st, A.If):
+            (cond, then), *elifs = st.branches
+            self.emit(ind, f"if {_wrap(cond, 0)} {{", cond.span.line, then.span.line, blank)
+            prev = then
+            for c, b in elifs:
+                self.block(prev, ind + 1, closer="")
+                self.emit(ind, f"}} elif {_wrap(c, 0)} {{", prev.span.end_line, b.span.line,
+                          "tight", inner=True)
+                prev = b
+            if st.orelse is not None:
+                self.block(prev, ind + 1, closer="")
+                self.emit(ind, "} else {", prev.span.end_line, st.orelse.span.line, "tight",
+                          inner=True)
+                prev = st.orelse
+            self.block(prev, ind + 1)
+        else:  # pragma: no cover - the AST is closed
+            raise AssertionError(type(st))
+
+
+def _param(p: A.Param) -> str:
+    return f"{p.name.text}: {p.type.text}" + (f" {p.unit.text}" if p.unit else "")
+
+
+def _fill(prefix: str, items: list[str], suffix: str, indent: int) -> str:
+    """`prefix a, b, c suffix`, wrapped at WIDTH under the first item when too long."""
+    one = prefix.split("\n")[-1] + ", ".join(items) + suffix
+    if len(INDENT * indent + one) <= WIDTH or not items:
+        return prefix + ", ".join(items) + suffix
+    col = len(prefix.split("\n")[-1])
+    lines, cur = [], prefix
+    for k, item in enumerate(items):
+        piece = item + ("," if k < len(items) - 1 else suffix)
+        start = cur == prefix
+        if not start and len(INDENT * indent + cur.split("\n")[-1] + " " + piece) > WIDTH:
+            lines.append(cur)
+            cur = " " * col + piece
+        else:
+            cur += piece if start else " " + piece
+    lines.append(cur)
+    return "\n".join(lines)
+
+
+def _closing_line(src: list[str], name: Span) -> int:
+    """The line of an enum's `}`: the first one after its name outside a comment."""
+    # Between an enum's name and its '}' there are only '{', members, commas and comments.
+    col = name.end_col - 1
+    for i in range(name.end_line - 1, len(src)):
+        text = src[i][col:] if i == name.end_line - 1 else src[i]
+        text = text.split("#", 1)[0]
+        if "}" in text:
+            return i + 1
+    return name.line  # pragma: no cover - the enum parsed, so its brace is there
+
+
+# ----------------------------------------------------------------------- comments, blanks
+
+def _weave(code: list[_Line], comments: list[_Comment], src: list[str]) -> str:
+    """Code lines + comments -> text: an own-line comment goes before the code that follows
+    it in the source, a trailing one at the end of the line whose code it follows."""
+    # Clauses are reordered, so output order is not source order: look lines up by source line.
+    starts = sorted((ln.first, i) for i, ln in enumerate(code))
+    covers: dict[int, int] = {}  # source line -> the last output line standing for it
+    for i, ln in enumerate(code):
+        for line in range(ln.first, ln.last + 1):
+            covers[line] = i
+    leading: list[list[_Comment]] = [[] for _ in range(len(code) + 1)]  # last: end of file
+    hoisted: list[list[_Comment]] = [[] for _ in code]
+    trailing: list[list[str]] = [[] for _ in code]
+    for c in comments:
+        at = covers.get(c.line)
+        if not c.own_line:
+            if at is None:  # after code no construct claims, e.g. a ')' alone on its line
+                k = bisect.bisect_right(starts, (c.line, len(code))) - 1
+                at = starts[k][1] if k >= 0 else None
+            if at is not None:
+                trailing[at].append(c.text)
+                continue
+        if at is not None and code[at].first < c.line:
+            # An own-line comment inside a construct that is now one line goes above it.
+            hoisted[at].append(c)
+            continue
+        k = bisect.bisect_left(starts, (c.line, -1))
+        leading[starts[k][1] if k < len(starts) else len(code)].append(c)
+
+    def blank_in_source(line: int) -> bool:
+        return line >= 2 and not src[line - 2].strip()
+
+    rows: list[tuple[int, str, str | None]] = []  # (indent, text, trailing comment); "" blank
+
+    def put(indent: int, text: str, blank: bool, trail: str | None = None) -> None:
+        if blank and rows and rows[-1][1]:
+            rows.append((0, "", None))
+        rows.append((indent, text, trail))
+
+    for i in range(len(code) + 1):
+        ln = code[i] if i < len(code) else None
+        policy = ln.blank if ln else "keep"
+        comment_indent = ln.indent + ln.inner if ln else 0
+        # The blank line before a group (its leading comments, hoisted ones, then the code)
+        # follows the line's policy; inside the group, the source.
+        start = True
+        for c in leading[i]:
+            if start:
+                want = policy == "force" or (policy in ("keep", "tight") and
+                                             blank_in_source(c.line))
+            else:
+                want = blank_in_source(c.line)
+            put(comment_indent, c.text, want)
+            start = False
+        if ln is None:
+            break
+        for c in hoisted[i]:
+            put(comment_indent, c.text, start and (policy == "force" or (
+                policy == "keep" and blank_in_source(ln.first))))
+            start = False
+        if start:
+            want = policy == "force" or (policy == "keep" and blank_in_source(ln.first))
+        else:
+            want = not hoisted[i] and policy != "tight" and blank_in_source(ln.first)
+        put(ln.indent, ln.text, want, "  ".join(trailing[i]) or None)
+    return _render(rows)
+
+
+def _render(rows: list[tuple[int, str, str | None]]) -> str:
+    # Trailing comments of consecutive lines line up, two spaces after the longest code.
+    out: list[str] = []
+    i = 0
+    while i < len(rows):
+        j = i
+        while j < len(rows) and rows[j][2] is not None:
+            j += 1
+        if j == i:
+            indent, text, _ = rows[i]
+            out.extend(INDENT * indent + t if t else "" for t in text.split("\n"))
+            i += 1
+            continue
+        width = max(len(INDENT * r[0] + r[1].split("\n")[-1]) for r in rows[i:j])
+        for indent, text, trail in rows[i:j]:
+            *above, code = [INDENT * indent + t for t in text.split("\n")]
+            out.extend(above)
+            out.append(f"{code.ljust(width)}  {trail}")
+        i = j
+    while out and not out[-1]:
+        out.pop()
+    return "\n".join(out) + "\n" if out else ""
+
+
+__all__ = ["format_source", "strip_spans"]
