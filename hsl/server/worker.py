@@ -1,0 +1,102 @@
+"""Training runs in a child process: load a task's data, run the learner, store the result.
+
+Started by the server's trainer as ``python -m hsl.server.worker DB``; reads ``RUN WORKER``
+lines on stdin and answers each with the run id on stdout once its result is stored.  Learning
+is CPU-bound, so it runs outside the server process and never stalls uploads; the process
+stays up between runs so the learner is imported once.  It exits at the end of its input, or
+as soon as its parent is gone (a killed server must not leave learners running).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from ..demos.format import Demo
+from ..errors import HslError
+from . import db, runs
+from .demos import parse
+from .store import check_sketch
+
+
+def _watch_parent(poll: float = 0.5) -> None:
+    parent = os.getppid()
+
+    def watch():
+        while os.getppid() == parent:  # re-parented: the server died
+            time.sleep(poll)
+        os._exit(3)
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def _demo(content: bytes, name: str) -> Demo:
+    header, steps = parse(content.decode("utf-8"), name)
+    return Demo(header, list(steps), Path(name))
+
+
+def _clean(v):
+    """Reports as strict JSON: NaN and infinities become null."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    return v
+
+
+def train(con, run) -> tuple[list[dict], bool, bytes | None]:
+    from ..learn import learn
+    task = con.execute("SELECT * FROM tasks WHERE id=?", (run["task_id"],)).fetchone()
+    program = check_sketch(task["sketch"], task["sketch_name"])
+    new = [_demo(r["content"], f"{task['name']}/{r['number']}.jsonl") for r in con.execute(
+        "SELECT number, content FROM demos WHERE task_id=? AND number<=? ORDER BY number",
+        (task["id"], run["demos"]))]
+    past = [_demo(r["content"], f"{r['name']}/{r['number']}.jsonl") for r in con.execute(
+        "SELECT t.name, d.number, d.content FROM links l JOIN tasks t ON t.id = l.related_id "
+        "JOIN demos d ON d.task_id = t.id WHERE l.task_id=? ORDER BY t.name, d.number",
+        (task["id"],))]
+    res = learn(program, new, past, mode="auto", folds=task["folds"], seed=task["seed"])
+    reports = [_clean(res.reports[s].to_json()) for s in program.skills if s in res.reports]
+    policy = None
+    if res.policy.entries:
+        with tempfile.TemporaryDirectory(prefix="hsl-policy-") as tmp:
+            policy = res.policy.save(Path(tmp) / f"{task['name']}.policy.json").read_bytes()
+    return reports, res.ok, policy
+
+
+def run_one(con, run_id: int, worker: str) -> None:
+    run = con.execute("SELECT * FROM runs WHERE id=? AND worker=?", (run_id, worker)).fetchone()
+    if run is None:
+        return
+    try:
+        reports, ok, policy = train(con, run)
+    except HslError as e:
+        runs.fail(con, run_id, worker, e.message)
+        return
+    except Exception as e:  # noqa: BLE001 -- a learner bug must not take the server's queue down with it
+        runs.fail(con, run_id, worker, f"internal error in the learner: "
+                  f"{type(e).__name__}: {e}")
+        return
+    runs.finish(con, run_id, worker, reports, ok, policy)
+
+
+def main(argv: list[str]) -> int:
+    _watch_parent()
+    answers, sys.stdout = sys.stdout, sys.stderr  # stray prints must not garble the protocol
+    from .. import learn  # noqa: F401  (imported once, before the first run is waiting)
+    con = db.connect(argv[0])
+    for line in sys.stdin:
+        run_id, worker = line.split()
+        run_one(con, int(run_id), worker)
+        print(run_id, file=answers, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,66 @@
+"""The stdlib client and the CLI commands around the server, without a server where possible."""
+
+from __future__ import annotations
+
+import socket
+
+import pytest
+
+from hsl.cli.main import main
+from hsl.client import Client, ServerError, split_task_url
+from hsl.errors import UsageError
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_policy_urls_name_server_and_task():
+    assert split_task_url("http://127.0.0.1:8765/v1/tasks/reach/policy") == \
+        ("http://127.0.0.1:8765", "reach")
+    assert split_task_url("http://localhost:9/hsl/v1/tasks/set_table/") == \
+        ("http://localhost:9/hsl", "set_table")
+    for bad in ("http://127.0.0.1:8765", "ftp://x/v1/tasks/a", "reach.policy.json"):
+        with pytest.raises(UsageError):
+            split_task_url(bad)
+
+
+def test_transient_failures_are_retried_with_growing_backoff_then_reported():
+    slept = []
+    c = Client(f"http://127.0.0.1:{free_port()}", "hsl_x", retries=3, timeout=2,
+               sleep=slept.append)
+    with pytest.raises(ServerError) as e:
+        c.status("reach")
+    assert "gave up after 4 attempts" in e.value.message
+    assert len(slept) == 3 and slept[0] < slept[2] and all(d <= c.max_delay for d in slept)
+
+
+def test_cli_usage_errors(monkeypatch, capsys):
+    monkeypatch.delenv("HSL_TOKEN", raising=False)
+    monkeypatch.delenv("HSL_SERVER", raising=False)
+    assert main(["status", "--server", "http://127.0.0.1:1", "--task", "t"]) == 2
+    assert "no API token" in capsys.readouterr().err
+    assert main(["status", "--task", "t", "--token", "hsl_x"]) == 2
+    assert "no server" in capsys.readouterr().err
+    assert main(["push", "nowhere", "--server", "http://127.0.0.1:1", "--task", "t",
+                 "--token", "x", "--related", "a"]) == 2
+
+
+def test_token_commands(tmp_path, capsys):
+    dbp = str(tmp_path / "t.db")
+    assert main(["token", "create", "--db", dbp, "--project", "lab", "--scope", "write",
+                 "--label", "robot-1"]) == 0
+    token = capsys.readouterr().out.strip()
+    assert token.startswith("hsl_") and len(token) == 47
+    assert main(["token", "list", "--db", dbp]) == 0
+    out = capsys.readouterr().out
+    assert "robot-1" in out and "active" in out and token not in out
+    assert main(["token", "revoke", "1", "--db", dbp]) == 0
+    assert main(["token", "revoke", "1", "--db", dbp]) == 2
+    assert "already revoked" in capsys.readouterr().err
+    assert main(["token", "create", "--db", dbp, "--project", "bad name"]) == 2
+    assert main(["token", "list", "--db", str(tmp_path / "no" / "t.db")]) == 2
+    (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
+    assert main(["token", "list", "--db", str(tmp_path / "junk.db")]) == 2

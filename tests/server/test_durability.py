@@ -1,0 +1,126 @@
+"""Nothing acknowledged is lost: SIGKILL the real server during concurrent uploads, restart."""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from live_server import Server, free_port, raw, start_server
+
+from hsl.client import ServerError
+from hsl.server import db
+from hsl.server.demos import digest, parse
+
+CLIENTS = 8
+DEMOS = 96
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").glob("[0-9]*"):
+        try:
+            if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+        except (OSError, ValueError, IndexError):
+            pass
+    return out
+
+
+def test_sigkill_during_concurrent_uploads_loses_nothing_acknowledged(tmp_path, reach_text,
+                                                                      toy_demos):
+    server = start_server(tmp_path, "--train-workers", "1")
+    token = server.token("lab", "write")
+    assert raw(server, "PUT", "/v1/tasks/reach", token, {"sketch": reach_text})[0] == 201
+    texts = [toy_demos(1000 + i) for i in range(DEMOS)]
+    by_digest = {digest(*parse(t, "t")): t for t in texts}
+    assert len(by_digest) == DEMOS
+    work: queue.Queue = queue.Queue()
+    for t in texts:
+        work.put(t)
+    acked: list[dict] = []
+    lock = threading.Lock()
+
+    def upload():
+        c = server.client(token, retries=0, timeout=10)
+        while True:
+            try:
+                t = work.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                r = c.upload("reach", t)
+            except ServerError:
+                return  # the server is gone; whatever was not acknowledged may be lost
+            with lock:
+                acked.append(r)
+
+    threads = [threading.Thread(target=upload) for _ in range(CLIENTS)]
+    for th in threads:
+        th.start()
+    end = time.monotonic() + 30
+    while len(acked) < DEMOS // 3 and time.monotonic() < end:
+        time.sleep(0.005)
+    learners = _children(server.proc.pid) if Path("/proc").is_dir() else []
+    server.kill()  # SIGKILL, mid-upload and (most likely) mid-training
+    for th in threads:
+        th.join()
+    assert DEMOS // 3 <= len(acked) < DEMOS
+
+    # The learner child notices its parent is gone and exits by itself.
+    end = time.monotonic() + 10
+    while any(Path(f"/proc/{p}").exists() and "zombie" not in _state(p) for p in learners) \
+            and time.monotonic() < end:
+        time.sleep(0.05)
+    assert not [p for p in learners if Path(f"/proc/{p}").exists() and "zombie" not in _state(p)]
+
+    again = Server(server.db, free_port()).start("--train-workers", "0")
+    # A second server on the same database is refused (the kill released the first's lock).
+    with pytest.raises(RuntimeError, match="another 'hsl serve' is using this database"):
+        Server(server.db, free_port()).start()
+    try:
+        con = db.connect(again.db)
+        try:
+            assert db.integrity(con) == "ok"
+            rows = con.execute("SELECT number, digest, content FROM demos ORDER BY number"
+                               ).fetchall()
+            assert [r[0] for r in rows] == list(range(1, len(rows) + 1))  # no gaps
+            stored = {r[1]: (r[0], bytes(r[2]).decode()) for r in rows}
+            assert con.execute("SELECT COUNT(*) FROM runs WHERE state='running'"
+                               ).fetchone()[0] == 0  # the killed run was requeued
+        finally:
+            con.close()
+        for r in acked:
+            assert stored[r["digest"]] == (r["number"], by_digest[r["digest"]])
+        for d, (_, content) in stored.items():
+            assert by_digest[d] == content  # stored whole, never a torn write
+        # Robots retry what was not acknowledged: nothing is stored twice.
+        results = _upload_all(again, token, texts)
+        assert sorted(r["number"] for r in results) == list(range(1, DEMOS + 1))
+        assert all(r["duplicate"] for r in results if r["digest"] in stored)
+    finally:
+        again.stop()
+
+
+def _upload_all(server, token: str, texts: list[str]) -> list[dict]:
+    chunks = [texts[i::CLIENTS] for i in range(CLIENTS)]
+    outs: list[list[dict]] = [[] for _ in chunks]
+
+    def up(chunk, out):
+        c = server.client(token)
+        out.extend([c.upload("reach", t) for t in chunk])
+    threads = [threading.Thread(target=up, args=(ch, o)) for ch, o in zip(chunks, outs)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    return [r for o in outs for r in o]
+
+
+def _state(pid: int) -> str:
+    try:
+        return "zombie" if " Z " in Path(f"/proc/{pid}/stat").read_text() else "alive"
+    except OSError:
+        return "zombie"
