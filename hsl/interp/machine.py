@@ -17,6 +17,7 @@ from ..robot import ActionError, Body, Robot
 from .bodies import Bodies, CodedActivation, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
+RANGE_SLACK = 1e-9  # relative: values this close outside an action's range are clipped
 
 
 @dataclass
@@ -226,11 +227,18 @@ def _callee_ok(f: _Frame, name: str) -> None:
 
 
 def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
-    for v, s in zip(a, spec.args):
+    clipped = None
+    for i, (v, s) in enumerate(zip(a, spec.args)):
         if s.type == "real":
             if not math.isfinite(v):
                 raise HslRuntimeError(f"{spec.name}: argument '{s.name}' is {v}")
             if not s.min <= v <= s.max:
+                # A learned model's rounding (MoveGripper(-2e-16) for 0) is not a mistake.
+                bound = s.min if v < s.min else s.max
+                if abs(v - bound) <= RANGE_SLACK * max(1.0, abs(bound)):
+                    clipped = list(a) if clipped is None else clipped
+                    clipped[i] = bound
+                    continue
                 from ..units import show
                 raise HslRuntimeError(
                     f"{spec.name}: argument '{s.name}' = {show(v, s.unit)} is out of range "
@@ -238,6 +246,8 @@ def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
         elif v not in enums.get(s.type, ()):
             raise HslRuntimeError(f"{spec.name}: argument '{s.name}' must be a member of "
                                   f"{s.type}, got {v!r}")
+    if clipped is not None:
+        a = tuple(clipped)
     if pre is not None:
         ret = pre
     else:

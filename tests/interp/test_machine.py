@@ -226,3 +226,12 @@ def test_unknown_task_is_a_usage_error(sketch, toy):
     from hsl.errors import UsageError
     with pytest.raises(UsageError, match="no task 'cuont'; did you mean 'count'"):
         run_episode(sketch(MOVE_HOME), "cuont", toy)
+
+
+def test_rounding_just_outside_an_action_range_is_clipped_not_an_error(sketch, toy):
+    body = _Scripted([("Move", (10 + 1e-12,)), (None, (0.0,))])
+    ep = run_episode(sketch(HOLE), "reach", toy, policy=_Policy({"Step": body}))
+    assert ep.error is None and toy.x == 10.0
+    body = _Scripted([("Move", (10.001,)), (None, (0.0,))])
+    ep = run_episode(sketch(HOLE), "reach", toy, policy=_Policy({"Step": body}))
+    assert "out of range" in ep.error.message

@@ -1,0 +1,1 @@
+"""The simulated HSR: manifest, MuJoCo scene, adapter and teachers."""
