@@ -1,0 +1,67 @@
+"""Benchmark: `hsl learn` over 40 Clear Table demonstrations, every skill, 20 folds.
+
+Target (issue 5): under 20 s on 2 cores.  Until simulated hsr demonstrations exist this uses
+the HIL-MT authors' real traces, imported with `hsl import hilmt`:
+
+    hsl import hilmt PATH/TO/HIL-MT/data/dishes/ClearTable -o demos/clear
+    python bench/learn_speed.py demos/clear                 # jobs 1 and 2, hsl learner
+    python bench/learn_speed.py demos/clear --learner hilmt --jobs 2
+
+Prints wall and CPU time per run and how every skill validated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from hsl.check import check_file  # noqa: E402
+from hsl.demos.format import load_set  # noqa: E402
+from hsl.learn import learn  # noqa: E402
+
+
+def cpu() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("demos", help="folder of Clear Table demonstrations (.jsonl)")
+    ap.add_argument("--program", default=str(ROOT / "programs" / "hilmt" / "dishes.hsl"))
+    ap.add_argument("--task", default="clear_table")
+    ap.add_argument("-n", type=int, default=40, help="demonstrations to learn from")
+    ap.add_argument("--folds", type=int, default=20)
+    ap.add_argument("--jobs", default="1,2", help="comma-separated job counts to time")
+    ap.add_argument("--learner", default="hsl", choices=["hsl", "hilmt"])
+    ap.add_argument("--repeat", type=int, default=1)
+    args = ap.parse_args(argv)
+
+    program = check_file(args.program)
+    demos = load_set(args.demos, expect=program.signatures, task=args.task)[:args.n]
+    steps = sum(len(d.steps) for d in demos)
+    print(f"{len(demos)} demonstrations, {steps} skill steps, {len(program.skills)} skills, "
+          f"{args.folds} folds, learner {args.learner}, {os.cpu_count()} cores")
+    for jobs in (int(j) for j in args.jobs.split(",")):
+        for _ in range(args.repeat):
+            t0, c0 = time.perf_counter(), cpu()
+            res = learn(program, demos, learner=args.learner, jobs=jobs, folds=args.folds)
+            wall, used = time.perf_counter() - t0, cpu() - c0
+            ok = sum(r.validated for r in res.reports.values())
+            print(f"jobs={jobs}: {wall:6.2f} s wall, {used:6.2f} s CPU "
+                  f"(children counted once they exit); {ok}/{len(res.reports)} validated")
+    for s, r in res.reports.items():
+        print(f"  {s:16s} {r.family:22s} {'yes' if r.validated else 'NO ':3s} {r.reason}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

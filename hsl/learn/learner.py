@@ -1,0 +1,159 @@
+"""`learn()`: validate and fit every skill, choosing its data mode, and build the policy."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+from ..check.program import Program
+from ..demos.format import Demo
+from ..errors import UsageError
+from . import metrics
+from .data import Problem, problems
+from .policy import Entry, Policy
+from .skillmodel import LEARNERS
+from .validate import MODES, ModeResult, choose, evaluate, final_fits, modes_for
+
+
+@dataclass(frozen=True)
+class Column:
+    """A real output's held-out RMSE against its tolerance (SI units)."""
+
+    name: str  # "MoveBaseRel.dx" or "return.x"
+    rmse: float
+    tolerance: float
+    unit: str = ""
+
+
+@dataclass(frozen=True)
+class SkillReport:
+    """How one skill was learned."""
+
+    skill: str
+    hole: bool
+    spec: str  # the model clause, e.g. "table | quadratic"
+    family: str  # the family finally fitted, e.g. "table"
+    mode: str | None  # past | new | joint, None when nothing could be fitted
+    new_demos: int  # demonstrations of the new task that call this skill
+    past_demos: int  # past demonstrations used (0 unless mode is past or joint)
+    steps: int  # training steps of the final model
+    op_accuracy: float  # held-out, in the chosen mode (nan: not validated at all)
+    columns: tuple[Column, ...]
+    enum_errors: int
+    validated: bool
+    reason: str  # why not validated ("" when it is)
+    tried: tuple[ModeResult, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        return {"skill": self.skill, "hole": self.hole, "spec": self.spec,
+                "family": self.family, "mode": self.mode, "new_demos": self.new_demos,
+                "past_demos": self.past_demos, "steps": self.steps,
+                "op_accuracy": None if self.op_accuracy != self.op_accuracy
+                else self.op_accuracy,
+                "columns": [{"name": c.name, "rmse": c.rmse, "tolerance": c.tolerance,
+                             "unit": c.unit} for c in self.columns],
+                "enum_errors": self.enum_errors, "validated": self.validated,
+                "reason": self.reason,
+                "tried": [{"mode": r.mode, "validated": r.validated, "reason": r.reason}
+                          for r in self.tried],
+                "notes": list(self.notes)}
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    policy: Policy
+    reports: Mapping[str, SkillReport] = field(default_factory=dict)
+
+    @property
+    def failed_holes(self) -> list[str]:
+        return [s for s, r in self.reports.items() if r.hole and not r.validated]
+
+    @property
+    def ok(self) -> bool:
+        """Every hole validated (coded skills may still fail: they have their code)."""
+        return not self.failed_holes
+
+
+def check_options(mode: str, learner: str, folds: int, jobs: int) -> None:
+    if mode not in MODES:
+        raise UsageError(f"unknown mode '{mode}' (one of {', '.join(MODES)})")
+    if learner not in LEARNERS:
+        raise UsageError(f"unknown learner '{learner}' (one of {', '.join(LEARNERS)})")
+    if folds < 2:
+        raise UsageError(f"folds must be at least 2, got {folds}")
+    if jobs == 0 or jobs < -1:
+        raise UsageError(f"jobs must be a positive number or -1 (all cores), got {jobs}")
+
+
+def learn(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),
+          mode: str = "auto", learner: str = "hsl", jobs: int = 1, folds: int = 20,
+          seed: int = 0, skills: Sequence[str] | None = None,
+          progress: Callable[[str], None] | None = None) -> LearnResult:
+    """Learn every skill of ``program`` (or ``skills``) from demonstrations.
+
+    ``mode``: ``auto`` (per skill, the first of past, new, joint that validates), or one of
+    them for every skill.  ``learner``: ``hsl``, or ``hilmt`` for the authors' method.
+    """
+    check_options(mode, learner, folds, jobs)
+    probs = problems(program, new_demos, past_demos, learner, skills)
+    tried = evaluate(probs, modes_for(mode), learner=learner, folds=folds, seed=seed, jobs=jobs,
+                     progress=progress)
+    picks = {s: choose(probs[s], tried[s]) for s in probs}
+    chosen = {s: (r.mode if r else _fallback(probs[s], mode)) for s, r in picks.items()}
+    if progress:
+        progress(f"fitting {sum(1 for m in chosen.values() if m)} final models")
+    models = final_fits(probs, chosen, learner=learner, folds=folds, seed=seed, jobs=jobs)
+    reports, entries = {}, {}
+    for s, p in probs.items():
+        rep = report(p, tried[s], picks[s], chosen[s], models.get(s))
+        reports[s] = rep
+        if s in models:
+            entries[s] = Entry(p.layout.sig, p.layout, models[s], rep.validated, rep.mode,
+                               rep.to_json())
+    return LearnResult(Policy(program.name, learner, entries), reports)
+
+
+def _fallback(p: Problem, mode: str) -> str | None:
+    """Data to fit an unvalidated model on when no mode could even be scored."""
+    if mode in ("new", "auto") and p.new.n:
+        return "new"
+    if mode in ("past", "auto") and p.past.n:
+        return "past"
+    if mode == "joint" and (p.new.n or p.past.n):
+        return "joint"
+    return None
+
+
+def report(p: Problem, tried: list[ModeResult], pick: ModeResult | None, mode: str | None,
+           model) -> SkillReport:
+    s = pick.scores if pick else None
+    cols = []
+    if s is not None:
+        for j, col in enumerate(p.layout.out_cols):
+            if not col.is_enum and s.count[j]:
+                cols.append(Column(metrics.column_name(p.layout, j), float(s.rmse[j]),
+                                   float(p.tol[j]), col.field.unit))
+    validated = bool(pick and pick.validated)
+    reason = "" if validated else _reason(p, tried)
+    past_used = p.past.n_groups if mode in ("past", "joint") else 0
+    steps = (p.past.n if mode in ("past", "joint") else 0) + \
+        (p.new.n if mode in ("new", "joint") else 0)
+    return SkillReport(
+        p.skill, p.hole, p.spec.text, getattr(model, "family", p.spec.text) if model else
+        p.spec.text, mode, p.new.n_groups, past_used, steps,
+        s.op_accuracy if s is not None else float("nan"), tuple(cols),
+        int(s.wrong.sum()) if s is not None else 0, validated, reason, tuple(tried), p.notes)
+
+
+def _reason(p: Problem, tried: list[ModeResult]) -> str:
+    if not p.new.n and not p.past.n:
+        return "no demonstrations call this skill"
+    never = [r for r in tried if r.never and r.mode == "new"]
+    if never:
+        return never[0].reason
+    for m in ("new", "joint", "past"):
+        for r in tried:
+            if r.mode == m and (r.scores is not None or m == "new"):
+                return r.reason
+    return tried[0].reason if tried else "not validated"

@@ -1,0 +1,147 @@
+"""Fitted estimators <-> plain JSON-able dicts (policy files hold numbers, never pickles)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .estimators import PolyClassifier, PolyRegressor, TableClassifier, TableRegressor, Timed
+
+_CLASSES = {c.__name__: c for c in (PolyClassifier, PolyRegressor, TableClassifier,
+                                    TableRegressor, Timed)}
+_FITTED = {
+    "PolyClassifier": ("classes_", "coef_", "intercept_", "mean_", "scale_"),
+    "PolyRegressor": ("coef_", "intercept_", "mean_", "scale_", "n_outputs_"),
+    "TableClassifier": ("classes_", "keys_", "labels_", "default_"),
+    "TableRegressor": ("keys_", "values_", "default_", "n_outputs_"),
+    "Timed": ("classes_", "keys_"),
+}
+
+
+def _json(v):
+    if isinstance(v, np.ndarray):
+        return {"array": v.tolist(), "dtype": v.dtype.kind}
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def to_state(est) -> dict:
+    """A fitted estimator as plain JSON-able data (no code, no pickles)."""
+    name = type(est).__name__
+    if name not in _CLASSES:
+        raise TypeError(f"cannot store a {name}")
+    params = est.get_params(deep=False)
+    if name == "Timed":
+        params = {"column": est.column, "cap": est.cap, "estimator": to_state(est.estimator)
+                  if hasattr(est.estimator, "n_features_in_") else _unfitted(est.estimator)}
+    fitted = {a: _json(getattr(est, a)) for a in _FITTED[name] if hasattr(est, a)}
+    fitted["n_features_in_"] = int(est.n_features_in_)
+    out = {"type": name, "params": params, "fitted": fitted}
+    if name == "Timed":
+        out["estimators"] = [to_state(e) for e in est.estimators_]
+    return out
+
+
+def _unfitted(est) -> dict:
+    return {"type": type(est).__name__, "params": est.get_params(deep=False)}
+
+
+def _array(v, kind: str) -> np.ndarray:
+    if not isinstance(v, dict) or not isinstance(v.get("array"), list):
+        raise ValueError("expected an array")
+    if kind == "f":
+        a = np.asarray(v["array"], dtype=float)
+        if not np.all(np.isfinite(a)):
+            raise ValueError("non-finite numbers")
+        return a
+    if kind in "iu":
+        return np.asarray(v["array"], dtype=np.int64)
+    return np.asarray(v["array"])  # labels of a user's own classifier (strings)
+
+
+def _build(d: dict):
+    if not isinstance(d, dict) or d.get("type") not in _CLASSES:
+        raise ValueError(f"unknown estimator {d.get('type') if isinstance(d, dict) else d!r}")
+    cls = _CLASSES[d["type"]]
+    params = dict(d.get("params") or {})
+    if cls is Timed:
+        params["estimator"] = _build(params.get("estimator"))
+    allowed = set(cls().get_params(deep=False))
+    if set(params) - allowed:
+        raise ValueError(f"{cls.__name__}: unknown parameters {sorted(set(params) - allowed)}")
+    for k, v in params.items():
+        if k != "estimator" and not (v is None or isinstance(v, (bool, int, float))):
+            raise ValueError(f"{cls.__name__}: parameter {k} has a bad value {v!r}")
+    return cls(**params)
+
+
+def from_state(d: dict):
+    """Rebuild a fitted estimator from :func:`to_state` output; ValueError when malformed."""
+    est = _build(d)
+    name = type(est).__name__
+    fitted = d.get("fitted")
+    if not isinstance(fitted, dict):
+        raise ValueError(f"{name}: no fitted state")
+    n_in = fitted.get("n_features_in_")
+    if not isinstance(n_in, int) or isinstance(n_in, bool) or n_in < 1:
+        raise ValueError(f"{name}: bad n_features_in_")
+    est.n_features_in_ = n_in
+    for a in _FITTED[name]:
+        if a not in fitted:
+            continue
+        v = fitted[a]
+        if isinstance(v, dict):
+            v = _array(v, str(v.get("dtype", "f")))
+        elif a == "n_outputs_" and not (isinstance(v, int) and v >= 0):
+            raise ValueError(f"{name}: bad {a}")
+        setattr(est, a, v)
+    if name == "Timed":
+        subs = d.get("estimators")
+        if not isinstance(subs, list) or not subs:
+            raise ValueError("Timed: no estimators")
+        est.estimators_ = [from_state(s) for s in subs]
+        est.keys_ = np.asarray(est.keys_, np.int64)
+        if est.keys_.shape != (len(subs),) or np.any(np.diff(est.keys_) <= 0):
+            raise ValueError("Timed: keys do not match the estimators")
+        if any(s.n_features_in_ != n_in for s in est.estimators_):
+            raise ValueError("Timed: inner estimators see a different number of features")
+    _check_shapes(est)
+    return est
+
+
+def _check_shapes(est) -> None:
+    """Refuse a state whose arrays could not be used together (a crash at run time)."""
+    n, name = est.n_features_in_, type(est).__name__
+    if name in ("PolyClassifier", "PolyRegressor"):
+        if est.scale and (np.shape(getattr(est, "mean_", None)) != (n,)
+                          or np.shape(getattr(est, "scale_", None)) != (n,)
+                          or np.any(est.scale_ == 0)):
+            raise ValueError(f"{name}: scaling does not match {n} features")
+        p = est._expand(np.zeros((1, n))).shape[1]
+        if est.coef_.ndim != 2 or est.coef_.shape[1] != p \
+                or est.intercept_.shape != (est.coef_.shape[0],):
+            raise ValueError(f"{name}: coefficients do not match {p} expanded features")
+        if name == "PolyClassifier":
+            k = len(est.classes_)
+            if k < 1 or est.coef_.shape[0] != (1 if k <= 2 else k):
+                raise ValueError(f"{name}: coefficients do not match {k} classes")
+        elif est.n_outputs_ not in (0, est.coef_.shape[0]) or \
+                (est.n_outputs_ == 0 and est.coef_.shape[0] != 1):
+            raise ValueError(f"{name}: coefficients do not match the outputs")
+    elif name == "TableClassifier":
+        k = len(est.classes_)
+        if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
+                est.labels_.shape != (len(est.keys_),) or not isinstance(est.default_, int) \
+                or not 0 <= est.default_ < k or np.any((est.labels_ < 0) | (est.labels_ >= k)):
+            raise ValueError(f"{name}: table does not match {n} features and {k} classes")
+        est._make_index()
+    elif name == "TableRegressor":
+        m = est.values_.shape[1] if est.values_.ndim == 2 else -1
+        if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
+                est.values_.shape[0] != len(est.keys_) or est.default_.shape != (m,) \
+                or est.n_outputs_ not in (0, m) or (est.n_outputs_ == 0 and m != 1):
+            raise ValueError(f"{name}: table does not match {n} features")
+        est._make_index()
+    elif name == "Timed":
+        if not 0 <= est.column < n:
+            raise ValueError("Timed: counter column out of range")

@@ -1,0 +1,214 @@
+"""Cross-validation of skill models in the three data modes, run through joblib.
+
+* ``past``: one model from all past-task data, validated on every new demonstration.
+* ``new``: k-fold over the new demonstrations (folds by demonstration; by step for the
+  authors' learner).
+* ``joint``: k-fold over the new demonstrations with all past data always in training.
+
+Per skill, ``auto`` takes the first of past, new, joint that validates (HIL-MT §IV-B).
+Fold fits are independent jobs, so ``jobs`` > 1 (or any joblib backend set with
+``joblib.parallel_config``) spreads them without changing any result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from joblib import Parallel, delayed
+from threadpoolctl import threadpool_limits
+
+from . import metrics
+from .data import Problem
+from .features import SkillData
+from .metrics import Scores
+from .skillmodel import fit_score, make_model
+
+MODES = ("auto", "past", "new", "joint")
+ORDER = ("past", "new", "joint")
+
+
+@dataclass(frozen=True)
+class ModeResult:
+    """The validation of one skill in one data mode."""
+
+    mode: str
+    validated: bool
+    reason: str  # why not (empty when validated)
+    scores: Scores | None = None
+    new_demos: int = 0
+    past_demos: int = 0
+    never: bool = False  # the data can never validate (inputs do not determine outputs)
+
+
+def modes_for(mode: str) -> tuple[str, ...]:
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r} (one of {', '.join(MODES)})")
+    return ORDER if mode == "auto" else (mode,)
+
+
+def fold_by(learner: str) -> str:
+    return "step" if learner == "hilmt" else "demo"
+
+
+def train_data(p: Problem, mode: str) -> SkillData:
+    if mode == "past":
+        return p.past
+    if mode == "new":
+        return p.new
+    return SkillData.concat([p.past, p.new], p.layout)
+
+
+def _plural(n: int, what: str = "demonstration") -> str:
+    return f"{n} {what}{'' if n == 1 else 's'}"
+
+
+def plan(p: Problem, mode: str, folds: int, learner: str, seed: int):
+    """(train, test) pairs for ``mode``, or a ModeResult saying why there are none."""
+    n_new, n_past = p.new.n_groups, p.past.n_groups
+    fail = lambda why, never=False: ModeResult(mode, False, why, None, n_new, n_past, never)  # noqa
+    if mode in ("past", "joint") and not p.past.n:
+        return fail("no past demonstrations call this skill")
+    if not p.new.n:
+        return fail("no new demonstrations call this skill" if mode != "past" else
+                    "no new demonstrations to validate the past data against")
+    if mode == "past":
+        why = metrics.conflict(p.layout, SkillData.concat([p.past, p.new], p.layout), p.tol,
+                               p.name)
+        if why:
+            return fail(f"past and new data disagree: {why}", True)
+        return [(p.past, p.new)]
+    why = metrics.conflict(p.layout, train_data(p, mode), p.tol, p.name)
+    if why:
+        return fail(why if mode == "new" else f"past and new data disagree: {why}",
+                    mode == "new")
+    split = metrics.splits(p.new, folds, fold_by(learner), seed)
+    if not split:
+        return fail(f"{_plural(n_new)}: cross-validation needs at least 2")
+    extra = [p.past] if mode == "joint" else []
+    return [(SkillData.concat(extra + [p.new.take(tr)], p.layout), p.new.take(te))
+            for tr, te in split]
+
+
+def _fold(spec, layout, learner, tol, folds, seed, train: SkillData, test: SkillData) -> Scores:
+    with single_threaded():
+        return fit_score(make_model(spec, layout, learner, tol, folds, seed), train, test)
+
+
+def _fit(spec, layout, learner, tol, folds, seed, data: SkillData):
+    with single_threaded():
+        return make_model(spec, layout, learner, tol, folds, seed).fit(data)
+
+
+def single_threaded():
+    """Threaded BLAS on these small problems costs far more than it saves (50x measured on
+    a busy 2-core machine); parallelism comes from running fits side by side instead."""
+    return threadpool_limits(1, user_api="blas")
+
+
+def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
+             tick: Callable[[int, int], None] | None = None) -> list:
+    """Run ``(function, args)`` jobs in order; with more than one job and worker, via joblib."""
+    total = len(jobs)
+    if n_jobs == 1 or total <= 1:
+        out = []
+        for i, (f, a) in enumerate(jobs):
+            out.append(f(*a))
+            if tick:
+                tick(i + 1, total)
+        return out
+    out = []
+    gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(f)(*a) for f, a in jobs)
+    for i, r in enumerate(gen):
+        out.append(r)
+        if tick:
+            tick(i + 1, total)
+    return out
+
+
+def result(p: Problem, mode: str, s: Scores) -> ModeResult:
+    n_new, n_past = p.new.n_groups, p.past.n_groups
+    if metrics.validated(s, p.tol):
+        return ModeResult(mode, True, "", s, n_new, n_past)
+    why = metrics.describe_failure(p.layout, s, p.tol)
+    if mode == "past":
+        why = f"past data ({_plural(n_past)}) do not fit the new ones: {why}"
+    else:
+        why = f"{_plural(n_new)}, {why}: needs more demonstrations"
+        lone = metrics.lone_values(p.layout, p.new, p.name)
+        if lone:
+            why += f" ({lone}: held out, no other demonstration teaches it)"
+    return ModeResult(mode, False, why, s, n_new, n_past)
+
+
+def evaluate(probs: dict[str, Problem], modes: Sequence[str] = ORDER, *, learner: str = "hsl",
+             folds: int = 20, seed: int = 0, jobs: int = 1,
+             progress: Callable[[str], None] | None = None) -> dict[str, list[ModeResult]]:
+    """Validate every problem in ``modes`` in turn, stopping per skill at the first that passes."""
+    tried: dict[str, list[ModeResult]] = {s: [] for s in probs}
+    pending = list(probs)
+    for m in modes:
+        work, owners = [], []
+        for s in pending:
+            p = probs[s]
+            pl = plan(p, m, folds, learner, seed)
+            if isinstance(pl, ModeResult):
+                tried[s].append(pl)
+                continue
+            for train, test in pl:
+                work.append((_fold, (p.spec, p.layout, learner, p.tol, folds, seed, train,
+                                     test)))
+                owners.append(s)
+        if work and progress:
+            progress(f"{m} data: {len(work)} fits for {len(set(owners))} skills")
+        tick = _ticker(progress, m) if progress else None
+        scores = run_jobs(work, jobs, tick)
+        pooled: dict[str, Scores] = {}
+        for s, sc in zip(owners, scores):
+            pooled[s] = pooled[s] + sc if s in pooled else sc
+        for s, sc in pooled.items():
+            tried[s].append(result(probs[s], m, sc))
+        pending = [s for s in pending if not (tried[s] and tried[s][-1].validated)]
+    return tried
+
+
+def _ticker(progress, mode):
+    last = [-1]
+
+    def tick(done, total):
+        step = max(1, total // 10)
+        if done == total or done // step != last[0]:
+            last[0] = done // step
+            progress(f"{mode} data: {done}/{total} fits")
+    return tick
+
+
+def choose(p: Problem, tried: list[ModeResult]) -> ModeResult | None:
+    """The mode to keep: the first that validated, else the least bad one scored."""
+    for r in tried:
+        if r.validated:
+            return r
+    scored = [r for r in tried if r.scores is not None]
+    if not scored:
+        return None
+    return min(scored, key=lambda r: metrics.badness(r.scores, p.tol))
+
+
+def final_fits(probs: dict[str, Problem], chosen: dict[str, str], *, learner: str,
+               folds: int, seed: int, jobs: int) -> dict:
+    """Fit each skill on all the data of its chosen mode."""
+    names = [s for s in probs if chosen.get(s) and train_data(probs[s], chosen[s]).n]
+    work = [(_fit, (probs[s].spec, probs[s].layout, learner, probs[s].tol, folds, seed,
+                    train_data(probs[s], chosen[s]))) for s in names]
+    return dict(zip(names, run_jobs(work, jobs)))
+
+
+def past_scores_by_demo(p: Problem, model) -> dict[int, Scores]:
+    """Held-out scores of a past-data model on each new demonstration separately."""
+    out = {}
+    for g in np.unique(p.new.group):
+        d = p.new.take(p.new.group == g)
+        out[int(g)] = metrics.score(p.layout, d, model.predict_ops(d.X),
+                                    model.predict_outputs(d.X, d.op))
+    return out

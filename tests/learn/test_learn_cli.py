@@ -1,0 +1,86 @@
+"""`hsl learn` and `hsl curve` end to end on the toy robot: trace, learn, run the policy."""
+
+import json
+from pathlib import Path
+
+import pytest
+from learnsynth import drive_demos, drive_program
+
+from hsl.check import check_file
+from hsl.cli.main import main
+from hsl.demos.format import save
+from hsl.demos.record import save_episode
+from hsl.interp import run_episode
+from hsl.learn import Policy
+from hsl.robot import open_robot
+
+REACH = Path(__file__).resolve().parents[2] / "programs" / "examples" / "reach.hsl"
+
+
+@pytest.fixture(scope="module")
+def reach_demos(tmp_path_factory):
+    """Oracle demonstrations of the toy reach task, traced as `hsl run --trace` does."""
+    folder = tmp_path_factory.mktemp("demos")
+    program = check_file(REACH)
+    robot = open_robot("toy")
+    for seed in range(6):
+        ep = run_episode(program, "reach", robot, seed=seed, teacher="oracle")
+        assert ep.success
+        save_episode(folder, program, ep, "oracle")
+    robot.close()
+    return folder
+
+
+def test_learn_writes_a_policy_that_solves_the_task(reach_demos, tmp_path, capsys):
+    out = tmp_path / "reach.policy.json"
+    assert main(["learn", str(REACH), "--demos", str(reach_demos), "-o", str(out)]) == 0
+    text = capsys.readouterr()
+    assert "Step" in text.out and "yes" in text.out and "NO" not in text.out
+    assert "hsl learn:" in text.err  # progress on stderr
+    program = check_file(REACH)
+    policy = Policy.load(out, program)
+    robot = open_robot("toy")
+    wins = [run_episode(program, "reach", robot, seed=100 + s, policy=policy,
+                        learned_all=True).success for s in range(10)]
+    robot.close()
+    assert all(wins)
+
+
+def test_learn_exits_1_with_the_reason_and_writes_nothing(tmp_path, capsys):
+    prog = drive_program("linear")
+    demos = tmp_path / "demos"
+    for d in drive_demos(prog, 4):
+        save(demos, d.header, d.steps)
+    sketch = tmp_path / "drive.hsl"
+    from learnsynth import DRIVE
+    sketch.write_text(DRIVE.replace("{model}", "linear"))
+    out = tmp_path / "p.json"
+    assert main(["learn", str(sketch), "--demos", str(demos), "-o", str(out), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert "error: Drive: 4 demonstrations, RMSE" in err
+    assert "needs more demonstrations" in err and not out.exists()
+    assert main(["learn", str(sketch), "--demos", str(demos), "-o", str(out), "-q",
+                 "--force"]) == 1
+    assert out.exists()
+
+
+def test_learn_json_and_usage_errors(reach_demos, tmp_path, capsys):
+    assert main(["learn", str(REACH), "--demos", str(reach_demos), "--json", "-q",
+                 "-o", str(tmp_path / "p.json"), "--learner", "hilmt"]) == 0
+    reports = json.loads(capsys.readouterr().out)
+    assert reports["Step"]["validated"] and reports["Step"]["mode"] == "new"
+    assert main(["learn", str(REACH), "--demos", str(tmp_path / "none")]) == 1
+    assert "no such demonstration folder" in capsys.readouterr().err
+    assert main(["learn", str(REACH), "--demos", str(reach_demos), "--skills", "Nope"]) == 2
+
+
+def test_curve_reports_counts_per_order(reach_demos, capsys):
+    assert main(["curve", str(REACH), "--demos", str(reach_demos), "--orders", "3", "-q",
+                 "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert len(res["orders"]) == 3 and res["failed"] == 0
+    assert all(2 <= o["count"] <= 6 for o in res["orders"])
+    assert set(res["per_skill"]) == {"Reach", "Step"}
+    assert main(["learn", "--curve", str(REACH), "--demos", str(reach_demos), "--orders",
+                 "2", "-q"]) == 0
+    assert "demonstrations needed:" in capsys.readouterr().out
