@@ -1,0 +1,68 @@
+"""`hsl experiment NAME|all`: the papers' experiments in simulation, as JSON, plots and a report."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UsageError, did_you_mean
+
+
+def add_parser(sub) -> None:
+    from ..experiments.suite import EXPERIMENTS
+    p = sub.add_parser("experiment", help="reproduce the papers' experiments in simulation",
+                       description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all), "
+                       "write raw results as JSON, plots as PNG and the report docs/results.md.")
+    p.add_argument("names", nargs="*", default=["all"], metavar="NAME")
+    p.add_argument("--quick", action="store_true", help="small sizes: a smoke test of minutes")
+    p.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
+    p.add_argument("--out", default="out/experiments", metavar="DIR",
+                   help="where demonstrations are recorded and reused (default out/experiments)")
+    p.add_argument("--docs", default="docs", metavar="DIR",
+                   help="where results/*.json, img/*.png and results.md go (default docs)")
+    p.add_argument("--report-only", action="store_true",
+                   help="regenerate the report from existing JSON results")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..experiments.notes import NOTES
+    from ..experiments.report import write_report
+    from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
+    names = list(EXPERIMENTS) if args.names in ([], ["all"]) else args.names
+    for n in names:
+        if n not in EXPERIMENTS:
+            hint = did_you_mean(n, EXPERIMENTS)
+            raise UsageError(f"unknown experiment '{n}'" + (f"; {hint}" if hint else
+                             f" (experiments: {', '.join(EXPERIMENTS)}, all)"))
+    docs = Path(args.docs)
+    results = docs / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    size = QUICK if args.quick else FULL
+    suffix = " --quick" if args.quick else ""
+    if not args.report_only:
+        out = Path(args.out) / ("quick" if args.quick else "full")
+        ctx = Context(out, size, args.jobs, lambda s: print(f"  {s}", file=sys.stderr, flush=True))
+        for n in names:
+            print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
+            t0 = time.perf_counter()
+            res = EXPERIMENTS[n](ctx)
+            res.update({"experiment": n, "title": TITLES.get(n, n),
+                        "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
+                        "size": size_json(size), "size_name": "quick" if args.quick else "full",
+                        "seconds": round(time.perf_counter() - t0, 1)})
+            (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
+            print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
+    path = write_report(results, docs, "hsl experiment all", NOTES)
+    print(f"wrote {path}")
+    return 0
+
+
+TITLES = {
+    "clear_table": "1. Clear Table",
+    "set_table": "2. Set Table after Clear Table (HIL-MT Table III)",
+    "pyramid": "3. Pyramids",
+    "fetch": "4. Fetch: reusing low-level skills on harder variants",
+}

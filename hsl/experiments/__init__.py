@@ -1,0 +1,1 @@
+"""Reproducing the papers' experiments in simulation (issue 6): record, learn, evaluate, report."""

@@ -1,0 +1,126 @@
+"""One study of the papers' protocol: a curve of demonstrations needed, and success rates.
+
+A *study* is one (learner, mode) on one task: demonstrations of the new task are added in
+seeded random orders until every skill validates (``hsl.learn.curve``), and the policy learned
+from the demonstrations each order needed is run on held-out seeded episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..check.program import Program
+from ..demos.format import Demo
+from ..learn import curve, learn
+from .episodes import Rate, success_rate
+
+EVAL_SEED = 1_000_000  # held-out episodes use seeds from here, demonstrations from 0
+
+
+def sem(values: Sequence[float]) -> float:
+    """Standard error of the mean (nan for fewer than two values)."""
+    v = [x for x in values if x is not None and not math.isnan(x)]
+    if len(v) < 2:
+        return math.nan
+    return float(np.std(v, ddof=1) / math.sqrt(len(v)))
+
+
+@dataclass
+class Study:
+    label: str  # e.g. "hsl / per-skill"
+    learner: str
+    mode: str
+    counts: list[int | None] = field(default_factory=list)
+    per_skill: dict[str, dict] = field(default_factory=dict)
+    skills_vs_demos: list[list[float]] = field(default_factory=list)  # [n, mean validated]
+    success: Rate | None = None  # policies at each order's count, pooled over episodes
+    blockers: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def done(self) -> list[int]:
+        return [c for c in self.counts if c is not None]
+
+    def to_json(self) -> dict:
+        done = self.done
+        return {"label": self.label, "learner": self.learner, "mode": self.mode,
+                "counts": self.counts, "mean": float(np.mean(done)) if done else None,
+                "sem": sem(done) if len(done) > 1 else None,
+                "failed_orders": sum(c is None for c in self.counts),
+                "per_skill": self.per_skill, "skills_vs_demos": self.skills_vs_demos,
+                "success": self.success.to_json() if self.success else None,
+                "blockers": self.blockers}
+
+
+def run_study(label: str, program: Program, program_ref, task: str, new: Sequence[Demo],
+              past: Sequence[Demo] = (), *, learner: str = "hsl", mode: str = "auto",
+              orders: int = 10, seed: int = 0, eval_episodes: int = 10, jobs: int = 1,
+              learned_all: bool = True, log: Callable[[str], None] = lambda s: None) -> Study:
+    """Curve + success of the policy each order ends with (held-out seeds, all skills learned)."""
+    c = curve(program, new, past, mode=mode, orders=orders, seed=seed, learner=learner,
+              jobs=jobs)
+    st = Study(label, learner, mode)
+    st.counts = [o.count for o in c.orders]
+    for s in c.skills:
+        firsts = [o.first[s][0] for o in c.orders]
+        st.per_skill[s] = {"mean_first": _mean(firsts), "sem_first": sem(firsts),
+                           "never": sum(f is None for f in firsts), "modes": c.skill_modes(s)}
+    for o in c.orders:
+        for b in o.blockers:
+            st.blockers[b] = st.blockers.get(b, 0) + 1
+    n = len(new)
+    for k in range(1, n + 1):
+        validated = [sum(1 for s in c.skills if o.first[s][0] is not None and o.first[s][0] <= k)
+                     for o in c.orders]
+        st.skills_vs_demos.append([k, float(np.mean(validated))])
+    log(f"{label}: {_fmt_counts(st)}")
+    if eval_episodes > 0:
+        by_name = {d.name: d for d in new}
+        ok = eps = errors = 0
+        for i, o in enumerate(c.orders):
+            k = o.count if o.count is not None else n
+            subset = [by_name[name] for name in o.order[:k]]
+            res = learn(program, subset, past, mode=mode, learner=learner, jobs=1, seed=seed)
+            seeds = range(EVAL_SEED + i * eval_episodes, EVAL_SEED + (i + 1) * eval_episodes)
+            r = success_rate(program_ref, task, seeds, policy=res.policy,
+                             learned_all=learned_all, jobs=jobs)
+            ok, eps, errors = ok + r.successes, eps + r.episodes, errors + r.errors
+        st.success = Rate(ok, eps, errors)
+        log(f"{label}: success {ok}/{eps} held-out episodes")
+    return st
+
+
+def _mean(values) -> float | None:
+    v = [x for x in values if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def _fmt_counts(st: Study) -> str:
+    done = st.done
+    if not done:
+        return f"never validated in {len(st.counts)} orders"
+    tail = f", {len(st.counts) - len(done)} orders never validated" if len(done) < len(st.counts) \
+        else ""
+    return f"{np.mean(done):.1f} ± {sem(done):.1f} demonstrations{tail}"
+
+
+def success_vs_demos(program: Program, program_ref, task: str, new: Sequence[Demo],
+                     past: Sequence[Demo] = (), *, grid: Sequence[int], learner: str = "hsl",
+                     mode: str = "auto", episodes: int = 10, seed: int = 0, jobs: int = 1,
+                     learned_all: bool = True) -> list[list[float]]:
+    """Success rate of policies learned from the first n demonstrations (seeded order)."""
+    order = np.random.default_rng(seed + 7).permutation(len(new))
+    out = []
+    for n in grid:
+        if n > len(new):
+            break
+        subset = [new[int(i)] for i in order[:n]]
+        res = learn(program, subset, past, mode=mode, learner=learner, jobs=1, seed=seed)
+        seeds = range(EVAL_SEED + 500_000 + n * episodes, EVAL_SEED + 500_000 + (n + 1) * episodes)
+        r = success_rate(program_ref, task, seeds, policy=res.policy, learned_all=learned_all,
+                         jobs=jobs)
+        out.append([n, r.rate])
+    return out

@@ -1,0 +1,162 @@
+"""Results (JSON) -> plots (PNG) and the generated Markdown report docs/results.md."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+PAPER = {
+    ("clear_table", "hsl"): "11.2",
+    ("set_table", "hsl / past only"): "failed",
+    ("set_table", "hsl / new only"): "19 ± 0.3",
+    ("set_table", "hsl / joint"): "failed",
+    ("set_table", "hsl / per-skill"): "11.6 ± 0.25",
+    ("pyramid2", "hsl"): "16.5",
+    ("pyramid3", "hsl"): "8.2",
+    ("pyramid4", "hsl"): "5",
+    ("pyramid4", "hsl / per-skill"): "2.7",
+    ("pyramid4", "hsl / joint"): "2.7",
+}
+
+
+def _num(x, digits: int = 1) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return f"{x:.{digits}f}"
+
+
+def _count(study: dict) -> str:
+    n = len(study["counts"])
+    failed = study["failed_orders"]
+    if study["mean"] is None:
+        return f"failed ({n}/{n} orders)"
+    text = _num(study["mean"])
+    if study.get("sem") is not None and not math.isnan(study["sem"]):
+        text += f" ± {_num(study['sem'])}"
+    if failed:
+        text += f" ({failed}/{n} orders failed)"
+    return text
+
+
+def _rate(r: dict | None) -> str:
+    if not r:
+        return "–"
+    return f"{100 * r['rate']:.0f}% ({r['successes']}/{r['episodes']})"
+
+
+def plot_run(run: dict, path: Path) -> Path | None:
+    """Skills validated, and success rate, against new demonstrations, per study."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for st in run["studies"]:
+        xs = [p[0] for p in st["skills_vs_demos"]]
+        ys = [p[1] for p in st["skills_vs_demos"]]
+        a.plot(xs, ys, marker=".", label=st["label"])
+    a.set_xlabel("new demonstrations")
+    a.set_ylabel("skills validated (mean over orders)")
+    a.set_title(f"{run['task']}: skills validated")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    curves = [("hsl", run.get("success_vs_demos"))]
+    if run.get("flat"):
+        curves.append(("flat BC", run["flat"]["success_vs_demos"]))
+    for label, pts in curves:
+        if pts:
+            b.plot([p[0] for p in pts], [100 * p[1] for p in pts], marker="o", label=label)
+    b.set_xlabel("new demonstrations")
+    b.set_ylabel("success rate (%) on held-out episodes")
+    b.set_ylim(-5, 105)
+    b.set_title(f"{run['task']}: success, all skills learned")
+    b.grid(alpha=0.3)
+    b.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
+    task = run["task"]
+    past = f" after {run['past_task']}" if run.get("past_task") else ""
+    out.append(f"### {task}{past}")
+    out.append("")
+    out.append(f"{run['new_demos']} new demonstrations"
+               + (f", {run['past_demos']} of {run['past_task']}" if run.get("past_task") else "")
+               + f"; {len(run['studies'][0]['counts'])} random orders.")
+    out.append("")
+    out.append("| learner / mode | demonstrations until every skill validates | paper | "
+               "success of the learned policy (held-out) |")
+    out.append("|---|---|---|---|")
+    for st in run["studies"]:
+        paper = PAPER.get((task, st["label"]), "")
+        if not paper and st["label"] in ("hsl", "hsl / per-skill") and not past:
+            paper = PAPER.get((task, "hsl"), "")
+        out.append(f"| {st['label']} | {_count(st)} | {paper or '–'} | {_rate(st['success'])} |")
+    if run.get("flat"):
+        f = run["flat"]
+        pts = ", ".join(f"{n}: {100 * r:.0f}%" for n, r in f["success_vs_demos"])
+        need = (f"reaches {100 * f['target_rate']:.0f}% with {f['needed']}" if f["needed"]
+                else f"does not reach {100 * (f['target_rate'] or 0):.0f}% with up to "
+                     f"{max((n for n, _ in f['success_vs_demos']), default=0)}")
+        out.append(f"| flat behaviour cloning | {need} | – | {pts} |")
+    out.append("")
+    main = run["studies"][0]
+    out.append("Per skill (first study): mean demonstrations until it first validated, and the "
+               "data mode it validated with.")
+    out.append("")
+    out.append("| skill | demonstrations | never validated (orders) | modes chosen |")
+    out.append("|---|---|---|---|")
+    for s, d in sorted(main["per_skill"].items(), key=lambda kv: -(kv[1]["mean_first"] or 1e9)):
+        modes = ", ".join(f"{m} ×{k}" for m, k in sorted(d["modes"].items())) or "–"
+        out.append(f"| {s} | {_num(d['mean_first'])} | {d['never'] or ''} | {modes} |")
+    out.append("")
+    img = plot_run(run, img_dir / f"{task}{'_after_' + run['past_task'] if past else ''}.png")
+    if img is not None:
+        out.append(f"![{task}]({img.relative_to(docs).as_posix()})")
+        out.append("")
+
+
+def write_report(results_dir: Path, docs: Path, command: str, notes: dict[str, str]) -> Path:
+    """Assemble docs/results.md from every results/*.json present."""
+    img_dir = docs / "img"
+    out = ["# Results", "",
+           "Generated by `hsl experiment` from the JSON in the results folder; do not edit by "
+           "hand. Every number below comes from simulation (robots/hsr, robots/fetch) with the "
+           "oracle teacher's default, seeded noise, unless a section says otherwise.", ""]
+    for name in ("clear_table", "set_table", "pyramid", "fetch", "hilmt_real"):
+        f = results_dir / f"{name}.json"
+        if not f.exists():
+            continue
+        res = json.loads(f.read_text())
+        out.append(f"## {res.get('title', name)}")
+        out.append("")
+        out.append(f"Command: `{res.get('command', command)}` "
+                   f"({res.get('seconds', '?')} s, {res.get('size_name', '')}).")
+        out.append("")
+        if name in notes:
+            out.append(notes[name])
+            out.append("")
+        for run in res.get("runs", []):
+            _run_section(run, img_dir, docs, out)
+        if "zero_shot" in res:
+            z = res["zero_shot"]
+            out.append(f"### Zero-shot {z['task']}")
+            out.append("")
+            out.append(f"All skills trained on {z['train_demos']} demonstrations of "
+                       f"pyramid2–4, run on {z['task']}: {_rate(z['success'])}"
+                       + (f"; not validated: {', '.join(z['not_validated'])}"
+                          if z["not_validated"] else "") + ".")
+            out.append("")
+        if "markdown" in res:
+            out.append(res["markdown"])
+            out.append("")
+    path = docs / "results.md"
+    path.write_text("\n".join(out) + "\n")
+    return path

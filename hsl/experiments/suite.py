@@ -1,0 +1,165 @@
+"""The experiments of issue 6, each a function from a size preset to a JSON-ready result."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+from ..check import check_file
+from ..learn import learn
+from .episodes import record, success_rate
+from .flat import flat_program, flatten
+from .protocol import EVAL_SEED, run_study, success_vs_demos
+
+PROGRAMS = Path(__file__).resolve().parent.parent.parent / "programs"
+
+
+@dataclass(frozen=True)
+class Size:
+    """How much of everything an experiment does (full: the report; quick: a smoke test)."""
+
+    pool: int  # demonstrations recorded per task
+    orders: int  # random orders per curve
+    eval_episodes: int  # held-out episodes per order's policy
+    zero_shot: int  # episodes of the zero-shot Pyramid5 test
+    grid: tuple[int, ...]  # demonstration counts for success-vs-demonstrations curves
+    flat_grid: tuple[int, ...]
+
+
+FULL = Size(pool=40, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 40),
+            flat_grid=(5, 10, 20, 40))
+QUICK = Size(pool=12, orders=2, eval_episodes=2, zero_shot=10, grid=(4, 12), flat_grid=(12,))
+
+# demonstrations of task i use seeds TASK_SEED * i + k, so tasks never share an initial state
+TASK_SEED = 10_000
+TASK_INDEX = {t: i for i, t in enumerate(
+    ["clear_table", "set_table", "pyramid2", "pyramid3", "pyramid4", "pyramid5", "push",
+     "pick_and_place", "push_gate", "push_gap", "pick_and_place_wall", "pick_and_place_table",
+     "reach"])}
+
+
+@dataclass
+class Context:
+    out: Path
+    size: Size
+    jobs: int
+    log: Callable[[str], None]
+
+    def demos(self, program: str, task: str, n: int | None = None):
+        n = self.size.pool if n is None else n
+        base = TASK_SEED * TASK_INDEX.get(task, 99)
+        return record(PROGRAMS / program, task, range(base, base + n),
+                      self.out / "demos" / Path(program).stem, jobs=self.jobs)
+
+
+def _flat(ctx: Context, prog, program: str, task: str, demos, target: float | None) -> dict:
+    fprog, text = flat_program(prog)
+    flat = [flatten(d, prog, fprog) for d in demos]
+    ref = (text, f"{prog.name}_flat.hsl")
+    curve = success_vs_demos(fprog, ref, task, flat, grid=ctx.size.flat_grid,
+                             episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
+    needed = None
+    if target is not None:
+        needed = next((n for n, r in curve if r >= target), None)
+    ctx.log(f"flat BC on {task}: {curve}")
+    return {"success_vs_demos": curve, "target_rate": target, "needed": needed}
+
+
+def _base(ctx: Context, program: str, task: str, past_task: str | None = None,
+          modes=("auto",), baselines: bool = True) -> dict:
+    t0 = time.perf_counter()
+    prog = check_file(PROGRAMS / program)
+    ref = str(PROGRAMS / program)
+    new = ctx.demos(program, task)
+    past = ctx.demos(program, past_task) if past_task else []
+    studies = []
+    for mode in modes:
+        label = "hsl / " + {"auto": "per-skill", "new": "new only", "past": "past only",
+                            "joint": "joint"}[mode] if past_task else "hsl"
+        studies.append(run_study(label, prog, ref, task, new, past, mode=mode,
+                                 orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
+                                 jobs=ctx.jobs, log=ctx.log))
+    if baselines:
+        studies.append(run_study("HIL-MT learner", prog, ref, task, new, past, learner="hilmt",
+                                 mode="auto", orders=ctx.size.orders,
+                                 eval_episodes=ctx.size.eval_episodes, jobs=ctx.jobs,
+                                 log=ctx.log))
+    main = studies[0]
+    vs = success_vs_demos(prog, ref, task, new, past, grid=ctx.size.grid,
+                          episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
+    out = {"program": program, "task": task, "past_task": past_task,
+           "new_demos": len(new), "past_demos": len(past),
+           "studies": [s.to_json() for s in studies], "success_vs_demos": vs}
+    if baselines:
+        target = main.success.rate if main.success else None
+        out["flat"] = _flat(ctx, prog, program, task, new, target)
+    out["seconds"] = round(time.perf_counter() - t0, 1)
+    return out
+
+
+def clear_table(ctx: Context) -> dict:
+    return {"runs": [_base(ctx, "table.hsl", "clear_table")]}
+
+
+def set_table(ctx: Context) -> dict:
+    return {"runs": [_base(ctx, "table.hsl", "set_table", "clear_table",
+                           modes=("auto", "past", "new", "joint"))]}
+
+
+def pyramid(ctx: Context) -> dict:
+    runs = [_base(ctx, "pyramid.hsl", t, baselines=t == "pyramid3")
+            for t in ("pyramid2", "pyramid3", "pyramid4")]
+    runs.append(_base(ctx, "pyramid.hsl", "pyramid4", "pyramid3", modes=("auto", "joint", "new"),
+                      baselines=False))
+    # Zero-shot: every skill trained on all demonstrations of Pyramid2-4, run on Pyramid5.
+    prog = check_file(PROGRAMS / "pyramid.hsl")
+    demos = [d for t in ("pyramid2", "pyramid3", "pyramid4") for d in ctx.demos("pyramid.hsl", t)]
+    res = learn(prog, demos, jobs=ctx.jobs)
+    rate = success_rate(PROGRAMS / "pyramid.hsl", "pyramid5",
+                        range(EVAL_SEED, EVAL_SEED + ctx.size.zero_shot), policy=res.policy,
+                        learned_all=True, jobs=ctx.jobs)
+    not_validated = [s for s, r in res.reports.items() if not r.validated]
+    ctx.log(f"zero-shot pyramid5: {rate.successes}/{rate.episodes}")
+    return {"runs": runs, "zero_shot": {"train_demos": len(demos), "task": "pyramid5",
+                                        "success": rate.to_json(),
+                                        "not_validated": not_validated}}
+
+
+def fetch(ctx: Context) -> dict:
+    runs = [_base(ctx, "push.hsl", "push", baselines=True),
+            _base(ctx, "pick_and_place.hsl", "pick_and_place", baselines=False)]
+    for variant, base in (("push_gate", "push"), ("push_gap", "push"),
+                          ("pick_and_place_wall", "pick_and_place"),
+                          ("pick_and_place_table", "pick_and_place")):
+        runs.append(_fetch_transfer(ctx, variant, base))
+    return {"runs": runs}
+
+
+def _fetch_transfer(ctx: Context, variant: str, base: str) -> dict:
+    """Low-level skills reused from the base task (per-skill selection) vs learned anew."""
+    t0 = time.perf_counter()
+    program = f"{variant}.hsl"
+    prog = check_file(PROGRAMS / program)
+    ref = str(PROGRAMS / program)
+    new = ctx.demos(program, variant)
+    past = ctx.demos(f"{base}.hsl", base)
+    studies = [run_study("hsl / reuse (per-skill)", prog, ref, variant, new, past, mode="auto",
+                         orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
+                         jobs=ctx.jobs, log=ctx.log),
+               run_study("hsl / no reuse", prog, ref, variant, new, (), mode="new",
+                         orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
+                         jobs=ctx.jobs, log=ctx.log)]
+    return {"program": program, "task": variant, "past_task": base, "new_demos": len(new),
+            "past_demos": len(past), "studies": [s.to_json() for s in studies],
+            "seconds": round(time.perf_counter() - t0, 1)}
+
+
+EXPERIMENTS: dict[str, Callable[[Context], dict]] = {
+    "clear_table": clear_table, "set_table": set_table, "pyramid": pyramid, "fetch": fetch,
+}
+
+
+def size_json(size: Size) -> dict:
+    return asdict(size)

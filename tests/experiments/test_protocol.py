@@ -1,0 +1,64 @@
+"""The experiment protocol end to end on the toy robot: record, curve, evaluate, flat, report."""
+
+from __future__ import annotations
+
+import json
+
+from hsl.check import check_file
+from hsl.experiments.episodes import record, success_rate
+from hsl.experiments.flat import flat_program, flatten
+from hsl.experiments.protocol import run_study
+from hsl.experiments.report import write_report
+
+REACH = "programs/examples/reach.hsl"
+
+
+def test_record_reuses_what_is_on_disk(tmp_path):
+    a = record(REACH, "reach", range(4), tmp_path)
+    files = sorted(tmp_path.iterdir())
+    b = record(REACH, "reach", range(4), tmp_path)
+    assert [d.steps for d in a] == [d.steps for d in b] and sorted(tmp_path.iterdir()) == files
+    assert [d.header.seed for d in a] == [0, 1, 2, 3]
+
+
+def test_study_learns_and_runs_the_learned_policy(tmp_path):
+    prog = check_file(REACH)
+    demos = record(REACH, "reach", range(6), tmp_path)
+    st = run_study("hsl", prog, REACH, "reach", demos, orders=2, eval_episodes=3)
+    doc = st.to_json()
+    assert len(doc["counts"]) == 2 and all(c is not None and 1 <= c <= 6 for c in doc["counts"])
+    assert set(doc["per_skill"]) == {"Reach", "Step"}
+    assert doc["success"]["episodes"] == 6 and doc["success"]["rate"] == 1.0
+    assert doc["skills_vs_demos"][-1] == [6, 2.0]
+
+
+def test_flat_baseline_is_a_one_skill_sketch_trained_on_the_same_actions(tmp_path):
+    prog = check_file(REACH)
+    fprog, text = flat_program(prog)
+    assert "skill Flat(tries: real)" in text and "calls Move, Sense" in text
+    demos = record(REACH, "reach", range(3), tmp_path)
+    flat = flatten(demos[0], prog, fprog)
+    actions = [s.op for s in demos[0].steps if s.op in ("Move", "Sense")]
+    assert [s.op for s in flat.steps] == actions + [None]
+    assert [s.cnt for s in flat.steps] == list(range(len(actions) + 1))
+    from hsl.learn import learn
+    res = learn(fprog, [flatten(d, prog, fprog) for d in demos])
+    rate = success_rate((text, "reach_flat.hsl"), "reach", range(100, 104), policy=res.policy)
+    assert rate.episodes == 4 and rate.errors == 0
+
+
+def test_report_from_results(tmp_path):
+    prog = check_file(REACH)
+    demos = record(REACH, "reach", range(4), tmp_path / "d")
+    st = run_study("hsl", prog, REACH, "reach", demos, orders=2, eval_episodes=1)
+    res = {"title": "Toy", "command": "test", "runs": [{
+        "task": "clear_table", "new_demos": 4, "studies": [st.to_json()],
+        "success_vs_demos": [[2, 1.0], [4, 1.0]],
+        "flat": {"success_vs_demos": [[4, 0.5]], "target_rate": 1.0, "needed": None}}]}
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "clear_table.json").write_text(json.dumps(res))
+    path = write_report(tmp_path / "results", tmp_path, "test", {"clear_table": "A note."})
+    text = path.read_text()
+    assert "## Toy" in text and "A note." in text and "| hsl |" in text
+    assert "does not reach 100% with up to 4" in text
+    assert (tmp_path / "img" / "clear_table.png").stat().st_size > 1000
