@@ -3,18 +3,19 @@
 Its decisions are built to be what issue 5's model families can learn from the skill-step
 inputs alone (own arguments, step counter, previous callee, its returns):
 
-* ``Reach(x, y, z, grip)``: Observe first, then Move by the remaining offset (a proportional
-  step, linear in the returned gripper position; the robot saturates it at 5 cm), and return
-  after a Move that left ``|target - gripper|^2 < r^2`` — a quadric in its arguments and the
-  returns.  It returns the gripper, object and goal positions of its last observation.
-* The high-level skills call a fixed sequence of Reach subgoals (``timed linear``): first the
-  hand's home (a constant: it is where every episode starts, and its returns show the scene
-  with 9 numbers instead of Observe's 28), then each subgoal a linear function of the
-  positions the previous Reach returned, e.g. over the cube, or ``goal + (grip - cube)``:
-  where the hand must be for the held cube to sit on the goal.
+* ``Reach(x, y, z, grip, moves)``: ``moves`` Steps towards (x, y, z) (the coded Step moves
+  by the whole offset; the robot saturates it at 5 cm per axis), then ``Where``, then return
+  what it returned.  Which operation comes next is a function of ``cnt - moves`` alone: a
+  threshold on integers, with a margin of one step.  A stop *distance* has no margin:
+  saturated 5 cm steps leave every remainder, so some held-out states always fall on the
+  wrong side of a learned radius.
+* The high-level skills call ``Where``, then a fixed sequence of Reach subgoals (``timed
+  linear``), each a linear function of the positions the call before returned, e.g. over the
+  cube, or ``goal + (grip - cube)``: where the hand must be for the held cube to sit on the
+  goal.  Each subgoal has a fixed budget of Moves, enough for the farthest layout of its task.
 
 Error model (defaults, all seeded by the teacher's seed): each subgoal coordinate chosen by a
-high-level skill is off by N(0, 5 mm) and each Move command by N(0, 2 mm) per axis, the
+high-level skill is off by N(0, 5 mm) and each Step's target by N(0, 2 mm) per axis, the
 precision of a person jogging a gripper by eye (HIL-MT tolerates 1 cm for its teleoperated
 skills). Decisions of *which* operation to take carry no error, so they stay learnable exactly.
 """
@@ -28,8 +29,7 @@ import numpy as np
 
 from hsl.errors import HslRuntimeError, UsageError
 
-from .adapter import OBS_SIZE, STEP, episode_seeds
-from .tasks import GRIP_START
+from .adapter import episode_seeds
 
 CLOSED, OPEN = -1.0, 1.0
 Z_TRAVEL = 0.52  # gripper height for moving over the cube (and the closed gate)
@@ -37,6 +37,7 @@ Z_PUSH = 0.425  # gripper height while pushing: the cube's centre, fingertips 5 
 Z_HOVER = 0.55  # hover height over the cube before grasping: fingertips clear the wall's top
 Z_LIFT = 0.06  # lift this much after grasping
 Z_CLEAR = 0.58  # carry height over the wall / onto the block (their tops are at 0.5 m)
+POSITIONS = 9  # what Where and Reach return: gripper, cube and goal positions
 
 
 @dataclass(frozen=True)
@@ -50,15 +51,23 @@ class State:
     @staticmethod
     def parse(prev: str | None, ret: tuple) -> "State":
         r = np.asarray(ret, dtype=float)
-        if prev == "Reach" and len(r) == 9:
+        if prev in ("Where", "Reach") and len(r) == POSITIONS:
             return State(r[0:3], r[3:6], r[6:9])
-        raise HslRuntimeError(f"the fetch oracle expects the 9 returns of the bundled Reach, "
-                              f"got {prev} returning {len(r)} values",
-                              hint="keep Reach's signature as in programs/push.hsl")
+        raise HslRuntimeError(f"the fetch oracle expects the 9 returns of the bundled Where "
+                              f"or Reach, got {prev} returning {len(r)} values",
+                              hint="keep their signatures as in programs/push.hsl")
 
 
 # A subgoal: a function of the state (and the scene's landmarks) -> (x, y, z, grip).
 Subgoal = Callable[[State, dict], tuple]
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One Reach of a plan: where to, and its budget of Moves."""
+
+    to: Subgoal
+    moves: int
 
 
 def _xy(p) -> np.ndarray:
@@ -124,46 +133,62 @@ def _after_bridge(s: State, lm: dict) -> np.ndarray:
     return _xy(lm["bridge"]) + (0.0, BRIDGE_APPROACH)
 
 
-CAGE = [above_object(Z_TRAVEL, OPEN), above_object(Z_PUSH, OPEN)]
-# Closing is asked twice: the second call is a wait of one action while the fingers settle.
-GRASP = [above_object(Z_HOVER, OPEN), at_object(0.0, OPEN), at_object(0.0, CLOSED),
-         at_object(0.0, CLOSED)]
+def cage(moves: int) -> list[Leg]:
+    """Over the cube (``moves`` from the start), then down around it."""
+    return [Leg(above_object(Z_TRAVEL, OPEN), moves), Leg(above_object(Z_PUSH, OPEN), 3)]
 
-PLANS: dict[str, list[Subgoal]] = {
-    "Push": CAGE + [drag_to(_goal)],
-    "PushGate": CAGE + [drag_to(_button), drag_to(_button), drag_to(_goal)],
-    "PushGap": CAGE + [drag_to(_before_bridge), drag_to(_after_bridge), drag_to(_goal)],
-    "PickAndPlace": GRASP + [lift_by(Z_LIFT, CLOSED), carry_to_goal(), carry_to_goal()],
-    "PickAndPlaceWall": GRASP + [lift_to(Z_CLEAR, CLOSED), carry_to_goal(Z_CLEAR),
-                                 carry_to_goal(), carry_to_goal()],
-    "PickAndPlaceTable": GRASP + [lift_to(Z_CLEAR, CLOSED), carry_to_goal(Z_CLEAR),
-                                  carry_to_goal(), carry_to_goal()],
+
+def grasp(moves: int) -> list[Leg]:
+    """Over the cube (``moves`` from the start), down, and close: two Moves, the second a
+    wait while the fingers settle."""
+    return [Leg(above_object(Z_HOVER, OPEN), moves), Leg(at_object(0.0, OPEN), 3),
+            Leg(at_object(0.0, CLOSED), 2)]
+
+
+# Budgets: the largest per-axis distance of each leg over 200 seeded layouts (default error),
+# plus at least 1 cm, in 5 cm Moves; a leg's last Move is then never saturated, so it lands.
+# E.g. push's last leg is at most 28.9 cm along one axis: 6 Moves.
+PLANS: dict[str, list[Leg]] = {
+    "Push": cage(4) + [Leg(drag_to(_goal), 6)],
+    "PushGate": cage(7) + [Leg(drag_to(_button), 5), Leg(drag_to(_button), 1),
+                           Leg(drag_to(_goal), 8)],
+    "PushGap": cage(7) + [Leg(drag_to(_before_bridge), 8), Leg(drag_to(_after_bridge), 6),
+                          Leg(drag_to(_goal), 8)],
+    "PickAndPlace": grasp(4) + [Leg(lift_by(Z_LIFT, CLOSED), 2), Leg(carry_to_goal(), 9),
+                                Leg(carry_to_goal(), 1)],
+    "PickAndPlaceWall": grasp(6) + [Leg(lift_to(Z_CLEAR, CLOSED), 4),
+                                    Leg(carry_to_goal(Z_CLEAR), 10), Leg(carry_to_goal(), 4),
+                                    Leg(carry_to_goal(), 1)],
+    "PickAndPlaceTable": grasp(6) + [Leg(lift_to(Z_CLEAR, CLOSED), 4),
+                                     Leg(carry_to_goal(Z_CLEAR), 11), Leg(carry_to_goal(), 2),
+                                     Leg(carry_to_goal(), 1)],
 }
 
 
 class _Plan:
-    """A high-level skill: Reach home, then one Reach per subgoal, then return."""
+    """A high-level skill: Where, then one Reach per leg, then return."""
 
-    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Subgoal]):
+    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Leg]):
         self.t, self.plan = teacher, plan
 
-    def start(self, args: tuple) -> "_Plan":
+    def start(self, args: tuple) -> "_PlanRun":
         return _PlanRun(self.t, self.plan)
 
 
 class _PlanRun:
-    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Subgoal]):
+    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Leg]):
         self.t, self.plan = teacher, plan
 
     def step(self, cnt: int, prev: str | None, ret: tuple):
         if cnt == 0:
-            x, y, z, g = (*GRIP_START, OPEN)
-        elif cnt > len(self.plan):
+            return ("Where", ())
+        if cnt > len(self.plan):
             return (None, ())
-        else:
-            x, y, z, g = self.plan[cnt - 1](State.parse(prev, ret), self.t.robot.landmarks)
+        leg = self.plan[cnt - 1]
+        x, y, z, g = leg.to(State.parse(prev, ret), self.t.robot.landmarks)
         e = self.t.subgoal_error()
-        return ("Reach", (float(x + e[0]), float(y + e[1]), float(z + e[2]), float(g)))
+        return ("Reach", (float(x + e[0]), float(y + e[1]), float(z + e[2]), float(g),
+                          float(leg.moves)))
 
 
 class _Reach:
@@ -171,8 +196,8 @@ class _Reach:
         self.t = teacher
 
     def start(self, args: tuple) -> "_ReachRun":
-        if len(args) != 4:
-            raise HslRuntimeError(f"the fetch oracle's Reach takes (x, y, z, grip), got "
+        if len(args) != 5:
+            raise HslRuntimeError(f"the fetch oracle's Reach takes (x, y, z, grip, moves), got "
                                   f"{len(args)} arguments")
         return _ReachRun(self.t, args)
 
@@ -182,31 +207,35 @@ class _ReachRun:
         self.t = teacher
         self.target = np.asarray(args[:3], dtype=float)
         self.grip = float(args[3])
+        # A learned caller may pass 3.0000000001: the budget is a whole number of Moves.
+        moves = float(args[4])
+        self.moves = round(moves) if np.isfinite(moves) else 0
+        if self.moves < 1:
+            raise HslRuntimeError(f"the fetch oracle's Reach needs a budget of at least one "
+                                  f"Move, got {args[4]}")
 
     def step(self, cnt: int, prev: str | None, ret: tuple):
-        if prev is None:
-            return ("Observe", ())
-        obs = np.asarray(ret, dtype=float)
-        if len(obs) != OBS_SIZE:
-            raise HslRuntimeError(f"the fetch oracle's Reach expects an observation of "
-                                  f"{OBS_SIZE} values, got {len(obs)} from {prev}")
-        off = self.target - obs[0:3]
-        if (prev == "Move" and off @ off < self.t.radius ** 2) or cnt > self.t.max_moves:
-            return (None, tuple(float(v) for v in (*obs[0:6], *obs[25:28])))
-        cmd = off / STEP + self.t.move_error() / STEP
-        return ("Move", (float(cmd[0]), float(cmd[1]), float(cmd[2]), self.grip))
+        left = self.moves - cnt
+        if left > 0:
+            # A person's error on each Step: the target it aims at is off by a few mm.
+            x, y, z = self.target + self.t.move_error()
+            return ("Step", (float(x), float(y), float(z), self.grip))
+        if left == 0:
+            return ("Where", ())
+        if prev != "Where" or len(ret) != POSITIONS:
+            raise HslRuntimeError(f"the fetch oracle's Reach returns what Where returned, got "
+                                  f"{prev} returning {len(ret)} values")
+        return (None, tuple(float(v) for v in ret))
 
 
-OPTIONS = {"subgoal_error": 0.005, "move_error": 0.002, "error_scale": 1.0, "radius": 0.01,
-           "max_moves": 10}
+OPTIONS = {"subgoal_error": 0.005, "move_error": 0.002, "error_scale": 1.0}
 
 
 class OracleTeacher:
     """Bodies for the holes of the bundled fetch sketches; ``None`` for any other skill.
 
-    Options: ``subgoal_error`` and ``move_error`` (standard deviations in metres),
-    ``error_scale`` (multiplies both; 0 demonstrates without error), ``radius`` (Reach stops
-    within it) and ``max_moves`` (Reach gives up after this many Moves).
+    Options: ``subgoal_error`` and ``move_error`` (standard deviations in metres) and
+    ``error_scale`` (multiplies both; 0 demonstrates without error).
     """
 
     def __init__(self, robot, seed: int | None = None, **options):
@@ -219,12 +248,10 @@ class OracleTeacher:
             scale = float(o["error_scale"])
             self.subgoal_sd = float(o["subgoal_error"]) * scale
             self.move_sd = float(o["move_error"]) * scale
-            self.radius = float(o["radius"])
-            self.max_moves = int(o["max_moves"])
         except (TypeError, ValueError):
             raise UsageError("fetch oracle options must be numbers") from None
-        if min(self.subgoal_sd, self.move_sd) < 0 or self.radius <= 0 or self.max_moves < 1:
-            raise UsageError("fetch oracle: errors must be >= 0, radius > 0, max_moves >= 1")
+        if not min(self.subgoal_sd, self.move_sd) >= 0:
+            raise UsageError("fetch oracle: errors must be >= 0")
         self.robot = robot
         self.rng = np.random.default_rng(episode_seeds(seed)[1])
 

@@ -11,7 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from hsl.check import check_file, check_source  # noqa: E402
-from hsl.errors import UsageError  # noqa: E402
+from hsl.errors import HslError, UsageError  # noqa: E402
 from hsl.interp import run_episode  # noqa: E402
 from hsl.robot import BUNDLED, ActionError, load_manifest, open_robot  # noqa: E402
 from robots.fetch import adapter as A  # noqa: E402
@@ -191,7 +191,9 @@ def test_bad_requests_are_hsl_errors(fetch):
     with pytest.raises(UsageError, match="option"):
         fetch.teacher("oracle", seed=0, eror=1)
     with pytest.raises(UsageError, match="numbers"):
-        fetch.teacher("oracle", seed=0, radius="wide")
+        fetch.teacher("oracle", seed=0, move_error="wide")
+    with pytest.raises(UsageError, match=">= 0"):
+        fetch.teacher("oracle", seed=0, subgoal_error=-1)
     fetch.reset("push", 0)
     with pytest.raises(ActionError, match="no action"):
         fetch.act("Jump", ())
@@ -205,36 +207,57 @@ def test_a_sketch_the_oracle_does_not_know_ends_with_an_hsl_error(fetch):
                            "skill Push() calls Reach model linear ?\n"
                            "skill Reach(x: real m) calls Observe, Move ?\n", "odd.hsl")
     ep = run_episode(program, "push", fetch, seed=0, teacher="oracle")
-    assert not ep.success and "Reach" in ep.error.message  # an hsl error, not a traceback
+    assert not ep.success and isinstance(ep.error, HslError)  # not a traceback
+    assert "Where" in ep.error.message  # the oracle's Push looks first: not in this sketch
 
 
-def test_every_sketch_checks_and_shares_reach():
+def test_a_reach_without_a_budget_ends_with_an_hsl_error(fetch):
+    program = check_source(
+        (PROGRAMS / "push.hsl").read_text().replace(
+            "skill Push()\n    calls Where, Reach\n    model timed linear\n"
+            "    tolerance Reach (1 cm, 1 cm, 1 cm, 0.01, 0.01)\n    ?",
+            "skill Push()\n    calls Where, Reach\n{\n    Reach(1.3, 0.7, 0.5, 1, 0)\n}"),
+        "zero.hsl")
+    assert program.holes == ["Reach"]
+    ep = run_episode(program, "push", fetch, seed=0, teacher="oracle")
+    assert not ep.success and "at least one" in ep.error.message
+
+
+SHARED = ("Reach", "Where", "Step")
+
+
+def test_every_sketch_checks_and_shares_its_low_level_skills():
     sigs = []
     for task in TASK_NAMES:
         program = check_file(str(PROGRAMS / f"{task}.hsl"))
         assert task in program.tasks
         assert set(program.holes) == {program.tasks[task].root, "Reach"}
-        sigs.append(program.signatures["Reach"].hash)
-    assert len(set(sigs)) == 1  # one low-level skill: demonstrations count for every task
+        assert set(program.skills) == {program.tasks[task].root, *SHARED}
+        sigs.append(tuple(program.signatures[s].hash for s in SHARED))
+    assert len(set(sigs)) == 1  # one set of low-level skills: demonstrations count for all
 
 
-def test_the_oracle_moves_are_linear_in_what_reach_sees(fetch):
-    """Learnability: without error, Reach's Move arguments are an exact linear function of its
-    own arguments and the returned observation (issue 5's `linear` family)."""
-    x, y = [], []
+def test_reach_decides_from_its_budget_and_steps_to_its_target(fetch):
+    """Learnability: without error, Reach's operation is a function of cnt - moves alone
+    (Step before the budget is spent, then Where, then return), its Step arguments are its
+    own, and it returns what Where returned: all exactly linear in what it sees."""
+    seen = set()
     for task, seed in (("push", 1), ("pick_and_place", 2), ("push_gap", 3),
                        ("pick_and_place_wall", 4), ("push_gate", 5)):
         program = check_file(str(PROGRAMS / f"{task}.hsl"))
         ep = run_episode(program, task, fetch, seed=seed, teacher="oracle",
                          teacher_options={"error_scale": 0})
         for s in ep.steps:
-            if s.skill == "Reach" and s.op == "Move":
-                x.append([*s.args, *s.ret, 1.0])
-                y.append(s.op_args)
-    x, y = np.array(x), np.array(y)
-    assert len(x) > 2 * x.shape[1]  # over-determined, so an exact fit means something
-    coef, *_ = np.linalg.lstsq(x, y, rcond=None)
-    assert np.abs(x @ coef - y).max() < 1e-6
+            if s.skill != "Reach":
+                continue
+            left = s.args[4] - s.cnt
+            assert s.op == ("Step" if left > 0 else "Where" if left == 0 else None)
+            if s.op == "Step":
+                assert s.op_args == s.args[:4]
+            elif s.op is None:
+                assert s.prev == "Where" and s.op_args == s.ret
+            seen.add(s.args[4])
+    assert {1, 2, 3, 4, 6, 7, 8, 10} <= seen  # the budgets of every plan
 
 
 @pytest.mark.parametrize("task", TASK_NAMES)
@@ -244,6 +267,9 @@ def test_the_oracle_solves_every_task(fetch, task):
         ep = run_episode(program, task, fetch, seed=seed, teacher="oracle")
         assert ep.error is None and ep.success
         assert fetch.n_actions <= A.ACTION_LIMIT
+        for s in ep.steps:  # every budget suffices: the last Step is never saturated
+            if s.skill == "Reach" and s.op is None:
+                assert np.abs(np.subtract(s.args[:3], s.ret[:3])).max() < 0.02
 
 
 def test_same_seed_same_outcome_and_trace(fetch):

@@ -1,0 +1,55 @@
+"""The fetch sketches are learnable: every skill validates from oracle demonstrations and the fully learned push succeeds."""
+
+from __future__ import annotations
+
+import pytest
+
+from hsl.check import check_file
+from hsl.demos.format import load_set
+from hsl.demos.record import save_episode
+from hsl.interp import run_episode
+from hsl.learn import learn
+from hsl.robot import BUNDLED, open_robot
+
+PROGRAMS = BUNDLED.parent / "programs"
+
+
+@pytest.fixture(scope="module")
+def fetch():
+    robot = open_robot("fetch")
+    yield robot
+    robot.close()
+
+
+def record(robot, program, task: str, seeds, folder):
+    for seed in seeds:
+        ep = run_episode(program, task, robot, seed=seed, teacher="oracle")
+        assert ep.success
+        save_episode(folder, program, ep, "oracle")
+    return load_set(folder, expect=program.signatures)
+
+
+def test_push_learned_from_20_demonstrations_pushes(fetch, tmp_path):
+    program = check_file(str(PROGRAMS / "push.hsl"))
+    demos = record(fetch, program, "push", range(20), tmp_path / "push")
+    res = learn(program, demos)
+    assert {s: r.validated for s, r in res.reports.items()} == {
+        "Push": True, "Reach": True, "Where": True, "Step": True}
+    assert res.reports["Reach"].op_accuracy == 1.0  # the budget, learned exactly
+    for seed in range(100_000, 100_010):  # held out; every skill learned, coded ones too
+        ep = run_episode(program, "push", fetch, seed=seed, policy=res.policy, learned_all=True)
+        assert ep.error is None and ep.success, seed
+        assert {ep.kinds[s] for s in ep.kinds} == {"learned"}
+
+
+def test_low_level_skills_learned_on_pick_and_place_serve_the_wall(fetch, tmp_path):
+    """Reuse (issue 6): Reach, Where and Step fitted on pick_and_place alone validate on
+    demonstrations of pick_and_place_wall, whose budgets and heights differ."""
+    base = check_file(str(PROGRAMS / "pick_and_place.hsl"))
+    wall = check_file(str(PROGRAMS / "pick_and_place_wall.hsl"))
+    past = record(fetch, base, "pick_and_place", range(12), tmp_path / "pnp")
+    new = record(fetch, wall, "pick_and_place_wall", range(50, 55), tmp_path / "wall")
+    res = learn(wall, new, past, mode="past", skills=["Reach", "Where", "Step"])
+    for skill in ("Reach", "Where", "Step"):
+        assert res.reports[skill].validated, res.reports[skill].reason
+        assert res.reports[skill].mode == "past"
