@@ -15,7 +15,7 @@ import numpy as np
 
 from ..check.program import Program
 from ..demos.format import Demo
-from ..learn import curve, learn
+from ..learn import curve, fit, learn
 from .episodes import Rate, success_rate
 
 EVAL_SEED = 1_000_000  # held-out episodes use seeds from here, demonstrations from 0
@@ -79,13 +79,15 @@ def run_study(label: str, program: Program, program_ref, task: str, new: Sequenc
     log(f"{label}: {_fmt_counts(st)}")
     if eval_episodes > 0:
         by_name = {d.name: d for d in new}
+        fallback = mode if mode != "auto" else "new"
         ok = eps = errors = 0
         for i, o in enumerate(c.orders):
             k = o.count if o.count is not None else n
             subset = [by_name[name] for name in o.order[:k]]
-            res = learn(program, subset, past, mode=mode, learner=learner, jobs=1, seed=seed)
+            modes = {s: (o.first[s][1] or fallback) for s in c.skills}
+            policy = fit(program, subset, past, modes, learner=learner, seed=seed)
             seeds = range(EVAL_SEED + i * eval_episodes, EVAL_SEED + (i + 1) * eval_episodes)
-            r = success_rate(program_ref, task, seeds, policy=res.policy,
+            r = success_rate(program_ref, task, seeds, policy=policy,
                              learned_all=learned_all, jobs=jobs)
             ok, eps, errors = ok + r.successes, eps + r.episodes, errors + r.errors
         st.success = Rate(ok, eps, errors)

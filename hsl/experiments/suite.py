@@ -30,7 +30,7 @@ class Size:
 
 FULL = Size(pool=40, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 40),
             flat_grid=(5, 10, 20, 40))
-QUICK = Size(pool=12, orders=2, eval_episodes=2, zero_shot=10, grid=(4, 12), flat_grid=(12,))
+QUICK = Size(pool=8, orders=2, eval_episodes=2, zero_shot=4, grid=(8,), flat_grid=(8,))
 
 # demonstrations of task i use seeds TASK_SEED * i + k, so tasks never share an initial state
 TASK_SEED = 10_000

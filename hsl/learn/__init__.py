@@ -18,9 +18,9 @@ The Python API (the CLI commands ``hsl learn`` and ``hsl curve`` are thin layers
 """
 
 from .curve import CurveResult, OrderResult, curve
-from .learner import Column, LearnResult, SkillReport, learn
+from .learner import Column, LearnResult, SkillReport, fit, learn
 from .policy import Policy
 from .validate import MODES, ModeResult
 
-__all__ = ["learn", "curve", "Policy", "LearnResult", "SkillReport", "Column", "CurveResult",
+__all__ = ["learn", "fit", "curve", "Policy", "LearnResult", "SkillReport", "Column", "CurveResult",
            "OrderResult", "ModeResult", "MODES"]

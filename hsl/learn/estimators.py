@@ -119,11 +119,12 @@ class PolyClassifier(_Poly, ClassifierMixin, BaseEstimator):
     """Logistic regression over (standardised) polynomial features of degree ``degree``."""
 
     def __init__(self, degree: int = 2, C: float = C_HSL, scale: bool = True,
-                 max_iter: int = 2000):
+                 max_iter: int = 2000, solver: str = "newton-cg"):
         self.degree = degree
         self.C = C
         self.scale = scale
         self.max_iter = max_iter
+        self.solver = solver
 
     def fit(self, X, y, sample_weight=None):
         X, y = validate_data(self, X, y)
@@ -142,10 +143,22 @@ class PolyClassifier(_Poly, ClassifierMixin, BaseEstimator):
             self.coef_, self.intercept_ = np.zeros((1, Z.shape[1])), np.zeros(1)
             self.n_iter_ = np.zeros(1, int)
             return self
-        lr = LogisticRegression(C=self.C, max_iter=self.max_iter)
         with warnings.catch_warnings():
             # A separable problem never "converges" in the weights; its predictions have.
             warnings.simplefilter("ignore", ConvergenceWarning)
+            if self.solver == "liblinear" and len(self.classes_) > 2:
+                # scikit-learn 0.19's default, which the authors used: one binary liblinear
+                # model per class, the highest score wins (one-vs-rest).
+                fits = [LogisticRegression(C=self.C, max_iter=self.max_iter, solver="liblinear")
+                        .fit(Z, (yu == k).astype(int), sample_weight=w)
+                        for k in range(len(self.classes_))]
+                self.coef_ = np.vstack([f.coef_ for f in fits])
+                self.intercept_ = np.concatenate([f.intercept_ for f in fits])
+                self.n_iter_ = np.concatenate([f.n_iter_ for f in fits])
+                return self
+            # newton-cg: on these small, nearly separable problems it reaches the same
+            # optimum as lbfgs in a fifth of the time (measured: 300 steps x 135 features).
+            lr = LogisticRegression(C=self.C, max_iter=self.max_iter, solver=self.solver)
             lr.fit(Z, yu.astype(int), sample_weight=w)
         self.coef_, self.intercept_, self.n_iter_ = lr.coef_, lr.intercept_, lr.n_iter_
         return self

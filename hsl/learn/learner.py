@@ -114,6 +114,29 @@ def learn(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     return LearnResult(Policy(program.name, learner, entries), reports)
 
 
+def fit(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),
+        modes: Mapping[str, str | None] | str = "new", learner: str = "hsl", folds: int = 20,
+        seed: int = 0) -> Policy:
+    """A policy fitted without validating: each skill on the data of its given mode.
+
+    For when the modes are already known, e.g. from the curve that found them; ``learn``
+    is the way to find out whether the models are any good.
+    """
+    check_options("auto", learner, folds, 1)
+    probs = problems(program, new_demos, past_demos, learner, None)
+    chosen = {}
+    for s, p in probs.items():
+        m = modes if isinstance(modes, str) else modes.get(s)
+        if m not in ("past", "new", "joint") or (m == "new" and not p.new.n) \
+                or (m == "past" and not p.past.n):
+            m = _fallback(p, "auto")
+        chosen[s] = m
+    models = final_fits(probs, chosen, learner=learner, folds=folds, seed=seed, jobs=1)
+    entries = {s: Entry(p.layout.sig, p.layout, models[s], False, chosen[s], {})
+               for s, p in probs.items() if s in models}
+    return Policy(program.name, learner, entries)
+
+
 def _fallback(p: Problem, mode: str) -> str | None:
     """Data to fit an unvalidated model on when no mode could even be scored."""
     if mode in ("new", "auto") and p.new.n:

@@ -32,7 +32,11 @@ from .features import Layout, SkillData
 from .spec import ChoiceSpec, FamilySpec, Spec, TimedSpec
 
 LEARNERS = ("hsl", "hilmt")
-AUTHORS_CUTOFF = 1e-6  # sklearn's LinearRegression default, which the authors kept
+# The authors' scikit-learn (0.19, 2018) solved least squares with scipy's lstsq at its default
+# singular-value cut-off, machine precision.  scikit-learn 1.9 passes its `tol` (1e-6) instead,
+# which on raw pixel features drops real directions of the fit (LEARNING_NOTES.md); the
+# baseline reproduces the authors' method, not that later change.
+AUTHORS_CUTOFF = float(np.finfo(float).eps)
 
 
 def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
@@ -45,7 +49,8 @@ def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
         return TableClassifier() if kind == "clf" else TableRegressor()
     if learner == "hilmt":
         if kind == "clf":
-            return PolyClassifier(spec.degree, C=C_HILMT, scale=False, max_iter=100)
+            return PolyClassifier(spec.degree, C=C_HILMT, scale=False, max_iter=100,
+                                  solver="liblinear")
         return PolyRegressor(spec.degree, scale=False, cutoff=AUTHORS_CUTOFF,
                              bias_column=spec.degree > 1, taper=1.0)
     return PolyClassifier(spec.degree) if kind == "clf" else PolyRegressor(spec.degree)
@@ -178,9 +183,12 @@ class ChoiceModel(BaseEstimator):
         self.scores_ = []
         self.chosen_ = 0
         if split:
+            # The first option that validates is taken, so the ones after it need no scores.
             for opt in self.spec.options:
                 self.scores_.append(cross_scores(make_model(opt, self.layout, self.learner),
                                                  data, split))
+                if metrics.validated(self.scores_[-1], self.tol):
+                    break
             ok = [i for i, s in enumerate(self.scores_) if metrics.validated(s, self.tol)]
             self.chosen_ = ok[0] if ok else min(
                 range(len(self.scores_)), key=lambda i: (metrics.badness(self.scores_[i],

@@ -8,6 +8,7 @@ from .estimators import PolyClassifier, PolyRegressor, TableClassifier, TableReg
 
 _CLASSES = {c.__name__: c for c in (PolyClassifier, PolyRegressor, TableClassifier,
                                     TableRegressor, Timed)}
+SOLVERS = ("lbfgs", "newton-cg", "liblinear")  # the only strings a policy's parameters may hold
 _FITTED = {
     "PolyClassifier": ("classes_", "coef_", "intercept_", "mean_", "scale_"),
     "PolyRegressor": ("coef_", "intercept_", "mean_", "scale_", "n_outputs_"),
@@ -70,6 +71,8 @@ def _build(d: dict):
     if set(params) - allowed:
         raise ValueError(f"{cls.__name__}: unknown parameters {sorted(set(params) - allowed)}")
     for k, v in params.items():
+        if k == "solver" and v in SOLVERS:
+            continue
         if k != "estimator" and not (v is None or isinstance(v, (bool, int, float))):
             raise ValueError(f"{cls.__name__}: parameter {k} has a bad value {v!r}")
     return cls(**params)

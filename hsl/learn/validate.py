@@ -12,10 +12,13 @@ Fold fits are independent jobs, so ``jobs`` > 1 (or any joblib backend set with
 
 from __future__ import annotations
 
+import contextlib
+
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+import sklearn
 from joblib import Parallel, delayed
 from threadpoolctl import threadpool_limits
 
@@ -101,10 +104,17 @@ def _fit(spec, layout, learner, tol, folds, seed, data: SkillData):
         return make_model(spec, layout, learner, tol, folds, seed).fit(data)
 
 
+@contextlib.contextmanager
 def single_threaded():
     """Threaded BLAS on these small problems costs far more than it saves (50x measured on
-    a busy 2-core machine); parallelism comes from running fits side by side instead."""
-    return threadpool_limits(1, user_api="blas")
+    a busy 2-core machine); parallelism comes from running fits side by side instead.
+
+    scikit-learn's per-call checks of arrays we built ourselves (finite, well-formed) cost
+    more than the fits of small skills, so they are skipped here (its own config switches).
+    """
+    with threadpool_limits(1, user_api="blas"), \
+            sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
+        yield
 
 
 def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
