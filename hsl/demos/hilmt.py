@@ -6,30 +6,29 @@ skill steps taken since the previous action (dishes) or a mapping whose ``steps`
 (pyramid).  A skill step ``{name, arg, cnt, ret_name, ret_val, sub_name, sub_arg}`` is one
 step of Fig. 2 and becomes one hsl :class:`~hsl.demos.format.Step`.
 
-Loading a pickle can run any code, so :func:`load_pickle` admits only the three globals those
-files use and rebuilds them itself.  Values are converted by the sketch's signatures: a real
-stays a float, and where the sketch declares an enum the authors' numeric code ``k`` becomes
-the enum's ``k``-th member (so the members must be listed in the authors' code order).
+Loading a pickle can run any code, so the files are read by :mod:`hsl.demos.safepickle`,
+which admits only the three globals those files use and rebuilds them itself.  Values are
+converted by the sketch's signatures: a real stays a float, and where the sketch declares an
+enum the authors' numeric code ``k`` becomes the enum's ``k``-th member (so the members must
+be listed in the authors' code order).
 """
 
 from __future__ import annotations
 
 import hashlib
-import io
+import json
 import math
-import pickle
 import re
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-import numpy
-
 from ..check.program import Program
-from ..errors import DataError
-from ..signature import REAL, Field, SkillSig
-from .format import Header, Step
+from ..errors import DataError, UsageError
+from ..signature import REAL, Field, SkillSig, diff_signatures
+from .format import SUFFIX, Header, Step, parse_header, save
+from .safepickle import load_pickle
 
 AUTHORS_REPOSITORY = "BerkeleyAutomation/HIL-MT"
 AUTHORS_COMMIT = "8b0dfd0f50d506538825e8d619596114e928f58c"  # 2019-03-15, README of the data
@@ -37,108 +36,6 @@ SOURCE_KIND = "hilmt import"
 STEP_KEYS = ("name", "arg", "cnt", "ret_name", "ret_val", "sub_name", "sub_arg")
 # The authors' recorder named a teleoperated action "Record_X" and their fix.py renamed it.
 RECORD_PREFIX = "Record_"
-
-
-# ------------------------------------------------------------------------ safe unpickling
-
-class RefusedGlobal(pickle.UnpicklingError):
-    """A pickle asked for a class or function outside the three the authors' files use."""
-
-
-class _DictTree(dict):
-    """The authors' ``utils.dicttree.DictTree`` read as a plain dict: its items are its state."""
-
-    __slots__ = ()
-
-    def __setstate__(self, state: Any) -> None:
-        if not isinstance(state, dict) or not all(isinstance(k, str) for k in state):
-            raise pickle.UnpicklingError("a DictTree's state must be a mapping with text keys")
-        self.update(state)
-
-
-# Numeric dtypes only: an object dtype would let numpy hand back whatever the pickle holds.
-_DTYPES = frozenset({"f2", "f4", "f8", "i1", "i2", "i4", "i8", "u1", "u2", "u4", "u8", "b1"})
-
-
-class _DType:
-    """What ``numpy.dtype(code, align, copy)`` plus its pickled state say, checked."""
-
-    __slots__ = ("code", "order")
-
-    def __init__(self, code: str) -> None:
-        self.code = code
-        self.order = "="
-
-    def __setstate__(self, state: Any) -> None:
-        if not (isinstance(state, tuple) and len(state) >= 2 and state[1] in ("<", ">", "|", "=")):
-            raise pickle.UnpicklingError(f"unexpected state for numpy dtype {self.code}")
-        self.order = state[1]
-
-    def numpy(self) -> numpy.dtype:
-        dt = numpy.dtype(self.code)
-        return dt.newbyteorder(self.order) if self.order in "<>" else dt
-
-
-def _dtype(code: Any, align: Any = False, copy: Any = True) -> _DType:
-    if isinstance(code, bytes):
-        code = code.decode("latin1")
-    if code not in _DTYPES:
-        raise RefusedGlobal(f"refused numpy dtype {code!r} (only numeric dtypes are read)")
-    return _DType(code)
-
-
-def _scalar(dtype: Any, data: Any = None) -> float | int | bool:
-    """``numpy.core.multiarray.scalar``: one number decoded from its raw bytes by numpy."""
-    if not isinstance(dtype, _DType):
-        raise pickle.UnpicklingError("numpy scalar without a numeric dtype")
-    raw = data.encode("latin1") if isinstance(data, str) else data
-    dt = dtype.numpy()
-    if not isinstance(raw, bytes) or len(raw) != dt.itemsize:
-        raise pickle.UnpicklingError(f"numpy {dtype.code} scalar with malformed data")
-    return numpy.frombuffer(raw, dtype=dt)[0].item()
-
-
-_ALLOWED = {
-    ("utils.dicttree", "DictTree"): _DictTree,
-    ("numpy.core.multiarray", "scalar"): _scalar,
-    ("numpy", "dtype"): _dtype,
-}
-
-
-class _Unpickler(pickle.Unpickler):
-    def find_class(self, module: str, name: str) -> Any:
-        try:
-            return _ALLOWED[(module, name)]
-        except KeyError:
-            raise RefusedGlobal(f"refused global '{module}.{name}' (a HIL-MT trace holds only "
-                                "utils.dicttree.DictTree and numpy scalars)") from None
-
-
-def unpickle(data: bytes) -> Any:
-    """The object in ``data``; raises ``pickle.UnpicklingError`` for anything not allowed."""
-    return _Unpickler(io.BytesIO(data), encoding="latin1").load()
-
-
-def load_pickle(path: str | Path) -> tuple[Any, bytes]:
-    """Read one trace file safely: its object and its original bytes."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise DataError(f"{path}: cannot read ({e.strerror})") from None
-    if not data:
-        raise DataError(f"{path}: empty file")
-    try:
-        return unpickle(data), data
-    except RefusedGlobal as e:
-        raise DataError(f"{path}: {e}; nothing in it was run") from None
-    except EOFError:
-        raise DataError(f"{path}: truncated pickle (the file ends early)") from None
-    except RecursionError:
-        raise DataError(f"{path}: pickle nested too deeply") from None
-    except Exception as e:  # any failure of the unpickler on untrusted bytes is bad data
-        raise DataError(f"{path}: not a readable HIL-MT trace pickle "
-                        f"({type(e).__name__}: {e})") from None
 
 
 # ------------------------------------------------------------------------ the authors' records
@@ -259,11 +156,11 @@ class Converted:
 
     header: Header
     steps: list[Step]
-    notes: tuple[str, ...]
+    notes: Mapping[str, str]  # what was odd -> how often, e.g. "16 steps"
 
 
 def snake(folder: str) -> str:
-    """The task a folder of the authors' data holds: ClearTable -> clear_table, Pyramid3 -> pyramid3."""
+    """A folder's task name: ClearTable -> clear_table, Pyramid3 -> pyramid3."""
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", folder).lower()
 
 
@@ -291,11 +188,16 @@ def _where(trace: Trace, i: int, s: RawStep) -> str:
 
 
 def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
-                  enums: Mapping[str, tuple[str, ...]], program: str) -> tuple[list[Step], Counter]:
-    """Map every raw step to a Step, rebuilding the call stack for depths and consistency notes."""
+                  enums: Mapping[str, tuple[str, ...]], program: str,
+                  ) -> tuple[list[Step], Counter, list[str]]:
+    """Map every raw step to a Step, rebuilding the call stack for depths and consistency notes.
+
+    Also returns the skills still active when the trace ends (outermost first).
+    """
     out: list[Step] = []
     notes: Counter = Counter()
-    # Frames: [skill, arguments its caller passed, next expected counter]
+    # Frames: [skill, arguments its caller passed, next expected counter, last callee and
+    # what it returned (None until a sub-skill returns)]
     stack: list[list] = []
     for i, s in enumerate(trace.steps):
         where = _where(trace, i, s)
@@ -305,7 +207,7 @@ def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
         if not stack:
             if out:
                 raise DataError(f"{where}: steps go on after the root skill returned")
-            stack.append([s.name, None, 0])
+            stack.append([s.name, None, 0, None])
         top = stack[-1]
         if top[0] != s.name:
             raise DataError(f"{where}: {s.name} takes a step while {top[0]} is active (the "
@@ -314,8 +216,12 @@ def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
         if top[1] is not None and top[1] != args:
             notes[f"{s.name} was recorded with other arguments than its caller passed"] += 1
         if s.cnt != top[2]:
-            notes[f"{s.name}'s counter was recorded as {s.cnt} where {top[2]} was due"] += 1
+            notes[f"the counter of {s.name} was recorded as {s.cnt} where {top[2]} was due"] += 1
         top[2] = s.cnt + 1
+        if top[3] is not None and top[3] != (s.ret_name, s.ret_val):
+            notes[f"{s.name} was recorded with other return values of {top[3][0]} than it "
+                  "returned"] += 1
+        top[3] = None
         if s.ret_name is None:
             if s.ret_val:
                 raise DataError(f"{where}: return values without a callee that returned them")
@@ -339,12 +245,11 @@ def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
                         len(stack) - 1))
         if s.sub_name is None:
             stack.pop()
+            if stack:
+                stack[-1][3] = (s.name, s.sub_arg)
         elif sig.callee(s.sub_name).kind == "skill":
-            stack.append([s.sub_name, op_args, 0])
-    if stack:
-        notes[f"the trace ends before {stack[0][0]} returned (inside "
-              f"{' > '.join(f[0] for f in stack[1:]) or 'it'})"] += 1
-    return out, notes
+            stack.append([s.sub_name, op_args, 0, None])
+    return out, notes, [f[0] for f in stack]
 
 
 def choose_task(trace: Trace, steps: list[Step], program: Program) -> str:
@@ -355,12 +260,11 @@ def choose_task(trace: Trace, steps: list[Step], program: Program) -> str:
     folder = snake(trace.path.parent.name)
     shown = f"{root.skill}({', '.join(str(a) for a in root.args)})"
     if folder in program.tasks:
-        if matching and folder not in matching:
-            raise DataError(f"{trace.path}: its folder says task {folder}, but the root step "
-                            f"{shown} is task {matching[0]}")
-        if program.tasks[folder].root != root.skill:
-            raise DataError(f"{trace.path}: task {folder} starts "
-                            f"{program.tasks[folder].root}, the trace starts {root.skill}")
+        if folder not in matching:
+            t = program.tasks[folder]
+            raise DataError(f"{trace.path}: its folder says task {folder}, which is "
+                            f"{t.root}({', '.join(str(a) for a in t.args)}), but the root step "
+                            f"is {shown}")
         return folder
     if len(matching) != 1:
         raise DataError(f"{trace.path}: the root step {shown} matches "
@@ -381,15 +285,19 @@ def source_path(path: Path) -> str | None:
 
 def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None = None) -> Converted:
     """One trace as an hsl demonstration of ``program`` (raises DataError when it does not fit)."""
-    steps, notes = convert_steps(trace, program.signatures, program.enums, program.name)
+    steps, notes, active = convert_steps(trace, program.signatures, program.enums, program.name)
     task = choose_task(trace, steps, program)
-    if trace.act_mismatches:
-        notes["the robot executed other arguments than the skill step records (the steps "
-              "are kept)"] += trace.act_mismatches
     n_actions = sum(1 for s in steps
                     if s.op is not None and program.signatures[s.skill].callee(s.op).kind
                     == "action")
-    text = tuple(f"{msg} ({n} step{'s' if n != 1 else ''})" for msg, n in sorted(notes.items()))
+    counts = {msg: f"{n} step{'s' if n != 1 else ''}" for msg, n in notes.items()}
+    if trace.act_mismatches:
+        n = trace.act_mismatches
+        counts["the robot executed other arguments than the skill step records (the steps "
+               "are kept)"] = f"{n} action{'s' if n != 1 else ''}"
+    if active:
+        counts[f"the trace ends before {active[0]} returned"] = ""
+    text = [f"{msg} ({n})" if n else msg for msg, n in sorted(counts.items())]
     source: dict[str, Any] = {
         "kind": SOURCE_KIND, "file": trace.path.name, "folder": trace.path.parent.name,
         "sha256": trace.sha256, "repository": AUTHORS_REPOSITORY, "commit": AUTHORS_COMMIT,
@@ -398,14 +306,14 @@ def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None =
     if source_path(trace.path):
         source["path"] = source_path(trace.path)
     if text:
-        source["notes"] = list(text)
+        source["notes"] = text
     outcome: dict[str, Any] = {"success": True, "steps": len(steps), "actions": n_actions}
     if trace.wall_time is not None:
         outcome["wall_time"] = trace.wall_time
     header = Header(program=program.name, signatures=program.signatures,
                     robot=program.robot or "", task=task, seed=None, outcome=outcome,
                     versions=dict(versions or {}), teacher="hilmt-authors", source=source)
-    return Converted(header, steps, text)
+    return Converted(header, steps, counts)
 
 
 # ------------------------------------------------------------------------ importing many files
@@ -425,12 +333,11 @@ class FileResult:
     program: str | None = None
     steps: int = 0
     message: str = ""
-    notes: tuple[str, ...] = ()
+    notes: Mapping[str, str] = field(default_factory=dict)
 
 
 def find_traces(paths: Sequence[str | Path]) -> list[Path]:
     """Every ``.pkl`` file under the given files and folders, in a stable order."""
-    from ..errors import UsageError
     out: list[Path] = []
     for p in map(Path, paths):
         if p.is_file():
@@ -447,12 +354,10 @@ def find_traces(paths: Sequence[str | Path]) -> list[Path]:
 
 def existing_sources(folder: Path) -> tuple[dict[str, str], dict[str, SkillSig]]:
     """sha256 -> file of the HIL-MT imports already in ``folder``, and their signatures."""
-    import json
     shas: dict[str, str] = {}
     sigs: dict[str, SkillSig] = {}
     if not folder.is_dir():
         return shas, sigs
-    from .format import SUFFIX, parse_header
     for f in sorted(folder.glob(f"*{SUFFIX}")):
         if f.name.startswith("."):
             continue
@@ -476,11 +381,11 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
     are still imported.  Without ``program`` the bundled sketch whose root skill starts the
     trace is used.  A trace already imported into ``out`` (same sha256) is not written again.
     """
-    from ..check import check_file
-    from ..errors import UsageError
-    from .format import check_signatures, save
+    from ..check import check_file  # the checker is a later phase than the format module
     from .record import versions
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{out}: not a folder (the demonstrations go into a folder)")
     files = find_traces(paths)
     traces: list[Trace | FileResult] = []
     for f in files:
@@ -509,11 +414,13 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
                          "pyramid folders separately")
     seen, old_sigs = existing_sources(out)
     for p in {p.name: p for p in chosen.values() if p is not None}.values():
-        try:
-            check_signatures(Header(p.name, old_sigs, "", "", None), p.signatures, str(out))
-        except DataError as e:
-            raise UsageError(f"{out} already holds demonstrations of another sketch: "
-                             f"{e.message.split(': ', 2)[-1]}") from None
+        shared = set(old_sigs) & set(p.signatures)
+        problems = diff_signatures({k: p.signatures[k] for k in shared},
+                                   {k: old_sigs[k] for k in shared})
+        if problems:
+            more = f"; and {len(problems) - 2} more" if len(problems) > 2 else ""
+            raise UsageError(f"{out} already holds demonstrations of another sketch than "
+                             f"{p.name}: {'; '.join(problems[:2])}{more}")
     vers = versions()
     results: list[FileResult] = []
     for t in traces:
@@ -535,7 +442,10 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
         except DataError as e:
             results.append(FileResult(t.path, "failed", program=p.name, message=e.message))
             continue
-        dest = save(out, c.header, c.steps)
+        try:
+            dest = save(out, c.header, c.steps)
+        except OSError as e:
+            raise UsageError(f"{out}: cannot write ({e.strerror})") from None
         seen[t.sha256] = dest.name
         results.append(FileResult(t.path, "imported", dest, c.header.task, p.name,
                                   len(c.steps), notes=c.notes))

@@ -87,7 +87,8 @@ class Rate:
 
 
 def _eval_chunk(program_path, task: str, seeds: list[int], policy_json: str | None,
-                learned_all: bool, teacher: str | None, options: dict) -> tuple[int, int]:
+                learned_all: bool, teacher: str | None, options: dict,
+                max_steps: int | None) -> tuple[int, int]:
     import json
 
     from ..learn import Policy
@@ -100,7 +101,7 @@ def _eval_chunk(program_path, task: str, seeds: list[int], policy_json: str | No
             try:
                 ep = run_episode(program, task, robot, seed=seed, policy=policy,
                                  learned_all=learned_all, teacher=teacher, trace=False,
-                                 teacher_options=options)
+                                 teacher_options=options, max_steps=max_steps)
             except HslError:  # e.g. the policy lacks a skill: every episode fails alike
                 errors += 1
                 continue
@@ -113,13 +114,15 @@ def _eval_chunk(program_path, task: str, seeds: list[int], policy_json: str | No
 
 def success_rate(program_path, task: str, seeds: Sequence[int], *, policy=None,
                  learned_all: bool = False, teacher: str | None = None,
-                 options: dict | None = None, jobs: int = 1) -> Rate:
-    """How many of the seeded episodes succeed with a policy (or a teacher)."""
+                 options: dict | None = None, jobs: int = 1,
+                 max_steps: int | None = None) -> Rate:
+    """How many of the seeded episodes succeed with a policy (or a teacher); ``max_steps``
+    overrides the task's step budget."""
     import json
     text = json.dumps(policy.to_json()) if policy is not None else None
     results = Parallel(n_jobs=jobs)(
         delayed(_eval_chunk)(program_path if isinstance(program_path, tuple)
                              else str(program_path), task, chunk, text, learned_all, teacher,
-                             options or {})
+                             options or {}, max_steps)
         for chunk in _chunks(list(seeds), jobs))
     return Rate(sum(r[0] for r in results), len(seeds), sum(r[1] for r in results))

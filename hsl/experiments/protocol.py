@@ -112,7 +112,8 @@ def _fmt_counts(st: Study) -> str:
 def success_vs_demos(program: Program, program_ref, task: str, new: Sequence[Demo],
                      past: Sequence[Demo] = (), *, grid: Sequence[int], learner: str = "hsl",
                      mode: str = "auto", episodes: int = 10, seed: int = 0, jobs: int = 1,
-                     learned_all: bool = True) -> list[list[float]]:
+                     learned_all: bool = True,
+                     max_steps: int | None = None) -> list[list[float]]:
     """Success rate of policies learned from the first n demonstrations (seeded order)."""
     order = np.random.default_rng(seed + 7).permutation(len(new))
     out = []
@@ -120,9 +121,15 @@ def success_vs_demos(program: Program, program_ref, task: str, new: Sequence[Dem
         if n > len(new):
             break
         subset = [new[int(i)] for i in order[:n]]
-        res = learn(program, subset, past, mode=mode, learner=learner, jobs=1, seed=seed)
+        if past:  # which data each skill takes is what learn's validation decides
+            policy = learn(program, subset, past, mode=mode, learner=learner, jobs=jobs,
+                           seed=seed).policy
+        else:
+            # Without past data every skill ends up trained on the new data whether or not
+            # it validates, so the policy needs no cross-validation: only the fits.
+            policy = fit(program, subset, (), "new", learner=learner, seed=seed)
         seeds = range(EVAL_SEED + 500_000 + n * episodes, EVAL_SEED + 500_000 + (n + 1) * episodes)
-        r = success_rate(program_ref, task, seeds, policy=res.policy, learned_all=learned_all,
-                         jobs=jobs)
+        r = success_rate(program_ref, task, seeds, policy=policy, learned_all=learned_all,
+                         jobs=jobs, max_steps=max_steps)
         out.append([n, r.rate])
     return out

@@ -45,6 +45,16 @@ def _rate(r: dict | None) -> str:
     return f"{100 * r['rate']:.0f}% ({r['successes']}/{r['episodes']})"
 
 
+def _skill_cell(d: dict | None) -> str:
+    if not d:
+        return "–"
+    text = _num(d["mean_first"])
+    if d["never"]:
+        text += f" (never in {d['never']})"
+    modes = ", ".join(f"{m} ×{k}" for m, k in sorted(d["modes"].items()))
+    return f"{text}; {modes}" if modes else text
+
+
 def plot_run(run: dict, path: Path) -> Path | None:
     """Skills validated, and success rate, against new demonstrations, per study."""
     try:
@@ -62,7 +72,8 @@ def plot_run(run: dict, path: Path) -> Path | None:
     a.set_ylabel("skills validated (mean over orders)")
     a.set_title(f"{run['task']}: skills validated")
     a.grid(alpha=0.3)
-    a.legend(fontsize=8)
+    if run["studies"]:
+        a.legend(fontsize=8)
     curves = [("hsl", run.get("success_vs_demos"))]
     if run.get("flat"):
         curves.append(("flat BC", run["flat"]["success_vs_demos"]))
@@ -74,7 +85,8 @@ def plot_run(run: dict, path: Path) -> Path | None:
     b.set_ylim(-5, 105)
     b.set_title(f"{run['task']}: success, all skills learned")
     b.grid(alpha=0.3)
-    b.legend(fontsize=8)
+    if any(pts for _, pts in curves):
+        b.legend(fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -105,17 +117,19 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
         need = (f"reaches {100 * f['target_rate']:.0f}% with {f['needed']}" if f["needed"]
                 else f"does not reach {100 * (f['target_rate'] or 0):.0f}% with up to "
                      f"{max((n for n, _ in f['success_vs_demos']), default=0)}")
-        out.append(f"| flat behaviour cloning | {need} | – | {pts} |")
+        cap = f" (episodes capped at {f['max_steps']} steps)" if f.get("max_steps") else ""
+        out.append(f"| flat behaviour cloning{cap} | {need} | – | {pts} |")
     out.append("")
-    main = run["studies"][0]
-    out.append("Per skill (first study): mean demonstrations until it first validated, and the "
-               "data mode it validated with.")
+    studies = run["studies"]
+    out.append("Per skill: mean demonstrations until it first validated (orders where it never "
+               "did), and the data mode it validated with.")
     out.append("")
-    out.append("| skill | demonstrations | never validated (orders) | modes chosen |")
-    out.append("|---|---|---|---|")
-    for s, d in sorted(main["per_skill"].items(), key=lambda kv: -(kv[1]["mean_first"] or 1e9)):
-        modes = ", ".join(f"{m} ×{k}" for m, k in sorted(d["modes"].items())) or "–"
-        out.append(f"| {s} | {_num(d['mean_first'])} | {d['never'] or ''} | {modes} |")
+    out.append("| skill | " + " | ".join(st["label"] for st in studies) + " |")
+    out.append("|---|" + "---|" * len(studies))
+    main = studies[0]
+    for s in sorted(main["per_skill"], key=lambda k: -(main["per_skill"][k]["mean_first"] or 1e9)):
+        out.append(f"| {s} | " + " | ".join(_skill_cell(st["per_skill"].get(s)) for st in studies)
+                   + " |")
     out.append("")
     img = plot_run(run, img_dir / f"{task}{'_after_' + run['past_task'] if past else ''}.png")
     if img is not None:

@@ -28,9 +28,11 @@ class Size:
     flat_grid: tuple[int, ...]
 
 
-FULL = Size(pool=40, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 40),
-            flat_grid=(5, 10, 20, 40))
+FULL = Size(pool=30, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 30),
+            flat_grid=(5, 10, 20, 30))
 QUICK = Size(pool=8, orders=2, eval_episodes=2, zero_shot=4, grid=(8,), flat_grid=(8,))
+
+FLAT_BUDGET = 4  # flat episodes end after this many times the longest demonstration's steps
 
 # demonstrations of task i use seeds TASK_SEED * i + k, so tasks never share an initial state
 TASK_SEED = 10_000
@@ -58,13 +60,18 @@ def _flat(ctx: Context, prog, program: str, task: str, demos, target: float | No
     fprog, text = flat_program(prog)
     flat = [flatten(d, prog, fprog) for d in demos]
     ref = (text, f"{prog.name}_flat.hsl")
+    # A flat policy that loses its way would otherwise wander for the task's whole budget
+    # (20,000 steps on hsr); 4x the longest demonstration is ample for one that does not.
+    budget = FLAT_BUDGET * max(len(d.steps) for d in flat)
     curve = success_vs_demos(fprog, ref, task, flat, grid=ctx.size.flat_grid,
-                             episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
+                             episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs,
+                             max_steps=budget)
     needed = None
     if target is not None:
         needed = next((n for n, r in curve if r >= target), None)
     ctx.log(f"flat BC on {task}: {curve}")
-    return {"success_vs_demos": curve, "target_rate": target, "needed": needed}
+    return {"success_vs_demos": curve, "target_rate": target, "needed": needed,
+            "max_steps": budget}
 
 
 def _base(ctx: Context, program: str, task: str, past_task: str | None = None,

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
+from joblib import Parallel, delayed, effective_n_jobs
 
 from ..check.program import Program
 from ..demos.format import Demo
@@ -140,38 +141,68 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     probs = problems(program, new_demos, past_demos, learner, skills)
     need = tuple(s for s, p in probs.items() if p.new.n)
     skipped = tuple(s for s in probs if s not in need)
-    oracle = _Oracle({s: probs[s] for s in need}, mode, learner, folds, seed, jobs)
     rng = np.random.default_rng(seed)
     n = len(new_demos)
-    results = []
-    for o in range(orders):
-        perm = [int(i) for i in rng.permutation(n)]
-        first: dict[str, tuple[int | None, str | None]] = {s: (None, None) for s in need}
-        failing = set(need)  # skills whose latest check failed (or never checked)
-        count, last = None, {}
-        for k in range(1, n + 1):
-            prefix = set(perm[:k])
-            res = oracle.check(sorted(failing), prefix)
-            last.update(res)
-            for s, r in res.items():
-                if r.validated and first[s][0] is None:
-                    first[s] = (k, r.mode)
-            failing = {s for s, r in res.items() if not r.validated}
-            if failing:
-                continue
-            others = [s for s in need if s not in res]
-            res2 = oracle.check(others, prefix)
-            last.update(res2)
-            failing = {s for s, r in res2.items() if not r.validated}
-            if not failing:
-                count = k
-                break
-        blockers = tuple(sorted(s for s in need if not last.get(s, ModeResult("", False, ""))
-                                .validated)) if count is None else ()
-        results.append(OrderResult(tuple(new_demos[i].name for i in perm), count, first,
-                                   blockers))
-        if progress:
-            progress(f"order {o + 1}/{orders}: "
-                     + (f"{count} demonstrations" if count else
-                        f"not learned with all {n} ({', '.join(blockers)})"))
+    perms = [[int(i) for i in rng.permutation(n)] for _ in range(orders)]
+    names = [d.name for d in new_demos]
+    sub = {s: probs[s] for s in need}
+    workers = min(orders, effective_n_jobs(jobs))
+    results: list[OrderResult] = []
+    if workers <= 1:
+        oracle = _Oracle(sub, mode, learner, folds, seed, jobs)
+        for perm in perms:
+            results.append(_one_order(oracle, need, perm, names))
+            _report(progress, len(results), orders, results[-1], n)
+    else:
+        # Orders are independent: one worker per chunk of orders (each with its own cache)
+        # keeps both cores busy, where fold-level jobs leave one idle between small fits.
+        chunks = [perms[i::workers] for i in range(workers)]
+        gen = Parallel(n_jobs=workers, return_as="generator")(
+            delayed(_run_orders)(sub, need, mode, learner, folds, seed, chunk, names)
+            for chunk in chunks)
+        by_perm: dict[int, OrderResult] = {}
+        for w, chunk_results in enumerate(gen):
+            for j, r in enumerate(chunk_results):
+                by_perm[w + j * workers] = r
+                _report(progress, len(by_perm), orders, r, n)
+        results = [by_perm[i] for i in range(orders)]
     return CurveResult(tuple(results), n, mode, learner, need, skipped)
+
+
+def _run_orders(probs, need, mode, learner, folds, seed, perms, names) -> list[OrderResult]:
+    oracle = _Oracle(probs, mode, learner, folds, seed, 1)
+    return [_one_order(oracle, need, perm, names) for perm in perms]
+
+
+def _report(progress, done: int, orders: int, r: OrderResult, n: int) -> None:
+    if progress:
+        progress(f"order {done}/{orders}: "
+                 + (f"{r.count} demonstrations" if r.count else
+                    f"not learned with all {n} ({', '.join(r.blockers)})"))
+
+
+def _one_order(oracle: _Oracle, need: tuple[str, ...], perm: list[int],
+               names: list[str]) -> OrderResult:
+    first: dict[str, tuple[int | None, str | None]] = {s: (None, None) for s in need}
+    failing = set(need)  # skills whose latest check failed (or never checked)
+    count, last = None, {}
+    for k in range(1, len(perm) + 1):
+        prefix = set(perm[:k])
+        res = oracle.check(sorted(failing), prefix)
+        last.update(res)
+        for s, r in res.items():
+            if r.validated and first[s][0] is None:
+                first[s] = (k, r.mode)
+        failing = {s for s, r in res.items() if not r.validated}
+        if failing:
+            continue
+        others = [s for s in need if s not in res]
+        res2 = oracle.check(others, prefix)
+        last.update(res2)
+        failing = {s for s, r in res2.items() if not r.validated}
+        if not failing:
+            count = k
+            break
+    blockers = tuple(sorted(s for s in need if not last.get(s, ModeResult("", False, ""))
+                            .validated)) if count is None else ()
+    return OrderResult(tuple(names[i] for i in perm), count, first, blockers)

@@ -84,3 +84,15 @@ def test_curve_reports_counts_per_order(reach_demos, capsys):
     assert main(["learn", "--curve", str(REACH), "--demos", str(reach_demos), "--orders",
                  "2", "-q"]) == 0
     assert "demonstrations needed:" in capsys.readouterr().out
+
+
+def test_curve_over_two_workers_gives_the_serial_result(reach_demos):
+    from hsl.demos.format import load_set
+    from hsl.learn import curve
+    program = check_file(REACH)
+    demos = load_set(reach_demos)
+    serial = curve(program, demos, orders=4, seed=3)
+    parallel = curve(program, demos, orders=4, seed=3, jobs=2)
+    assert [o.order for o in parallel.orders] == [o.order for o in serial.orders]
+    assert [o.count for o in parallel.orders] == [o.count for o in serial.orders]
+    assert [dict(o.first) for o in parallel.orders] == [dict(o.first) for o in serial.orders]

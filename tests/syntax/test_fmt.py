@@ -276,3 +276,8 @@ def test_hsl_fmt_formats_every_sketch_in_a_folder(tmp_path, capsys):
     assert "1 file reformatted, 1 unchanged" in capsys.readouterr().err
     assert (tmp_path / "sub" / "a.hsl").read_text() == "robot toy\n"
     assert (tmp_path / "notes.txt").read_text() == "robot   toy\n"
+
+
+def test_the_bundled_programs_are_in_canonical_layout(capsys):
+    # What users copy from should already look the way `hsl fmt` would leave it.
+    assert main(["fmt", "--check", str(ROOT / "programs")]) == 0, capsys.readouterr().err

@@ -1,0 +1,35 @@
+"""`hsl experiment --quick` as CI's smoke test: the real command on the real robot, end to end."""
+
+from __future__ import annotations
+
+import json
+
+from hsl.cli.main import main
+
+
+def test_quick_pyramid_writes_results_plots_and_report(tmp_path, capsys):
+    docs = tmp_path / "docs"
+    assert main(["experiment", "pyramid", "--quick", "--jobs", "2", "--out",
+                 str(tmp_path / "out"), "--docs", str(docs)]) == 0
+    res = json.loads((docs / "results" / "pyramid.json").read_text())
+    assert res["size_name"] == "quick" and res["command"].startswith("hsl experiment pyramid")
+    tasks = [r["task"] for r in res["runs"]]
+    assert tasks == ["pyramid2", "pyramid3", "pyramid4", "pyramid4"]
+    for run in res["runs"]:
+        for st in run["studies"]:
+            assert len(st["counts"]) == 2  # QUICK.orders
+            # every learned policy is run on held-out episodes, not only validated
+            assert st["success"]["episodes"] == 4
+    labels = [st["label"] for st in res["runs"][1]["studies"]]
+    assert labels == ["hsl", "HIL-MT learner"] and "flat" in res["runs"][1]
+    assert res["zero_shot"]["task"] == "pyramid5" and res["zero_shot"]["success"]["episodes"] == 4
+    text = (docs / "results.md").read_text()
+    assert "## 3. Pyramids" in text and "Zero-shot pyramid5" in text
+    assert "Command: `hsl experiment pyramid --quick --jobs 2`" in text
+    for png in ("pyramid2", "pyramid3", "pyramid4", "pyramid4_after_pyramid3"):
+        assert (docs / "img" / f"{png}.png").stat().st_size > 1000
+    # --report-only rebuilds the same report from the JSON, running nothing
+    (docs / "results.md").unlink()
+    assert main(["experiment", "pyramid", "--quick", "--report-only", "--docs", str(docs)]) == 0
+    assert (docs / "results.md").read_text() == text
+    capsys.readouterr()
