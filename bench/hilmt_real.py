@@ -13,10 +13,10 @@ every skill validates.  Writes ``hilmt_real.json`` into ``--out`` (default docs/
 ``hsl experiment`` finds it for docs/results.md: every order of every experiment, and the
 Markdown section), updated after every experiment.
 
-Cost (2 shared cores, one order): the hsl learner needs about 9 minutes for every row, most of
-it in Set Table's joint and auto rows of the numeric sketch; the authors' learner about 20
-minutes (it never validates MoveToLocation, so each order runs through every demonstration),
-hence ``--hilmt-orders``.
+Cost (2 shared cores): the rows that do not validate with every demonstration cost most,
+Set Table's joint rows above all (about 20 minutes each); the whole default run took about
+90 minutes of row time (the sum of the rows' ``wall_time``).  ``--only`` and ``--learners``
+run a part, e.g. to spread the rows over machines; every row depends only on its own flags.
 """
 
 from __future__ import annotations
@@ -208,6 +208,32 @@ NOTES = [
     "appended EndTask's but not Pyramid's), and there are 3/11/5/5/1 traces of heights 1-5: "
     "the paper's 16.5 demonstrations for Pyramid 2 and 8.2 for Pyramid 3 cannot be reached "
     "with 11 and 5 traces; a failed row there means 'more than the traces available'.",
+    "",
+    "What the rows say (written from the run whose digest is given above):",
+    "",
+    "- Neither learner needs the paper's 11.2 Clear Table demonstrations on the published "
+    "traces (hsl 6.0, the authors' learner 7.2, same orders). With MoveToLocation noise-free "
+    "the skill the paper found hardest is easy here; the published traces may also not be "
+    "the exact set the paper's curve was drawn from.",
+    "- Set Table: past data alone and joint data fail for both learners, as in the paper. The "
+    "authors' learner needs 17.4 new demonstrations (paper 19); hsl needs 8.0. Per-skill "
+    "selection takes past data for MoveHome, GraspObject and MoveToLocation (the skills the "
+    "paper reuses) but does not lower the count for either learner: it is set by MoveObject "
+    "and PickObject, whose Set Table behaviour is the task's own. The paper's 11.6 rests on "
+    "MoveToLocation gaining from Clear Table data, which noise-free traces cannot show. hsl's "
+    "counts are bimodal (3 or 15-20): they depend on whether the first Set Table traces "
+    "include the five- and four-dish ones.",
+    "- Categories one-hot (dishes.hsl) or as numbers (dishes_numeric.hsl) changes Clear Table "
+    "only through the one trace with colour 'done' at MoveToObject (orders that hold it out "
+    "in a fold never validate); Set Table new-only needs 7.2 with enums, 8.0 with numbers. "
+    "The joint row was not run with enums: it fails at MoveToObject whatever the encoding, "
+    "because in the joint data the same inputs lead to different LocateObject calls (the "
+    "older Clear Table sketch), which hsl learn detects before it fits any model.",
+    "- Pyramid: MoveToPosition does not validate within the traces there are (Pyramid2: 11 "
+    "traces, RMSE 4.4 cm; Pyramid3 and 4: 5 traces, 1.2 and 1.07 deg against 1 deg). Pyramid4 "
+    "after Pyramid3 validates in 4 of 20 orders (3.0); the single Pyramid5 trace is not fitted "
+    "by a MoveToPosition trained on the other 24 (1.37 cm > 1 cm), so zero-shot cannot be "
+    "shown on this data.",
 ]
 
 
