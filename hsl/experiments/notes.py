@@ -47,7 +47,7 @@ NOTES: dict[str, str] = {
         "are the ones the paper names: MoveHome, GraspDish, MoveToDish and MoveToLoc, each "
         "validated by the first Set Table demonstration; the task-specific four are learned "
         "from new data. Past-only policies put the dishes where Clear Table puts them, and "
-        "joint ones fail every episode too (their PlaceDish poses are off by 1.2 cm RMSE with "
+        "joint ones fail every episode too (their PlaceDish poses are off by 1.2 cm RMSE held out, with "
         "all 30 demonstrations).\n\n"
         "**Baselines.** The authors' learner validates after 9.1 ± 2.5, earlier than hsl, but "
         "its policies succeed in 82% of held-out episodes (hsl: 92%): folds by step put steps of "
