@@ -88,6 +88,24 @@ def monomials(n_features: int, degree: int) -> list[np.ndarray]:
             .reshape(-1, k) for k in range(1, degree + 1)]
 
 
+class _ClassifierFit:
+    """Public ``fit``: scikit-learn's input checks, then the estimator's own ``_fit``, which
+    the library calls directly on arrays it built (skipping checks it knows to be moot)."""
+
+    def fit(self, X, y, sample_weight=None):
+        X, y = validate_data(self, X, y)
+        check_classification_targets(y)
+        return self._fit(X, y, _weights(sample_weight, X))
+
+
+class _RegressorFit:
+    """As :class:`_ClassifierFit`, for numeric (possibly multi-output) targets."""
+
+    def fit(self, X, y, sample_weight=None):
+        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True)
+        return self._fit(X, np.asarray(y, float), _weights(sample_weight, X))
+
+
 class _Poly:
     """Shared expansion: optional standardisation, then polynomial features."""
 
@@ -115,7 +133,7 @@ class _Poly:
             self.scale_ = np.where(tiny, 1.0, scale)
 
 
-class PolyClassifier(_Poly, ClassifierMixin, BaseEstimator):
+class PolyClassifier(_Poly, _ClassifierFit, ClassifierMixin, BaseEstimator):
     """Logistic regression over (standardised) polynomial features of degree ``degree``."""
 
     def __init__(self, degree: int = 2, C: float = C_HSL, scale: bool = True,
@@ -125,11 +143,6 @@ class PolyClassifier(_Poly, ClassifierMixin, BaseEstimator):
         self.scale = scale
         self.max_iter = max_iter
         self.solver = solver
-
-    def fit(self, X, y, sample_weight=None):
-        X, y = validate_data(self, X, y)
-        check_classification_targets(y)
-        return self._fit(X, y, _weights(sample_weight, X))
 
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
@@ -183,7 +196,7 @@ class PolyClassifier(_Poly, ClassifierMixin, BaseEstimator):
         return self.classes_[np.argmax(s, axis=1)]
 
 
-class PolyRegressor(_Poly, RegressorMixin, BaseEstimator):
+class PolyRegressor(_Poly, _RegressorFit, RegressorMixin, BaseEstimator):
     """Least squares over (standardised) polynomial features, with a deliberate cut-off."""
 
     def __init__(self, degree: int = 2, scale: bool = True, cutoff: float = CUTOFF,
@@ -198,10 +211,6 @@ class PolyRegressor(_Poly, RegressorMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.target_tags.multi_output = True
         return tags
-
-    def fit(self, X, y, sample_weight=None):
-        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True)
-        return self._fit(X, np.asarray(y, float), _weights(sample_weight, X))
 
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
@@ -274,13 +283,8 @@ class _Table:
         return self._predict(validate_data(self, X, reset=False))
 
 
-class TableClassifier(_Table, ClassifierMixin, BaseEstimator):
+class TableClassifier(_Table, _ClassifierFit, ClassifierMixin, BaseEstimator):
     """Look-up of seen input rows (majority label per row); the most common label otherwise."""
-
-    def fit(self, X, y, sample_weight=None):
-        X, y = validate_data(self, X, y)
-        check_classification_targets(y)
-        return self._fit(X, y, _weights(sample_weight, X))
 
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
@@ -303,12 +307,8 @@ class TableClassifier(_Table, ClassifierMixin, BaseEstimator):
         return self.classes_[np.where(i >= 0, self.labels_[np.maximum(i, 0)], self.default_)]
 
 
-class TableRegressor(_Table, RegressorMixin, BaseEstimator):
+class TableRegressor(_Table, _RegressorFit, RegressorMixin, BaseEstimator):
     """Look-up of seen input rows (their mean output); the most common output row otherwise."""
-
-    def fit(self, X, y, sample_weight=None):
-        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True)
-        return self._fit(X, np.asarray(y, float), _weights(sample_weight, X))
 
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
