@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 
@@ -99,7 +98,7 @@ def run(args) -> int:
     res = learn(program, new, past, mode=args.mode, learner=args.learner, jobs=args.jobs,
                 folds=args.folds, seed=args.seed, skills=skills, progress=say)
     if args.json:
-        print(json.dumps({s: _clean(r.to_json()) for s, r in res.reports.items()}, indent=1))
+        print(json.dumps({s: r.to_json() for s, r in res.reports.items()}, indent=1))
     else:
         print_table(res.reports, args.verbose)
     out = args.output or f"{program.name}.policy.json"
@@ -120,16 +119,6 @@ def run(args) -> int:
     path = res.policy.save(out)
     print(f"wrote {path} ({len(res.policy.entries)} skill models)", file=sys.stderr)
     return 1 if failed else 0
-
-
-def _clean(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    return v
 
 
 def _rmse(c) -> str:

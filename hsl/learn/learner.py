@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -46,18 +47,23 @@ class SkillReport:
     notes: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
+        """Strict JSON: a value that is not a finite number (not scored) becomes null."""
         return {"skill": self.skill, "hole": self.hole, "spec": self.spec,
                 "family": self.family, "mode": self.mode, "new_demos": self.new_demos,
                 "past_demos": self.past_demos, "steps": self.steps,
-                "op_accuracy": None if self.op_accuracy != self.op_accuracy
-                else self.op_accuracy,
-                "columns": [{"name": c.name, "rmse": c.rmse, "tolerance": c.tolerance,
-                             "unit": c.unit} for c in self.columns],
+                "op_accuracy": _finite(self.op_accuracy),
+                "columns": [{"name": c.name, "rmse": _finite(c.rmse),
+                             "tolerance": _finite(c.tolerance), "unit": c.unit}
+                            for c in self.columns],
                 "enum_errors": self.enum_errors, "validated": self.validated,
                 "reason": self.reason,
                 "tried": [{"mode": r.mode, "validated": r.validated, "reason": r.reason}
                           for r in self.tried],
                 "notes": list(self.notes)}
+
+
+def _finite(x: float) -> float | None:
+    return x if math.isfinite(x) else None
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,6 @@ as soon as its parent is gone (a killed server must not leave learners running).
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import tempfile
@@ -39,17 +38,6 @@ def _demo(content: bytes, name: str) -> Demo:
     return Demo(header, list(steps), Path(name))
 
 
-def _clean(v):
-    """Reports as strict JSON: NaN and infinities become null."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    return v
-
-
 def train(con, run) -> tuple[list[dict], bool, bytes | None]:
     from ..learn import learn
     task = con.execute("SELECT * FROM tasks WHERE id=?", (run["task_id"],)).fetchone()
@@ -62,7 +50,7 @@ def train(con, run) -> tuple[list[dict], bool, bytes | None]:
         "JOIN demos d ON d.task_id = t.id WHERE l.task_id=? ORDER BY t.name, d.number",
         (task["id"],))]
     res = learn(program, new, past, mode="auto", folds=task["folds"], seed=task["seed"])
-    reports = [_clean(res.reports[s].to_json()) for s in program.skills if s in res.reports]
+    reports = [res.reports[s].to_json() for s in program.skills if s in res.reports]
     policy = None
     if res.policy.entries:
         with tempfile.TemporaryDirectory(prefix="hsl-policy-") as tmp:

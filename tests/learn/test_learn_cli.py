@@ -96,3 +96,12 @@ def test_curve_over_two_workers_gives_the_serial_result(reach_demos):
     assert [o.order for o in parallel.orders] == [o.order for o in serial.orders]
     assert [o.count for o in parallel.orders] == [o.count for o in serial.orders]
     assert [dict(o.first) for o in parallel.orders] == [dict(o.first) for o in serial.orders]
+
+
+def test_reports_are_strict_json_when_nothing_could_be_scored():
+    from hsl.learn.learner import Column, SkillReport
+    r = SkillReport("Step", True, "quadratic", "quadratic", None, 1, 0, 3, float("nan"),
+                    (Column("Move.dx", float("nan"), 0.01, "m"),), 0, False, "why")
+    doc = json.loads(json.dumps(r.to_json(), allow_nan=False))
+    assert doc["op_accuracy"] is None and doc["columns"][0]["rmse"] is None
+    assert doc["columns"][0]["tolerance"] == 0.01
