@@ -53,11 +53,11 @@ def record(program_path: str | Path, task: str, seeds: Sequence[int], folder: st
     header says so) but not returned: a teacher's failure is not a demonstration.
     """
     folder = Path(folder)
-    have: dict[int, Path] = {}
+    have: dict[int, Demo] = {}
     if folder.is_dir():
         for d in load_set(folder, task=task):
             if d.header.teacher == teacher and d.header.seed is not None:
-                have[int(d.header.seed)] = d.path
+                have[int(d.header.seed)] = d
     todo = [s for s in seeds if s not in have]
     if todo:
         results = Parallel(n_jobs=jobs)(
@@ -66,8 +66,8 @@ def record(program_path: str | Path, task: str, seeds: Sequence[int], folder: st
             for chunk in _chunks(todo, jobs))
         for chunk in results:
             for seed, path, _ok in chunk:
-                have[seed] = Path(path)
-    demos = [load(have[s]) for s in seeds]
+                have[seed] = load(path)
+    demos = [have[s] for s in seeds]
     return [d for d in demos if d.header.outcome.get("success")]
 
 
