@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,15 +102,18 @@ class HslError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message: str, diagnostics: Sequence[Diagnostic] = ()):
+    def __init__(self, message: str, diagnostics: Sequence[Diagnostic] = (),
+                 sources: Mapping[str, str] | None = None):
         super().__init__(message)
         self.message = message
         self.diagnostics = list(diagnostics)
+        # The text of every file a diagnostic points into, so that render() can quote it.
+        self.sources: dict[str, str] = dict(sources or {})
 
     def render(self, sources: dict[str, str] | None = None, color: bool = False) -> str:
         if not self.diagnostics:
             return f"error: {self.message}"
-        sources = sources or {}
+        sources = {**self.sources, **(sources or {})}
         return "\n".join(d.render(sources.get(d.path), color) for d in self.diagnostics)
 
 

@@ -90,15 +90,11 @@ def _block(ctx: BodyContext, block: A.Block, scope: Scope) -> bool:
     ends = False
     for stmt in block.stmts:
         if ends:
-            ctx.sink.warning(_stmt_span(stmt), "unreachable code", "unreachable",
+            ctx.sink.warning(stmt.span, "unreachable code", "unreachable",
                              "nothing after return, break or continue in a block runs")
             break
         ends = _stmt(ctx, stmt, scope)
     return ends
-
-
-def _stmt_span(stmt) -> Span:
-    return stmt.span
 
 
 def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
@@ -294,8 +290,6 @@ def _expr(ctx: BodyContext, e, scope: Scope, expected: str | None = None) -> str
         if e.op in EQUALITY:
             lt = _expr(ctx, e.left, scope)
             rt = _expr(ctx, e.right, scope, expected=lt)
-            if lt is None and rt is not None and isinstance(e.left, A.Var):
-                pass
             if lt is not None and rt is not None and lt != rt:
                 sink.error(e.span, f"cannot compare {show_type(lt)} with {show_type(rt)}", "type")
             return REAL

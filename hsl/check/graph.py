@@ -70,18 +70,8 @@ def _show(name: str, params, returns) -> str:
 
 
 def _called(block: A.Block) -> set[str]:
-    """Names of everything a coded body calls (iteratively: bodies may nest deeply)."""
-    out: set[str] = set()
-    todo: list = [block]
-    while todo:
-        node = todo.pop()
-        if isinstance(node, A.Call):
-            out.add(node.callee.text)
-        if isinstance(node, tuple):
-            todo.extend(node)
-        elif hasattr(node, "__dataclass_fields__"):
-            todo.extend(getattr(node, f) for f in node.__dataclass_fields__ if f != "span")
-    return out
+    """Names of everything a coded body calls."""
+    return {n.callee.text for n in A.walk(block) if isinstance(n, A.Call)}
 
 
 def _q(text: str) -> str:

@@ -36,9 +36,8 @@ _CLEAN = Taint()
 
 
 class _Analysis:
-    def __init__(self, sink: DiagnosticSink, skill: str, params: set[str]):
+    def __init__(self, sink: DiagnosticSink, skill: str):
         self.sink, self.skill = sink, skill
-        self.params = params
         self.reported: set[tuple[int, int]] = set()
 
     # the state is a dict name -> Taint; the "pc" is the taint of enclosing conditions
@@ -150,20 +149,11 @@ def _merge(env: dict, branches: list[dict]) -> None:
 
 
 def _has_call(e) -> bool:
-    if isinstance(e, A.Call):
-        return True
-    if isinstance(e, A.Unary):
-        return _has_call(e.operand)
-    if isinstance(e, A.Binary):
-        return _has_call(e.left) or _has_call(e.right)
-    if isinstance(e, A.Tuple):
-        return any(_has_call(i) for i in e.items)
-    return False
+    return any(isinstance(n, A.Call) for n in A.walk(e))
 
 
 def check_learnable(sink: DiagnosticSink, decl: A.SkillDecl) -> None:
     """Warn where a coded body's choices depend on values a learned model cannot see."""
     if not isinstance(decl.body, A.Block):
         return
-    params = {p.name.text for p in decl.params}
-    _Analysis(sink, decl.name.text, params).block(decl.body, {}, _CLEAN)
+    _Analysis(sink, decl.name.text).block(decl.body, {}, _CLEAN)

@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except HslError as e:
-        print(e.render(getattr(e, "sources", None), use_color(args)), file=sys.stderr)
+        print(e.render(color=use_color(args)), file=sys.stderr)
         return e.exit_code
     except KeyboardInterrupt:
         print("hsl: interrupted", file=sys.stderr)

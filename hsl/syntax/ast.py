@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Union
+from dataclasses import dataclass, fields
+from typing import Iterator, Union
 
 from ..errors import Span
 
@@ -262,3 +262,69 @@ class Module:
     @property
     def robots(self) -> tuple[RobotDecl, ...]:
         return tuple(i for i in self.items if isinstance(i, RobotDecl))
+
+
+# --------------------------------------------------------------------------- utilities
+# Like CPython's ``ast``: one generic way to visit a tree, so that no pass hand-writes its own
+# walk (and misses a node kind added later).  Every walk here is iterative: bodies may nest
+# up to the parser's limit, and recursion would cost Python frames for each level.
+
+_POSITIONS = frozenset({"span", "path"})  # where a node was read from, not what it says
+_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _fields(cls: type) -> tuple[str, ...]:
+    names = _FIELDS.get(cls)
+    if names is None:
+        names = _FIELDS[cls] = tuple(f.name for f in fields(cls))
+    return names
+
+
+def _is_node(x) -> bool:
+    return hasattr(x, "__dataclass_fields__")
+
+
+def iter_child_nodes(node) -> Iterator:
+    """The AST nodes directly inside ``node``, in source order (tuples are looked into)."""
+    for name in _fields(type(node)):
+        if name in _POSITIONS:
+            continue
+        value = getattr(node, name)
+        if type(value) is tuple:
+            todo = list(reversed(value))
+            while todo:
+                x = todo.pop()
+                if type(x) is tuple:
+                    todo.extend(reversed(x))
+                elif _is_node(x):
+                    yield x
+        elif _is_node(value):
+            yield value
+
+
+def walk(node) -> Iterator:
+    """``node`` and every node inside it, parents before children, in source order."""
+    todo = [node]
+    while todo:
+        n = todo.pop()
+        yield n
+        todo.extend(reversed(tuple(iter_child_nodes(n))))
+
+
+def compare(a, b) -> bool:
+    """Whether two trees say the same thing, wherever they were read from (spans ignored)."""
+    todo = [(a, b)]
+    while todo:
+        x, y = todo.pop()
+        if type(x) is not type(y):
+            return False
+        if type(x) is tuple:
+            if len(x) != len(y):
+                return False
+            todo.extend(zip(x, y))
+        elif _is_node(x):
+            todo.extend((getattr(x, f), getattr(y, f)) for f in _fields(type(x))
+                        if f not in _POSITIONS)
+        elif x != y:
+            return False
+    return True

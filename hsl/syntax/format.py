@@ -49,25 +49,10 @@ def format_source(text: str, path: str = "<string>") -> str:
     out = _weave(code, comments, src)
     # Formatting must never change the program; if it would, that is a bug in this module and
     # the file is left alone rather than rewritten wrongly.
-    if strip_spans(parse(out, path)) != strip_spans(module):
+    if not A.compare(parse(out, path), module):
         raise HslError(f"{path}: internal error: formatting would change the program; "
                        "the file was left unchanged (please report this)")
     return out
-
-
-def strip_spans(node):
-    """An AST as nested tuples without source positions, for comparing two parses."""
-    if isinstance(node, A.Module):
-        return ("Module", strip_spans(node.items))
-    if isinstance(node, A.Name):
-        return node.text
-    if isinstance(node, tuple):
-        return tuple(strip_spans(x) for x in node)
-    if dataclasses.is_dataclass(node):
-        return (type(node).__name__,) + tuple(
-            strip_spans(getattr(node, f.name)) for f in dataclasses.fields(node)
-            if f.name != "span")
-    return node
 
 
 def _refuse_unrepresentable(module: A.Module, path: str) -> None:
@@ -408,4 +393,4 @@ def _render(rows: list[tuple[int, str, str | None]]) -> str:
     return "\n".join(out) + "\n" if out else ""
 
 
-__all__ = ["format_source", "strip_spans"]
+__all__ = ["format_source"]

@@ -136,10 +136,7 @@ class _Builder(Transformer):
     def continue_stmt(self, ch):
         return A.Continue(_span(ch[0]))
 
-    def return_none(self, ch):
-        return A.Return((), _span(ch[0]))
-
-    def return_empty(self, ch):
+    def return_none(self, ch):  # `return` and `return ()`
         return A.Return((), _span(ch[0]))
 
     def return_values(self, ch):
@@ -253,33 +250,6 @@ def _int(tok: Token) -> int:
     return int(tok)
 
 
-def _inner(n) -> tuple:
-    """The AST nodes directly inside ``n`` that count towards its nesting depth."""
-    t = type(n)
-    if t is A.Binary:
-        return (n.left, n.right)
-    if t is A.Call:
-        return n.args
-    if t is A.Block:
-        return n.stmts
-    if t is A.Let or t is A.Assign or t is A.AssignTuple:
-        return (n.value,)
-    if t is A.CallStmt:
-        return (n.call,)
-    if t is A.Unary:
-        return (n.operand,)
-    if t is A.Return:
-        return n.values
-    if t is A.If:
-        parts = [x for b in n.branches for x in b]
-        return tuple(parts + [n.orelse]) if n.orelse is not None else tuple(parts)
-    if t is A.While:
-        return (n.cond, n.body)
-    if t is A.Tuple:
-        return n.items
-    return ()
-
-
 _DEEP = frozenset({A.Binary, A.Call, A.Block, A.Let, A.Assign, A.AssignTuple, A.CallStmt,
                    A.Unary, A.Return, A.If, A.While, A.Tuple})
 
@@ -304,7 +274,7 @@ def _check_depth(items: tuple) -> None:
             node, done = stack.pop()
             if type(node) not in _DEEP:
                 continue
-            kids = _inner(node)
+            kids = tuple(k for k in A.iter_child_nodes(node) if type(k) in _DEEP)
             if not done:
                 stack.append((node, True))
                 stack.extend((k, False) for k in reversed(kids))
@@ -413,9 +383,8 @@ def _bracket_problem(text: str, unclosed: bool = True) -> tuple[Span, str, str |
     if stack and unclosed:
         opener, l0, c0, what = stack[-1]
         close = _OPENERS[opener]
-        label = what if what.startswith("'") else what
         return (Span.point(l0, c0, len(what) if not what.startswith("'") else 1),
-                f"missing '{close}' to close {label} opened at {l0}:{c0}", None)
+                f"missing '{close}' to close {what} opened at {l0}:{c0}", None)
     return None
 
 

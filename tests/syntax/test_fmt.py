@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hsl.cli.main import main
 from hsl.errors import HslCheckError, HslSyntaxError
 from hsl.syntax import ast as A
-from hsl.syntax.format import format_source, strip_spans
+from hsl.syntax.format import format_source
 from hsl.syntax.parser import parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,7 +41,7 @@ def test_formatting_is_idempotent_keeps_comments_and_never_changes_the_program(p
             format_source(text, path.name)
         return
     out = format_source(text, path.name)
-    assert strip_spans(parse(out)) == strip_spans(module)
+    assert A.compare(parse(out), module)
     assert format_source(out) == out
     kept = "\n".join(comments(out))
     for c in comments(text):
@@ -207,7 +207,7 @@ def test_minimal_parentheses_keep_every_expression(src):
     except HslSyntaxError:  # a comparison of a comparison needs its parentheses: not generated
         return
     out = format_source(text)
-    assert strip_spans(parse(out)) == strip_spans(before)
+    assert A.compare(parse(out), before)
     assert len(out) <= len(text)
 
 
@@ -217,7 +217,7 @@ def test_every_expression_form_round_trips():
             "    while not x { break }\n    if x { continue }\n    return (a, b)\n}\n")
     out = format_source(text)
     assert "    return a, b\n" in out and "    let v = (x, -x)\n" in out
-    assert strip_spans(parse(out)) == strip_spans(parse(text))
+    assert A.compare(parse(out), parse(text))
     assert isinstance(parse(out).skills[0].body.stmts[2], A.AssignTuple)
 
 

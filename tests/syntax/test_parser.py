@@ -8,7 +8,6 @@ import pytest
 
 from hsl.errors import HslSyntaxError, Span
 from hsl.syntax import ast as A
-from hsl.syntax.format import strip_spans
 from hsl.syntax.parser import decode, parse
 
 
@@ -134,7 +133,7 @@ def test_bare_return_ends_its_line():
 def test_return_of_several_values_with_or_without_parentheses():
     a, = body("return a, b + 1")
     b, = body("return (a, b + 1)")
-    assert strip_spans(a) == strip_spans(b)
+    assert A.compare(a, b)
     assert [sx(v) for v in a.values] == ["a", "(+ b 1)"]
 
 
@@ -143,7 +142,7 @@ def test_destructuring_with_underscore():
     assert let.destructure and [t.text for t in let.targets] == ["a", "_", "b"]
     assert sx(let.value) == "F[]"
     (bare,) = body("let a, _, b = F()")
-    assert strip_spans(bare) == strip_spans(let)
+    assert A.compare(bare, let)
     (single,) = body("let a = F()")
     assert not single.destructure
 

@@ -21,7 +21,8 @@ from hsl.check import analyze
 from hsl.check.graph import call_graph, to_dot
 from hsl.cli.main import main
 from hsl.errors import HslError, HslSyntaxError
-from hsl.syntax.format import format_source, strip_spans
+from hsl.syntax import ast as A
+from hsl.syntax.format import format_source
 from hsl.syntax.parser import decode, parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -87,7 +88,7 @@ def exercise(text: str) -> None:
     module = parse(text, "m.hsl")
     if not any(s.calls_clauses > 1 or s.model_clauses > 1 for s in module.skills):
         out = format_source(text, "m.hsl")
-        assert strip_spans(parse(out)) == strip_spans(module)
+        assert A.compare(parse(out), module)
         assert format_source(out) == out
     if program is not None:
         to_dot(call_graph(program))
