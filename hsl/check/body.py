@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Mapping, Union
 
 from ..errors import DiagnosticSink, Span, did_you_mean
-from ..signature import REAL, CalleeSig, SkillSig
+from ..signature import REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
+from .consts import Const
 
 ARITH = {"+", "-", "*", "/", "%"}
 ORDER = {"<", "<=", ">", ">="}
@@ -15,13 +17,30 @@ LOGIC = {"and", "or"}
 MAX_LOOP_NESTING = 16  # generated code runs on CPython, which allows 20 nested loops
 
 
+@dataclass(frozen=True, slots=True)
+class Record:
+    """The type of ``let o = Observe()``: the callee's returns, read by name (``o.grip_x``)."""
+
+    callee: str
+    fields: tuple[Field, ...]
+
+    def field(self, name: str) -> Field | None:
+        return next((f for f in self.fields if f.name == name), None)
+
+    def same_shape(self, other: "Record") -> bool:
+        return [(f.name, f.type) for f in self.fields] == [(f.name, f.type) for f in other.fields]
+
+
+Type = Union[str, Record]  # "real", an enum's name, or a record
+
+
 @dataclass
 class Scope:
-    names: dict[str, str] = field(default_factory=dict)  # name -> type
+    names: dict[str, Type] = field(default_factory=dict)  # name -> type
     params: set[str] = field(default_factory=set)
     parent: "Scope | None" = None
 
-    def lookup(self, name: str) -> str | None:
+    def lookup(self, name: str) -> Type | None:
         s: Scope | None = self
         while s is not None:
             if name in s.names:
@@ -54,6 +73,7 @@ class BodyContext:
     enums: dict[str, tuple[str, ...]]
     callables: dict[str, CalleeSig]  # every skill and action in the program
     sig: SkillSig
+    consts: Mapping[str, Const] = field(default_factory=dict)
     called: set[str] = field(default_factory=set)
     loop_depth: int = 0
 
@@ -61,7 +81,11 @@ class BodyContext:
         return [e for e, ms in self.enums.items() if member in ms]
 
 
-def show_type(t: str | None) -> str:
+def show_type(t) -> str:
+    if isinstance(t, Record):
+        return f"the record of {t.callee}'s returns"
+    if isinstance(t, tuple):
+        return f"a tuple of {len(t)} values"
     return "real" if t == REAL else (f"enum {t}" if t else "?")
 
 
@@ -103,17 +127,20 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
         if stmt.destructure:
             types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
         else:
-            types = [_expr(ctx, stmt.value, scope)]
+            types = [_value(ctx, stmt.value, scope)]
         for name, t in zip(stmt.targets, types):
             if name.text == "_":
                 continue
             if name.text in ctx.enums:
                 sink.error(name.span, f"'{name.text}' is an enum type, not a variable name",
                            "bad-name")
+            elif name.text in ctx.consts:
+                sink.error(name.span, f"'{name.text}' is a constant; a variable cannot hide it",
+                           "assign-const", "choose another name")
             scope.names[name.text] = t or REAL
         return False
     if isinstance(stmt, A.Assign):
-        _assign_to(ctx, scope, stmt.target, _expr(ctx, stmt.value, scope), stmt.value.span)
+        _assign_to(ctx, scope, stmt.target, _value(ctx, stmt.value, scope), stmt.value.span)
         return False
     if isinstance(stmt, A.AssignTuple):
         types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
@@ -170,7 +197,10 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
 def _assign_to(ctx: BodyContext, scope: Scope, name: A.Name, vt: str | None, vspan: Span) -> None:
     sink, target = ctx.sink, name.text
     t = scope.lookup(target)
-    if t is None:
+    if t is None and target in ctx.consts:
+        sink.error(name.span, f"cannot assign to constant '{target}'", "assign-const",
+                   f"declare a variable: let x = {target}")
+    elif t is None:
         hint = did_you_mean(target, scope.visible()) or f"declare it with 'let {target} = ...'"
         sink.error(name.span, f"assignment to undeclared variable '{target}'",
                    "unknown-name", hint)
@@ -178,7 +208,8 @@ def _assign_to(ctx: BodyContext, scope: Scope, name: A.Name, vt: str | None, vsp
         sink.error(name.span, f"cannot assign to parameter '{target}'", "assign-param",
                    "a skill's arguments are fixed for its whole execution (HIL-MT Fig. 2); "
                    "copy it into a 'let' variable")
-    elif vt is not None and vt != t:
+    elif vt is not None and vt != t and not (isinstance(vt, Record) and isinstance(t, Record)
+                                             and vt.same_shape(t)):
         sink.error(vspan, f"'{target}' holds {show_type(t)}, cannot assign {show_type(vt)}",
                    "type")
 
@@ -207,20 +238,43 @@ def _call(ctx: BodyContext, call: A.Call, scope: Scope) -> CalleeSig | None:
                        "'calls' list", "not-callable", f"add it: calls "
                        f"{', '.join(sorted(allowed | {name}))}")
     ctx.called.add(name)
-    if len(call.args) != len(sig.params):
+    args = _spread(ctx, call.args, scope)
+    if len(args) != len(sig.params):
         params = ", ".join(f"{f.name}: {f.type}" for f in sig.params)
         ctx.sink.error(call.span, f"{name} takes {len(sig.params)} argument"
                        f"{'s' if len(sig.params) != 1 else ''}{f' ({params})' if params else ''}, "
-                       f"given {len(call.args)}", "arity")
-        for a in call.args:
-            _expr(ctx, a, scope)
+                       f"given {len(args)}", "arity")
+        for a, _t, _span in args:
+            if a is not None:
+                _expr(ctx, a, scope)
         return sig
-    for a, f in zip(call.args, sig.params):
-        t = _expr(ctx, a, scope, expected=f.type)
+    for (a, const_t, where), f in zip(args, sig.params):
+        t = const_t if a is None else _expr(ctx, a, scope, expected=f.type)
         if t is not None and t != f.type:
-            ctx.sink.error(a.span, f"argument '{f.name}' of {name} must be {show_type(f.type)}, "
+            ctx.sink.error(where, f"argument '{f.name}' of {name} must be {show_type(f.type)}, "
                            f"got {show_type(t)}", "type")
     return sig
+
+
+def _spread(ctx: BodyContext, args, scope: Scope) -> list:
+    """A call's arguments with tuple constants spread into their items: (expr, None, span)
+    for an argument written out, (None, type, span) for one item of a tuple constant."""
+    out: list = []
+    for a in args:
+        c = _tuple_const(ctx, a, scope)
+        if c is None:
+            out.append((a, None, a.span))
+        else:
+            out.extend((None, t, a.span) for t in c.type)
+    return out
+
+
+def _tuple_const(ctx: BodyContext, e, scope: Scope) -> Const | None:
+    if isinstance(e, A.Var) and scope.lookup(e.name) is None:
+        c = ctx.consts.get(e.name)
+        if c is not None and c.is_tuple:
+            return c
+    return None
 
 
 def _call_returns(ctx: BodyContext, value, scope: Scope, n: int) -> list[str | None]:
@@ -239,82 +293,130 @@ def _call_returns(ctx: BodyContext, value, scope: Scope, n: int) -> list[str | N
     return [f.type for f in sig.returns]
 
 
-def _expr(ctx: BodyContext, e, scope: Scope, expected: str | None = None) -> str | None:
-    """The type of an expression, or None after an error (so errors do not cascade)."""
-    sink = ctx.sink
-    if isinstance(e, A.Num | A.Bool):
-        return REAL
-    if isinstance(e, A.Var):
-        t = scope.lookup(e.name)
-        if t is not None:
-            return t
-        owners = ctx.member_types(e.name)
-        if len(owners) == 1:
-            return owners[0]
-        if len(owners) > 1:
-            if expected in owners:
-                return expected
-            sink.error(e.span, f"'{e.name}' is a member of several enums "
-                       f"({', '.join(sorted(owners))})", "ambiguous",
-                       "qualify it: " + " or ".join(f"{o}.{e.name}" for o in sorted(owners)))
-            return None
-        pool = scope.visible() | {m for ms in ctx.enums.values() for m in ms}
-        hint = did_you_mean(e.name, pool)
-        what = "variable or enum member"
-        if e.name in ctx.callables:
-            hint = f"{e.name} is a skill or action: call it with {e.name}(...)"
-        elif e.name in ctx.enums:
-            what, hint = "value", f"{e.name} is an enum type; name a member, e.g. " \
-                f"{e.name}.{ctx.enums[e.name][0]}"
-        sink.error(e.span, f"unknown {what} '{e.name}'", "unknown-name", hint)
-        return None
-    if isinstance(e, A.Member):
-        en, mem = e.enum.text, e.member.text
-        if en not in ctx.enums:
-            sink.error(e.enum.span, f"unknown enum '{en}'", "unknown-name",
-                       did_you_mean(en, ctx.enums))
-            return None
-        if mem not in ctx.enums[en]:
-            sink.error(e.member.span, f"enum {en} has no member '{mem}'", "unknown-member",
-                       did_you_mean(mem, ctx.enums[en]) or
-                       f"members: {', '.join(ctx.enums[en])}")
-            return None
-        return en
-    if isinstance(e, A.Unary):
-        t = _expr(ctx, e.operand, scope)
-        if t is not None and t != REAL:
-            sink.error(e.span, f"'{e.op}' needs a number, got {show_type(t)}", "type")
-            return None
-        return REAL
-    if isinstance(e, A.Binary):
-        if e.op in EQUALITY:
-            lt = _expr(ctx, e.left, scope)
-            rt = _expr(ctx, e.right, scope, expected=lt)
-            if lt is not None and rt is not None and lt != rt:
-                sink.error(e.span, f"cannot compare {show_type(lt)} with {show_type(rt)}", "type")
-            return REAL
-        lt = _expr(ctx, e.left, scope)
-        rt = _expr(ctx, e.right, scope)
-        for side, t in ((e.left, lt), (e.right, rt)):
-            if t is not None and t != REAL:
-                sink.error(side.span, f"'{e.op}' needs numbers, got {show_type(t)}", "type")
-        return REAL
+def _value(ctx: BodyContext, e, scope: Scope) -> Type | None:
+    """The type of a `let` or assignment's value: a call of several returns is a record."""
     if isinstance(e, A.Call):
         sig = _call(ctx, e, scope)
         if sig is None:
             return None
-        if len(sig.returns) != 1:
-            what = "nothing" if not sig.returns else f"{len(sig.returns)} values"
-            hint = ("call it as a statement" if not sig.returns else
-                    f"destructure it: let ({', '.join(f.name for f in sig.returns)}) = "
-                    f"{sig.name}(...)")
-            sink.error(e.span, f"{sig.name} returns {what}, so it cannot be used as a value",
-                       "call-value", hint)
+        if len(sig.returns) > 1:
+            return Record(sig.name, sig.returns)
+        return _single(ctx, e, sig)
+    return _expr(ctx, e, scope)
+
+
+def _expr(ctx: BodyContext, e, scope: Scope, expected: str | None = None) -> Type | None:
+    """The type of an expression, or None after an error (so errors do not cascade)."""
+    if isinstance(e, A.Num | A.Bool):
+        return REAL
+    if isinstance(e, A.Var):
+        return _var(ctx, e, scope, expected)
+    if isinstance(e, A.Member):
+        return _member(ctx, e, scope)
+    if isinstance(e, A.Unary):
+        t = _expr(ctx, e.operand, scope)
+        if t is not None and t != REAL:
+            ctx.sink.error(e.span, f"'{e.op}' needs a number, got {show_type(t)}", "type")
             return None
-        return sig.returns[0].type
+        return REAL
+    if isinstance(e, A.Binary):
+        return _binary(ctx, e, scope)
+    if isinstance(e, A.Call):
+        sig = _call(ctx, e, scope)
+        return None if sig is None else _single(ctx, e, sig)
     if isinstance(e, A.Tuple):
         for item in e.items:
             _expr(ctx, item, scope)
-        sink.error(e.span, "a tuple can only be returned or destructured", "tuple")
+        ctx.sink.error(e.span, "a tuple can only be returned or destructured", "tuple")
         return None
     raise AssertionError(type(e))  # pragma: no cover
+
+
+def _single(ctx: BodyContext, e: A.Call, sig: CalleeSig) -> Type | None:
+    if len(sig.returns) == 1:
+        return sig.returns[0].type
+    what = "nothing" if not sig.returns else f"{len(sig.returns)} values"
+    hint = ("call it as a statement" if not sig.returns else
+            f"name them: let r = {sig.name}(...), then r.{sig.returns[0].name}; or destructure "
+            f"it: let ({', '.join(f.name for f in sig.returns)}) = {sig.name}(...)")
+    ctx.sink.error(e.span, f"{sig.name} returns {what}, so it cannot be used as a value",
+                   "call-value", hint)
+    return None
+
+
+def _var(ctx: BodyContext, e: A.Var, scope: Scope, expected) -> Type | None:
+    t = scope.lookup(e.name)
+    if t is not None:
+        return t
+    if e.name in ctx.consts:
+        c = ctx.consts[e.name]
+        if not c.is_tuple:
+            return c.type
+        ctx.sink.error(e.span, f"'{e.name}' is a tuple of {len(c.value)} values; it can only "
+                       "stand among a call's arguments", "tuple")
+        return None
+    owners = ctx.member_types(e.name)
+    if len(owners) == 1:
+        return owners[0]
+    if len(owners) > 1:
+        if expected in owners:
+            return expected
+        ctx.sink.error(e.span, f"'{e.name}' is a member of several enums "
+                       f"({', '.join(sorted(owners))})", "ambiguous",
+                       "qualify it: " + " or ".join(f"{o}.{e.name}" for o in sorted(owners)))
+        return None
+    pool = scope.visible() | set(ctx.consts) | {m for ms in ctx.enums.values() for m in ms}
+    hint = did_you_mean(e.name, pool)
+    what = "variable or enum member"
+    if e.name in ctx.callables:
+        hint = f"{e.name} is a skill or action: call it with {e.name}(...)"
+    elif e.name in ctx.enums:
+        what, hint = "value", f"{e.name} is an enum type; name a member, e.g. " \
+            f"{e.name}.{ctx.enums[e.name][0]}"
+    ctx.sink.error(e.span, f"unknown {what} '{e.name}'", "unknown-name", hint)
+    return None
+
+
+def _member(ctx: BodyContext, e: A.Member, scope: Scope) -> Type | None:
+    """``Enum.member``, or ``record.field`` when the left name is a variable."""
+    sink, en, mem = ctx.sink, e.enum.text, e.member.text
+    t = scope.lookup(en)
+    if isinstance(t, Record):
+        f = t.field(mem)
+        if f is None:
+            names = [x.name for x in t.fields]
+            sink.error(e.member.span, f"{t.callee} returns no '{mem}'", "unknown-field",
+                       did_you_mean(mem, names) or f"its returns: {', '.join(names)}")
+            return None
+        return f.type
+    if t is not None or en in ctx.consts:
+        what = f"holds {show_type(t)}" if t is not None else "is a constant"
+        sink.error(e.span, f"'{en}' {what}, not a record: it has no fields", "field-access",
+                   "fields are read from 'let r = F()' where F returns several values")
+        return None
+    if en not in ctx.enums:
+        sink.error(e.enum.span, f"unknown enum '{en}'", "unknown-name",
+                   did_you_mean(en, ctx.enums))
+        return None
+    if mem not in ctx.enums[en]:
+        sink.error(e.member.span, f"enum {en} has no member '{mem}'", "unknown-member",
+                   did_you_mean(mem, ctx.enums[en]) or
+                   f"members: {', '.join(ctx.enums[en])}")
+        return None
+    return en
+
+
+def _binary(ctx: BodyContext, e: A.Binary, scope: Scope) -> Type | None:
+    if e.op in EQUALITY:
+        lt = _expr(ctx, e.left, scope)
+        rt = _expr(ctx, e.right, scope, expected=lt if isinstance(lt, str) else None)
+        if lt is not None and rt is not None and lt != rt:
+            ctx.sink.error(e.span, f"cannot compare {show_type(lt)} with {show_type(rt)}",
+                           "type")
+        return REAL
+    lt = _expr(ctx, e.left, scope)
+    rt = _expr(ctx, e.right, scope)
+    for side, t in ((e.left, lt), (e.right, rt)):
+        if t is not None and t != REAL:
+            ctx.sink.error(side.span, f"'{e.op}' needs numbers, got {show_type(t)}", "type")
+    return REAL

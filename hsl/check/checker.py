@@ -1,80 +1,37 @@
-"""AST + robot manifest -> checked Program and diagnostics.  Entry points: check_source/check_file."""
+"""AST + robot manifest -> checked Program and diagnostics.  Entry points: check_source/check_file.
+
+Checking goes file by file, in phases: the robot, the imports (each imported file is checked
+first, once per program), enums, constants, the skills' interfaces (so that bodies may call
+skills declared later), each skill's clauses and body, the tasks.  Then the program: every
+skill the sketch can reach, through its own declarations and its imports, with one definition
+per name — a skill is known to the learner by name and signature, so two skills of one name
+in one program could not both be learned.
+"""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
-from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, Span, UsageError,
-                      did_you_mean)
+from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, HslSyntaxError, Span,
+                      UsageError, did_you_mean)
 from ..robot import BUNDLED, MANIFEST, Manifest, find_robot, load_manifest
 from ..signature import REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
 from ..syntax.parser import decode, parse
 from ..units import SUFFIXES, si_unit
+from . import modules as M
 from .body import BodyContext, check_body, show_type
+from .consts import Const, const_type, const_value, eval_const
 from .learnable import check_learnable
-from .program import Program, SkillInfo, Task
+from .program import Definition, Program, SkillInfo, Task
 
 FAMILIES = {"linear": None, "quadratic": None, "table": None, "poly": (1, 6)}
 
 
-def _robot(sink: DiagnosticSink, module: A.Module, path: str,
-           robot_dir: str | Path | None) -> Manifest | None:
-    decls = module.robots
-    for extra in decls[1:]:
-        sink.error(extra.span, f"a sketch declares one robot; '{decls[0].name.text}' was "
-                   f"declared at {decls[0].span}", "duplicate")
-    if not decls:
-        return None
-    name = decls[0].name
-    try:
-        folder = find_robot(name.text, robot_dir)
-    except UsageError:
-        known = sorted(d.name for d in BUNDLED.iterdir()
-                       if (d / MANIFEST).is_file()) if BUNDLED.is_dir() else []
-        sink.error(name.span, f"unknown robot '{name.text}'", "unknown-robot",
-                   did_you_mean(name.text, known) or
-                   f"bundled robots: {', '.join(known) or 'none'}; or pass --robot DIR")
-        return None
-    try:
-        return load_manifest(folder)
-    except HslError as e:
-        sink.error(name.span, f"robot '{name.text}' has a bad manifest: {e.message}",
-                   "bad-robot")
-        return None
-
-
-def _enums(sink: DiagnosticSink, module: A.Module,
-           manifest: Manifest | None) -> dict[str, tuple[str, ...]]:
-    enums: dict[str, tuple[str, ...]] = dict(manifest.enums) if manifest else {}
-    seen: dict[str, A.EnumDecl] = {}
-    for e in module.enums:
-        members = []
-        for m in e.members:
-            if m.text in members:
-                sink.error(m.span, f"enum {e.name.text} lists '{m.text}' twice", "duplicate")
-            else:
-                members.append(m.text)
-        if not members:
-            sink.error(e.span, f"enum {e.name.text} has no members", "empty-enum")
-        if e.name.text == REAL:
-            sink.error(e.name.span, "'real' is a built-in type", "duplicate")
-            continue
-        if e.name.text in seen:
-            sink.error(e.name.span, f"enum {e.name.text} is already defined at "
-                       f"{seen[e.name.text].span}", "duplicate")
-            continue
-        seen[e.name.text] = e
-        if manifest and e.name.text in manifest.enums:
-            if tuple(members) != manifest.enums[e.name.text]:
-                sink.error(e.name.span, f"enum {e.name.text} differs from robot "
-                           f"{manifest.name}'s ({', '.join(manifest.enums[e.name.text])})",
-                           "enum-mismatch", "remove it to use the robot's, or rename yours")
-            continue
-        enums[e.name.text] = tuple(members)
-    return enums
-
+# ----------------------------------------------------------------------- clause checks
 
 def _fields(sink: DiagnosticSink, params: tuple[A.Param, ...], enums, what: str) -> list[Field]:
     out, seen = [], set()
@@ -131,221 +88,561 @@ def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = 
                 sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
 
 
-def const_value(sink: DiagnosticSink, e, enums, expected: str | None = None):
-    """Evaluate a constant (task argument, tolerance); None after reporting an error."""
-    if isinstance(e, A.Num):
-        return e.value
-    if isinstance(e, A.Bool):
-        return 1.0 if e.value else 0.0
-    if isinstance(e, A.Unary) and e.op in "+-":
-        v = const_value(sink, e.operand, enums)
-        if isinstance(v, float):
-            return -v if e.op == "-" else v
-        if v is not None:
-            sink.error(e.span, "'-' needs a number", "type")
-        return None
-    if isinstance(e, A.Binary) and e.op in "+-*/":
-        a, b = const_value(sink, e.left, enums), const_value(sink, e.right, enums)
-        if not (isinstance(a, float) and isinstance(b, float)):
-            return None
-        if e.op == "/" and b == 0:
-            sink.error(e.span, "division by zero", "const")
-            return None
-        return {"+": a + b, "-": a - b, "*": a * b, "/": a / b if b else 0.0}[e.op]
-    if isinstance(e, A.Var):
-        owners = [n for n, ms in enums.items() if e.name in ms]
-        if len(owners) == 1 or (expected in owners):
-            return e.name
-        if owners:
-            sink.error(e.span, f"'{e.name}' is a member of several enums", "ambiguous",
-                       "qualify it: " + " or ".join(f"{o}.{e.name}" for o in owners))
-            return None
-    if isinstance(e, A.Member):
-        if e.enum.text in enums and e.member.text in enums[e.enum.text]:
-            return e.member.text
-        sink.error(e.span, f"unknown enum member '{e.enum.text}.{e.member.text}'",
-                   "unknown-member")
-        return None
-    sink.error(e.span, "expected a constant (a number, with an optional unit, or an enum member)",
-               "const")
-    return None
+def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = False) -> None:
+    if spec is None:
+        return
+    if isinstance(spec, A.Choice):
+        for o in spec.options:
+            _model(sink, o, inside_timed)
+    elif isinstance(spec, A.Timed):
+        if inside_timed:
+            sink.error(spec.span, "'timed' inside 'timed' means nothing more", "bad-model")
+        if spec.cap is not None and spec.cap < 1:
+            sink.error(spec.span, "the counter cap of 'timed(N)' must be at least 1", "bad-model")
+        _model(sink, spec.inner, True)
+    else:
+        name = spec.name.text
+        if name not in FAMILIES:
+            sink.error(spec.name.span, f"unknown model family '{name}'", "bad-model",
+                       did_you_mean(name, list(FAMILIES) + ["timed"]) or
+                       "families: linear, quadratic, table, poly(N), timed X, A | B")
+        elif FAMILIES[name] is None and spec.degree is not None:
+            sink.error(spec.span, f"'{name}' takes no degree", "bad-model",
+                       f"use poly({spec.degree}) for degree {spec.degree}")
+        elif FAMILIES[name] is not None:
+            lo, hi = FAMILIES[name]
+            if spec.degree is None:
+                sink.error(spec.span, f"'{name}' needs a degree, e.g. {name}(3)", "bad-model")
+            elif not lo <= spec.degree <= hi:
+                sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
 
 
-def _const_type(value, e, enums, expected: str | None = None) -> str:
-    if isinstance(value, float):
-        return REAL
-    if isinstance(e, A.Member):
-        return e.enum.text
-    owners = [n for n, ms in enums.items() if value in ms]
-    return expected if expected in owners else (owners[0] if owners else REAL)
+def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
+                callees: dict[str, CalleeSig], consts) -> dict[str, tuple[float, ...]]:
+    tols: dict[str, tuple[float, ...]] = {}
+    for t in s.tolerances:
+        target = t.target.text
+        if target in tols:
+            sink.error(t.target.span, f"a second tolerance for {target}", "duplicate")
+            continue
+        if target == "return":
+            fields, what = me.returns, f"{me.name} returns"
+        elif target in callees:
+            fields, what = callees[target].params, f"{target} takes"
+        else:
+            hint = did_you_mean(target, list(callees) + ["return"])
+            sink.error(t.target.span, f"tolerance names '{target}', which {me.name} does not "
+                       "call", "bad-tolerance", hint or "a tolerance applies to the "
+                       "arguments of a callee in the 'calls' list, or to 'return'")
+            continue
+        if len(t.values) != len(fields):
+            sink.error(t.span, f"{what} {len(fields)} value{'s' if len(fields) != 1 else ''}"
+                       f", the tolerance gives {len(t.values)}", "bad-tolerance")
+            continue
+        values = []
+        for v, f in zip(t.values, fields):
+            x = const_value(sink, v, {}, consts=consts)
+            if x is None:
+                values.append(0.0)
+                continue
+            if not isinstance(x, float) or not math.isfinite(x) or x < 0:
+                sink.error(v.span, "a tolerance must be a non-negative number", "bad-tolerance")
+            elif f.type != REAL and x != 0:
+                sink.error(v.span, f"'{f.name}' is {show_type(f.type)}: enum values are "
+                           "always matched exactly", "bad-tolerance", "write 0")
+            values.append(x if isinstance(x, float) else 0.0)
+        tols[target] = tuple(values)
+    return tols
+
+
+def _callees(sink: DiagnosticSink, s: A.SkillDecl, callables, enums) -> dict[str, CalleeSig]:
+    """The skill's `calls` list, resolved."""
+    callees: dict[str, CalleeSig] = {}
+    for c in s.calls:
+        if c.text in callees:
+            sink.warning(c.span, f"{c.text} is listed twice in 'calls'", "duplicate")
+        elif c.text not in callables:
+            hint = did_you_mean(c.text, callables)
+            if c.text in enums:
+                hint = f"{c.text} is an enum, not a skill or action"
+            sink.error(c.span, f"'calls' names unknown skill or action '{c.text}'",
+                       "unknown-name", hint)
+        else:
+            callees[c.text] = callables[c.text]
+    return callees
+
+
+# ----------------------------------------------------------------------------- one file
+
+@dataclass
+class CheckedModule:
+    """One file, checked: what it can see, what it defines, its skills and tasks."""
+
+    path: str
+    key: str  # resolved path (or the path as given, for text that is not a file)
+    text: str
+    ast: A.Module
+    sink: DiagnosticSink
+    manifest: Manifest | None = None
+    robot_name: str | None = None  # as declared (with --robot DIR the manifest may differ)
+    robot_folder: Path | None = None
+    enums: dict[str, tuple[str, ...]] = field(default_factory=dict)  # visible
+    consts: dict[str, Const] = field(default_factory=dict)  # visible
+    callables: dict[str, CalleeSig] = field(default_factory=dict)  # visible actions, skills
+    home: dict[str, str] = field(default_factory=dict)  # visible skill -> key of its module
+    definitions: dict[str, Definition] = field(default_factory=dict)  # visible names
+    own: dict[str, Definition] = field(default_factory=dict)  # defined here: its exports
+    decls: dict[str, A.SkillDecl] = field(default_factory=dict)
+    skills: dict[str, SkillInfo] = field(default_factory=dict)
+    tasks: dict[str, Task] = field(default_factory=dict)
+
+    @property
+    def robot(self) -> str | None:
+        return self.robot_name
+
+    def bind(self, d: Definition, span: Span, via: str = "") -> bool:
+        """Make a name visible here; an error when it already names something else."""
+        old = self.definitions.get(d.name)
+        if old is not None and old != d:
+            where = f"{old.path}:{old.span}" if old.span.line else old.path
+            self.sink.error(span, f"{d.name} {via or 'defined here'} clashes with the "
+                            f"{old.kind} {d.name} {'imported from' if old.path != self.path else 'at'}"
+                            f" {where}", "import-clash",
+                            "one name can have one definition in a module; rename one, or "
+                            "import only the names you need ('from M import A, B')")
+            return False
+        self.definitions[d.name] = d
+        return True
+
+    def define(self, d: Definition, span: Span) -> bool:
+        if self.bind(d, span):
+            self.own[d.name] = d
+            return True
+        return False
+
+
+class _Phases:
+    """The checking phases of one file, in order (see the module docstring)."""
+
+    def __init__(self, loader: "_Loader", m: CheckedModule):
+        self.loader, self.m, self.sink = loader, m, m.sink
+
+    def run(self) -> CheckedModule:
+        self.robot()
+        self.imports()
+        self.enums()
+        self.consts()
+        self.interfaces()
+        for name, s in self.m.decls.items():
+            self.skill(name, s)
+        self.tasks()
+        return self.m
+
+    def robot(self) -> None:
+        m, decls = self.m, self.m.ast.robots
+        for extra in decls[1:]:
+            self.sink.error(extra.span, f"a sketch declares one robot; '{decls[0].name.text}' "
+                            f"was declared at {decls[0].span}", "duplicate")
+        if not decls:
+            return
+        m.robot_name = decls[0].name.text
+        m.manifest, m.robot_folder = self.loader.robot(self.sink, decls[0].name)
+        if m.manifest is None:
+            return
+        m.enums.update(m.manifest.enums)
+        for a in m.manifest.actions.values():
+            m.callables[a.name] = CalleeSig(a.name, "action", tuple(x.field() for x in a.args),
+                                            tuple(x.field() for x in a.returns))
+        where = str(m.manifest.path / MANIFEST)
+        for name in (*m.manifest.enums, *m.manifest.actions):
+            kind = "enum" if name in m.manifest.enums else "action"
+            m.definitions[name] = Definition(name, kind, where, Span(0, 0, 0, 0))
+
+    def imports(self) -> None:
+        for decl in self.m.ast.imports:
+            lib = self.loader.imported(self.m, decl)
+            if lib is None:
+                continue
+            self.robot_matches(decl, lib)
+            if lib.sink.has_errors or any(d.severity == "error"
+                                          for d in self.loader.syntax.get(lib.key, ())):
+                self.sink.error(decl.module[0].span.to(decl.module[-1].span),
+                                f"module {decl.module_name} ({lib.path}) has errors",
+                                "import-error", "they are listed after this file's")
+            names = decl.names if decl.names is not None else tuple(
+                A.Name(n, decl.span) for n in lib.own)
+            for n in names:
+                self.import_name(decl, lib, n)
+
+    def robot_matches(self, decl: A.ImportDecl, lib: CheckedModule) -> None:
+        if lib.robot is not None and lib.robot != self.m.robot:
+            mine = f"this file's robot is {self.m.robot}" if self.m.robot else \
+                f"declare 'robot {lib.robot}' to use it"
+            self.sink.error(decl.module[0].span.to(decl.module[-1].span),
+                            f"module {decl.module_name} is written for robot {lib.robot}",
+                            "robot-mismatch", mine)
+
+    def import_name(self, decl: A.ImportDecl, lib: CheckedModule, n: A.Name) -> None:
+        m = self.m
+        d = lib.own.get(n.text)
+        if d is None:
+            self.sink.error(n.span, f"module {decl.module_name} defines no '{n.text}'",
+                            "unknown-import", did_you_mean(n.text, lib.own) or
+                            f"it defines: {', '.join(lib.own) or 'nothing'}")
+            return
+        if not m.bind(d, n.span, f"imported from {decl.module_name}"):
+            return
+        if d.kind == "skill":
+            m.callables[n.text] = lib.callables[n.text]
+            m.home[n.text] = lib.home[n.text]
+        elif d.kind == "enum":
+            m.enums[n.text] = lib.enums[n.text]
+        else:
+            m.consts[n.text] = lib.consts[n.text]
+
+    def enums(self) -> None:
+        m, manifest = self.m, self.m.manifest
+        for e in m.ast.enums:
+            members: list[str] = []
+            for x in e.members:
+                if x.text in members:
+                    self.sink.error(x.span, f"enum {e.name.text} lists '{x.text}' twice",
+                                    "duplicate")
+                else:
+                    members.append(x.text)
+            if not members:
+                self.sink.error(e.span, f"enum {e.name.text} has no members", "empty-enum")
+            if e.name.text == REAL:
+                self.sink.error(e.name.span, "'real' is a built-in type", "duplicate")
+                continue
+            old = m.own.get(e.name.text)
+            if old is not None and old.kind == "enum":
+                self.sink.error(e.name.span, f"enum {e.name.text} is already defined at "
+                                f"{old.span}", "duplicate")
+                continue
+            if manifest and e.name.text in manifest.enums:
+                if tuple(members) != manifest.enums[e.name.text]:
+                    self.sink.error(e.name.span, f"enum {e.name.text} differs from robot "
+                                    f"{manifest.name}'s ({', '.join(manifest.enums[e.name.text])})",
+                                    "enum-mismatch", "remove it to use the robot's, or rename yours")
+                continue
+            if m.define(Definition(e.name.text, "enum", m.path, e.name.span), e.name.span):
+                m.enums[e.name.text] = tuple(members)
+
+    def consts(self) -> None:
+        m = self.m
+        for c in m.ast.consts:
+            name = c.name.text
+            old = m.own.get(name)
+            if old is not None and old.kind == "const":
+                self.sink.error(c.name.span, f"constant {name} is already defined at "
+                                f"{old.span}", "duplicate")
+                continue
+            owners = [e for e, ms in m.enums.items() if name in ms]
+            if name in m.enums or owners:
+                what = f"enum {name}" if name in m.enums else f"a member of enum {owners[0]}"
+                self.sink.error(c.name.span, f"constant {name} has the name of {what}",
+                                "duplicate")
+                continue
+            value = eval_const(self.sink, c, m.enums, m.consts, m.path)
+            if m.define(Definition(name, "const", m.path, c.name.span), c.name.span) \
+                    and value is not None:
+                m.consts[name] = value
+
+    def interfaces(self) -> None:
+        m = self.m
+        for s in m.ast.skills:
+            name = s.name.text
+            if name in m.decls:
+                self.sink.error(s.name.span, f"skill {name} is already defined at "
+                                f"{m.decls[name].span}", "duplicate")
+                continue
+            if m.callables.get(name) is not None and m.callables[name].kind == "action":
+                self.sink.error(s.name.span, f"skill {name} has the name of an action of robot "
+                                f"{m.manifest.name}", "duplicate")
+                continue
+            if name in m.enums:
+                self.sink.error(s.name.span, f"{name} is already an enum", "duplicate")
+            elif not m.define(Definition(name, "skill", m.path, s.name.span), s.name.span):
+                continue
+            m.decls[name] = s
+            params = _fields(self.sink, s.params, m.enums, "parameter")
+            rets = _fields(self.sink, s.returns, m.enums, "return value")
+            m.callables[name] = CalleeSig(name, "skill", tuple(params), tuple(rets))
+            m.home[name] = m.key
+
+    def skill(self, name: str, s: A.SkillDecl) -> None:
+        m, sink = self.m, self.sink
+        me = m.callables[name]
+        for what, n in (("calls", s.calls_clauses), ("model", s.model_clauses)):
+            if n > 1:
+                sink.error(s.name.span, f"skill {name} has {n} '{what}' clauses", "duplicate",
+                           "list every callee in one 'calls' clause" if what == "calls" else None)
+        callees = _callees(sink, s, m.callables, m.enums)
+        _model(sink, s.model)
+        used = {f.type for c in (me, *callees.values()) for f in (*c.params, *c.returns)}
+        sig = SkillSig(name, me.params, me.returns,
+                       tuple(sorted(callees.values(), key=lambda c: c.name)),
+                       tuple(sorted((e, m.enums[e]) for e in used if e in m.enums)))
+        tols = _tolerances(sink, s, me, callees, m.consts)
+        m.skills[name] = SkillInfo(sig, s, tols, m.path,
+                                   {k: c.value for k, c in m.consts.items()})
+        if not s.is_hole:
+            errors_before = sum(d.severity == "error" for d in sink.items)
+            check_body(BodyContext(sink, m.enums, m.callables, sig, m.consts), s, s.body)
+            if sum(d.severity == "error" for d in sink.items) == errors_before:
+                check_learnable(sink, s)  # only meaningful for a body that is otherwise right
+
+    def tasks(self) -> None:
+        m, sink, manifest = self.m, self.sink, self.m.manifest
+        seen: dict[str, A.TaskDecl] = {}  # every task, also those with errors
+        for t in m.ast.tasks:
+            tname = t.name.text
+            if tname in seen:
+                sink.error(t.name.span, f"task {tname} is already defined at "
+                           f"{seen[tname].span}", "duplicate")
+                continue
+            seen[tname] = t
+            if manifest and manifest.tasks and tname not in manifest.tasks:
+                sink.error(t.name.span, f"robot {manifest.name} has no task '{tname}'",
+                           "unknown-task", did_you_mean(tname, manifest.tasks) or
+                           f"its tasks: {', '.join(manifest.tasks)}")
+            task = self.task(tname, t)
+            if task is not None:
+                m.tasks[tname] = task
+
+    def task(self, tname: str, t: A.TaskDecl) -> Task | None:
+        m, sink = self.m, self.sink
+        root = t.root.callee.text
+        sig = m.callables.get(root)
+        if sig is None or sig.kind != "skill":
+            skills = [n for n, c in m.callables.items() if c.kind == "skill"]
+            hint = f"{root} is an action; a task starts a skill" if sig is not None \
+                else did_you_mean(root, skills)
+            sink.error(t.root.callee.span, f"task {tname} starts unknown skill '{root}'",
+                       "unknown-name", hint)
+            return None
+        if len(t.root.args) != len(sig.params):
+            sink.error(t.root.callee.span, f"{root} takes {len(sig.params)} argument"
+                       f"{'s' if len(sig.params) != 1 else ''}, task {tname} gives "
+                       f"{len(t.root.args)}", "arity")
+            return None
+        args = []
+        for a, f in zip(t.root.args, sig.params):
+            v = const_value(sink, a, m.enums, f.type, m.consts)
+            if v is None:
+                args.append(None)
+                continue
+            vt = m.consts[a.name].type if isinstance(a, A.Var) and a.name in m.consts \
+                else const_type(v, a, m.enums, f.type)
+            if vt != f.type:
+                sink.error(a.span, f"argument '{f.name}' of {root} must be {show_type(f.type)}, "
+                           f"got {show_type(vt)}", "type")
+            args.append(v)
+        return Task(tname, root, tuple(args), t)
+
+
+# ------------------------------------------------------------------ files and programs
+
+class _Loader:
+    """Reads, parses and checks every file of one program, each once; finds import cycles."""
+
+    def __init__(self, robot_dir: str | Path | None, search: Sequence[str]):
+        self.robot_dir, self.search = robot_dir, tuple(search)
+        self.modules: dict[str, CheckedModule] = {}  # by key, in the order they finished
+        self.syntax: dict[str, list[Diagnostic]] = {}  # imported files that do not parse
+        self.sources: dict[str, str] = {}
+        self.loading: list[CheckedModule] = []
+        self.order: list[CheckedModule] = []  # in the order their checks began
+        self.robots: dict[str, tuple[Manifest | None, Path | None, str | None]] = {}
+
+    def robot(self, sink: DiagnosticSink, name: A.Name) -> tuple[Manifest | None, Path | None]:
+        if name.text not in self.robots:
+            self.robots[name.text] = self._find_robot(name.text)
+        manifest, folder, problem = self.robots[name.text]
+        if problem == "unknown":
+            known = sorted(d.name for d in BUNDLED.iterdir()
+                           if (d / MANIFEST).is_file()) if BUNDLED.is_dir() else []
+            sink.error(name.span, f"unknown robot '{name.text}'", "unknown-robot",
+                       did_you_mean(name.text, known) or
+                       f"bundled robots: {', '.join(known) or 'none'}; or pass --robot DIR")
+        elif problem is not None:
+            sink.error(name.span, f"robot '{name.text}' has a bad manifest: {problem}",
+                       "bad-robot")
+        return manifest, folder
+
+    def _find_robot(self, name: str):
+        try:
+            folder = find_robot(name, self.robot_dir)
+        except UsageError:
+            return None, None, "unknown"
+        try:
+            return load_manifest(folder), folder, None
+        except HslError as e:
+            return None, folder, e.message
+
+    def check(self, text: str, path: str, key: str, module: A.Module) -> CheckedModule:
+        m = CheckedModule(path, key, text, module, DiagnosticSink(path))
+        self.sources[path] = text
+        self.loading.append(m)
+        self.order.append(m)
+        _Phases(self, m).run()
+        self.loading.pop()
+        self.modules[key] = m
+        return m
+
+    def imported(self, importer: CheckedModule, decl: A.ImportDecl) -> CheckedModule | None:
+        """The checked module an import names, or None after reporting why there is none."""
+        sink, where = importer.sink, decl.module[0].span.to(decl.module[-1].span)
+        folders = M.places(importer.path, importer.robot_folder, self.search)
+        found = M.find_module([n.text for n in decl.module], folders)
+        if found is None:
+            sink.error(where, f"unknown module '{decl.module_name}'", "unknown-module",
+                       f"looked for {M.file_name(decl.module_name)} in {M.shown(folders)}"
+                       f" (${M.SEARCH_ENV} can name more folders)")
+            return None
+        if found.key in self.modules:
+            return self.modules[found.key]
+        chain = [x.key for x in self.loading]
+        if found.key in chain:
+            loop = [x.path for x in self.loading[chain.index(found.key):]] + [found.path]
+            sink.error(where, "import cycle: " + " -> ".join(loop), "import-cycle",
+                       "move what both files need into a third module that imports neither")
+            return None
+        if len(self.loading) >= M.MAX_IMPORT_DEPTH:
+            sink.error(where, f"imports nested more than {M.MAX_IMPORT_DEPTH} deep", "too-deep")
+            return None
+        if found.key in self.syntax:
+            return None
+        text = ""
+        try:
+            text = read_source(found.path)
+            module = parse(text, found.path)
+        except HslSyntaxError as e:
+            self.syntax[found.key] = list(e.diagnostics)
+            self.sources[found.path] = text
+            sink.error(where, f"module {decl.module_name} ({found.path}) does not parse",
+                       "import-error", "its error is listed after this file's")
+            return None
+        except UsageError as e:
+            sink.error(where, f"module {decl.module_name}: {e.message}", "unknown-module")
+            return None
+        return self.check(text, found.path, found.key, module)
+
+    def diagnostics(self, root: CheckedModule) -> list[Diagnostic]:
+        """The sketch's own diagnostics first, then each imported file's, in load order."""
+        out = root.sink.sorted()
+        for m in self.order:
+            if m is not root:
+                out.extend(m.sink.sorted())
+        for diags in self.syntax.values():
+            out.extend(diags)
+        return out
+
+
+def _reachable(loader: _Loader, root: CheckedModule) -> dict[str, tuple[CheckedModule, Span]]:
+    """Every skill the sketch can run, by name: its module and the span that brought it in."""
+    todo = [(name, root.home[name], root.definitions[name].span if root.home[name] == root.key
+             else _import_span(root, name)) for name in root.callables if name in root.home]
+    out: dict[str, tuple[CheckedModule, Span]] = {}
+    while todo:
+        name, key, via = todo.pop(0)
+        m = loader.modules.get(key) or root
+        if name in out:
+            other = out[name][0]
+            if other.key != key:
+                d, o = m.own[name], other.own[name]
+                root.sink.error(via, f"skill {name} of {m.path}:{d.span} and skill {name} of "
+                                f"{o.path}:{o.span} both belong to this program",
+                                "import-clash", "a program holds one skill of each name (its "
+                                "demonstrations are matched by name): rename one")
+            continue
+        if name not in m.skills:
+            continue  # its declaration had errors, already reported
+        out[name] = (m, via)
+        for c in m.skills[name].sig.calls:
+            if c.kind == "skill" and c.name in m.home:
+                todo.append((c.name, m.home[c.name], via))
+    return out
+
+
+def _import_span(m: CheckedModule, name: str) -> Span:
+    for decl in m.ast.imports:
+        for n in decl.names or ():
+            if n.text == name:
+                return n.span
+    return next((d.span for d in m.ast.imports), Span(0, 0, 0, 0))
+
+
+def _program(loader: _Loader, root: CheckedModule) -> tuple[dict, dict]:
+    """The program's skills (the sketch's own first, in source order) and enums."""
+    reach = _reachable(loader, root)
+    own = [n for n in root.skills if n in reach]
+    skills = {n: reach[n][0].skills[n] for n in own + [n for n in reach if n not in own]}
+    enums: dict[str, tuple[str, ...]] = dict(root.enums)
+    for info in skills.values():
+        for e, members in info.sig.enums:
+            if enums.setdefault(e, members) != members:
+                root.sink.error(reach[info.name][1], f"enum {e} of {info.path} differs from "
+                                f"the enum {e} this program already has "
+                                f"({', '.join(enums[e])})", "import-clash")
+    return skills, enums
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Everything checking found: the program (None on errors), each file's scope, the texts."""
+
+    program: Program | None
+    diagnostics: list[Diagnostic]
+    modules: dict[str, CheckedModule]  # by path, the sketch's first
+    sources: dict[str, str]
+
+
+def analyze_modules(text: str, path: str = "<string>", robot_dir: str | Path | None = None,
+                    search: Sequence[str] | None = None) -> Analysis:
+    """Parse and check a sketch and every module it imports (``search``: extra folders for
+    imports; default: ``$HSL_PATH``).  Raises HslSyntaxError when the sketch itself does not
+    parse."""
+    module = parse(text, path)
+    loader = _Loader(robot_dir, M.search_path() if search is None else search)
+    root = loader.check(text, path, str(Path(path).resolve()) if Path(path).is_file() else path,
+                        module)
+    skills, enums = _program(loader, root)
+    diags = loader.diagnostics(root)
+    by_path = {root.path: root, **{m.path: m for m in loader.modules.values()}}
+    program = None
+    if not any(d.severity == "error" for d in diags):
+        program = Program(path=path, name=Path(path).stem, module=module, manifest=root.manifest,
+                          enums=enums, skills=skills, tasks=root.tasks, source=text,
+                          modules={p: m.ast for p, m in by_path.items()},
+                          definitions={p: dict(m.definitions) for p, m in by_path.items()})
+    return Analysis(program, diags, by_path, dict(loader.sources))
 
 
 def analyze(text: str, path: str = "<string>",
             robot_dir: str | Path | None = None) -> tuple[Program | None, list[Diagnostic]]:
     """Parse and check one sketch; the program (None on errors) and every diagnostic."""
-    module = parse(text, path)
-    sink = DiagnosticSink(path)
-    manifest = _robot(sink, module, path, robot_dir)
-    enums = _enums(sink, module, manifest)
-
-    actions: dict[str, CalleeSig] = {}
-    if manifest:
-        for a in manifest.actions.values():
-            actions[a.name] = CalleeSig(a.name, "action", tuple(x.field() for x in a.args),
-                                        tuple(x.field() for x in a.returns))
-    # Pass 1: every skill's own interface, so that bodies may call skills defined later.
-    skill_decls: dict[str, A.SkillDecl] = {}
-    interfaces: dict[str, CalleeSig] = {}
-    for s in module.skills:
-        name = s.name.text
-        if name in skill_decls:
-            sink.error(s.name.span, f"skill {name} is already defined at "
-                       f"{skill_decls[name].span}", "duplicate")
-            continue
-        if name in actions:
-            sink.error(s.name.span, f"skill {name} has the name of an action of robot "
-                       f"{manifest.name}", "duplicate")
-            continue
-        if name in enums:
-            sink.error(s.name.span, f"{name} is already an enum", "duplicate")
-        skill_decls[name] = s
-        params = _fields(sink, s.params, enums, "parameter")
-        rets = _fields(sink, s.returns, enums, "return value")
-        interfaces[name] = CalleeSig(name, "skill", tuple(params), tuple(rets))
-    callables = {**actions, **interfaces}
-
-    skills: dict[str, SkillInfo] = {}
-    for name, s in skill_decls.items():
-        me = interfaces[name]
-        if s.calls_clauses > 1:
-            sink.error(s.name.span, f"skill {name} has {s.calls_clauses} 'calls' clauses",
-                       "duplicate", "list every callee in one 'calls' clause")
-        if s.model_clauses > 1:
-            sink.error(s.name.span, f"skill {name} has {s.model_clauses} 'model' clauses",
-                       "duplicate")
-        callees: dict[str, CalleeSig] = {}
-        for c in s.calls:
-            if c.text in callees:
-                sink.warning(c.span, f"{c.text} is listed twice in 'calls'", "duplicate")
-            elif c.text not in callables:
-                hint = did_you_mean(c.text, callables)
-                if c.text in enums:
-                    hint = f"{c.text} is an enum, not a skill or action"
-                sink.error(c.span, f"'calls' names unknown skill or action '{c.text}'",
-                           "unknown-name", hint)
-            else:
-                callees[c.text] = callables[c.text]
-        _model(sink, s.model)
-        used_enums = {f.type for f in (*me.params, *me.returns) if f.type != REAL}
-        for c in callees.values():
-            used_enums |= {f.type for f in (*c.params, *c.returns) if f.type != REAL}
-        sig = SkillSig(name, me.params, me.returns,
-                       tuple(sorted(callees.values(), key=lambda c: c.name)),
-                       tuple(sorted((e, enums[e]) for e in used_enums if e in enums)))
-        tols: dict[str, tuple[float, ...]] = {}
-        for t in s.tolerances:
-            target = t.target.text
-            if target in tols:
-                sink.error(t.target.span, f"a second tolerance for {target}", "duplicate")
-                continue
-            if target == "return":
-                fields = me.returns
-                what = f"{name} returns"
-            elif target in callees:
-                fields = callees[target].params
-                what = f"{target} takes"
-            else:
-                hint = did_you_mean(target, list(callees) + ["return"])
-                sink.error(t.target.span, f"tolerance names '{target}', which {name} does not "
-                           "call", "bad-tolerance", hint or "a tolerance applies to the "
-                           "arguments of a callee in the 'calls' list, or to 'return'")
-                continue
-            if len(t.values) != len(fields):
-                sink.error(t.span, f"{what} {len(fields)} value{'s' if len(fields) != 1 else ''}"
-                           f", the tolerance gives {len(t.values)}", "bad-tolerance")
-                continue
-            values = []
-            for v, f in zip(t.values, fields):
-                x = const_value(sink, v, {})
-                if x is None:
-                    values.append(0.0)
-                    continue
-                if not isinstance(x, float) or not math.isfinite(x) or x < 0:
-                    sink.error(v.span, "a tolerance must be a non-negative number", "bad-tolerance")
-                elif f.type != REAL and x != 0:
-                    sink.error(v.span, f"'{f.name}' is {show_type(f.type)}: enum values are "
-                               "always matched exactly", "bad-tolerance", "write 0")
-                values.append(x if isinstance(x, float) else 0.0)
-            tols[target] = tuple(values)
-        skills[name] = SkillInfo(sig, s, tols)
-        if not s.is_hole:
-            errors_before = sum(d.severity == "error" for d in sink.items)
-            check_body(BodyContext(sink, enums, callables, sig), s, s.body)
-            if sum(d.severity == "error" for d in sink.items) == errors_before:
-                check_learnable(sink, s)  # only meaningful for a body that is otherwise right
-
-    tasks: dict[str, Task] = {}
-    task_decls: dict[str, A.TaskDecl] = {}  # every task seen, also those with errors
-    for t in module.tasks:
-        tname = t.name.text
-        if tname in task_decls:
-            sink.error(t.name.span, f"task {tname} is already defined at "
-                       f"{task_decls[tname].span}", "duplicate")
-            continue
-        task_decls[tname] = t
-        if manifest and manifest.tasks and tname not in manifest.tasks:
-            sink.error(t.name.span, f"robot {manifest.name} has no task '{tname}'",
-                       "unknown-task", did_you_mean(tname, manifest.tasks) or
-                       f"its tasks: {', '.join(manifest.tasks)}")
-        root = t.root.callee.text
-        if root not in interfaces:
-            hint = did_you_mean(root, interfaces)
-            if root in actions:
-                hint = f"{root} is an action; a task starts a skill"
-            sink.error(t.root.callee.span, f"task {tname} starts unknown skill '{root}'",
-                       "unknown-name", hint)
-            continue
-        sig = interfaces[root]
-        if len(t.root.args) != len(sig.params):
-            sink.error(t.root.callee.span, f"{root} takes {len(sig.params)} argument"
-                       f"{'s' if len(sig.params) != 1 else ''}, task {tname} gives "
-                       f"{len(t.root.args)}", "arity")
-            continue
-        args = []
-        for a, f in zip(t.root.args, sig.params):
-            v = const_value(sink, a, enums, f.type)
-            if v is None:
-                args.append(None)
-                continue
-            vt = _const_type(v, a, enums, f.type)
-            if vt != f.type:
-                sink.error(a.span, f"argument '{f.name}' of {root} must be {show_type(f.type)}, "
-                           f"got {show_type(vt)}", "type")
-            args.append(v)
-        tasks[tname] = Task(tname, root, tuple(args), t)
-
-    diags = sink.sorted()
-    if sink.has_errors:
-        return None, diags
-    program = Program(path=path, name=Path(path).stem, module=module, manifest=manifest,
-                      enums=enums, skills=skills, tasks=tasks, source=text)
-    return program, diags
+    result = analyze_modules(text, path, robot_dir)
+    return result.program, result.diagnostics
 
 
 def check_source(text: str, path: str = "<string>",
                  robot_dir: str | Path | None = None) -> Program:
     """A checked program, or HslCheckError carrying every diagnostic (warnings are dropped)."""
-    program, diags = analyze(text, path, robot_dir)
-    if program is None:
-        errors = [d for d in diags if d.severity == "error"]
+    try:
+        result = analyze_modules(text, path, robot_dir)
+    except HslSyntaxError as e:
+        e.sources.setdefault(path, text)
+        raise
+    if result.program is None:
+        errors = [d for d in result.diagnostics if d.severity == "error"]
         # The message names the first error, so that str(e) alone says what is wrong.
         more = f" (and {len(errors) - 1} more error{'s' if len(errors) != 2 else ''})" \
             if len(errors) > 1 else ""
-        err = HslCheckError(f"{errors[0].path}:{errors[0].span}: {errors[0].message}{more}",
-                            diags)
-        err.sources = {path: text}
-        raise err
-    return program
+        raise HslCheckError(f"{errors[0].path}:{errors[0].span}: {errors[0].message}{more}",
+                            result.diagnostics, result.sources)
+    return result.program
 
 
 def read_source(path: str | Path) -> str:
@@ -367,5 +664,5 @@ def check_file(path: str | Path, robot_dir: str | Path | None = None) -> Program
     try:
         return check_source(text, str(path), robot_dir)
     except HslError as e:
-        e.sources = {str(path): text}
+        e.sources.setdefault(str(path), text)
         raise

@@ -42,7 +42,6 @@ CODES: dict[str, str] = {
     "destructure-arity": "destructuring into a different number of names than the call returns",
     "unknown-field": "a record has no field of that name",
     "field-access": "reading a field of something that is not a record of a call's returns",
-    "record": "a record of a call's returns used where a single value is needed",
     "tuple": "a tuple where a single value is needed",
     "type": "a value of the wrong type (a number where an enum member is needed, or back)",
     "assign-param": "assignment to a skill's parameter",

@@ -5,7 +5,8 @@ callee and that callee's returns (HIL-MT Fig. 2).  A coded body may keep a calle
 a local and use them after a later call; a model cannot, so such a body validates no matter
 how many demonstrations it gets.  This pass tracks, per local, whether its value comes from the
 arguments and constants (clean), from the latest call's returns (fresh) or from an earlier
-call's (stale), and warns where a choice — a call's arguments, a returned value, or a condition
+call's (stale) — a record of a call's returns (``let o = Observe()``) and each of its fields
+alike — and warns where a choice — a call's arguments, a returned value, or a condition
 leading to either — depends on a stale value.  Loop counters count as clean: the step counter
 carries them when each iteration makes the same number of calls.
 """
@@ -57,7 +58,11 @@ class _Analysis:
 
     def expr(self, e, env, pc: Taint) -> Taint:
         """Taint of e's value; calls inside it are choices and age what was fresh."""
-        if isinstance(e, (A.Num, A.Bool, A.Member)):
+        if isinstance(e, A.Member):  # record.field: as old as the record; Enum.member: clean
+            t = env.get(e.enum.text, _CLEAN)
+            return Taint(t.level, f"'{e.enum.text}.{e.member.text}' ({t.origin})") \
+                if t.level else _CLEAN
+        if isinstance(e, (A.Num, A.Bool)):
             return _CLEAN
         if isinstance(e, A.Var):
             return env.get(e.name, _CLEAN)

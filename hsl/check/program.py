@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from ..errors import Span
 from ..robot import Manifest
 from ..signature import SkillSig
 from ..syntax import ast as A
@@ -20,6 +21,9 @@ class SkillInfo:
     decl: A.SkillDecl
     # Per callee (or "return"), one tolerance per argument, in SI units.
     tolerances: Mapping[str, tuple[float, ...]] = field(default_factory=dict)
+    path: str = ""  # the file that declares it (a module's, for an imported skill)
+    # The constants its body may name: value, or tuple of values, by name.
+    consts: Mapping[str, object] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -43,6 +47,16 @@ class SkillInfo:
         return self.tolerances.get(callee, (DEFAULT_TOLERANCE,) * n)
 
 
+@dataclass(frozen=True, slots=True)
+class Definition:
+    """Where a name a module can see is defined (for an editor's "go to definition")."""
+
+    name: str
+    kind: str  # "skill" | "enum" | "const" | "action" | "module"
+    path: str  # the defining file; a robot's manifest for an action or a robot's enum
+    span: Span
+
+
 @dataclass(frozen=True)
 class Task:
     name: str
@@ -63,6 +77,10 @@ class Program:
     skills: Mapping[str, SkillInfo]
     tasks: Mapping[str, Task]
     source: str = ""
+    # Every file of the program, the sketch's first: its AST and, per name it can see, where
+    # that name is defined.
+    modules: Mapping[str, A.Module] = field(default_factory=dict)
+    definitions: Mapping[str, Mapping[str, Definition]] = field(default_factory=dict)
 
     @property
     def signatures(self) -> dict[str, SkillSig]:

@@ -21,6 +21,8 @@ _CMPS = {"==", "!=", "<", "<=", ">", ">="}
 class _Emitter:
     skill: str
     enums: dict
+    info: SkillInfo | None = None
+    records: dict[str, tuple[str, ...]] = field(default_factory=dict)  # python name -> fields
     lines: list[str] = field(default_factory=list)
     linemap: list[int] = field(default_factory=list)  # python line (0-based) -> hsl line
     scopes: list[dict[str, str]] = field(default_factory=list)
@@ -54,8 +56,14 @@ class _Emitter:
             return "1.0" if e.value else "0.0"
         if isinstance(e, A.Var):
             py = self.lookup(e.name)
-            return py if py is not None else repr(e.name)  # else an enum member
+            if py is not None:
+                return py
+            value = self.info.consts.get(e.name, e.name) if self.info else e.name
+            return repr(value)  # a constant's value, or else an enum member
         if isinstance(e, A.Member):
+            py = self.lookup(e.enum.text)
+            if py is not None:  # record.field
+                return f"{py}[{self.records[py].index(e.member.text)}]"
             return repr(e.member.text)
         if isinstance(e, A.Unary):
             inner = self.expr(e.operand)
@@ -77,10 +85,20 @@ class _Emitter:
         raise AssertionError(f"cannot compile {type(e).__name__}")  # checker forbids the rest
 
     def call(self, c: A.Call) -> str:
-        args = ", ".join(self.expr(a) for a in c.args)
-        if len(c.args) == 1:
-            args += ","
+        items = []
+        for a in c.args:  # a tuple constant stands for its items
+            value = self.info.consts.get(a.name) if self.info and isinstance(a, A.Var) \
+                and self.lookup(a.name) is None else None
+            items.extend(map(repr, value) if isinstance(value, tuple) else [self.expr(a)])
+        args = ", ".join(items) + ("," if len(items) == 1 else "")
         return f"({c.callee.text!r}, ({args}))"
+
+    def record_fields(self, e) -> tuple[str, ...] | None:
+        """The return names when ``e`` is a call of several returns (bound as a record)."""
+        if self.info is None or not isinstance(e, A.Call):
+            return None
+        sig = self.info.sig.callee(e.callee.text)
+        return tuple(f.name for f in sig.returns) if sig and len(sig.returns) > 1 else None
 
     # -- statements
     def block(self, block: A.Block, indent: int) -> None:
@@ -102,11 +120,18 @@ class _Emitter:
                 for i, t in enumerate(s.targets):
                     if t.text != "_":
                         self.emit(indent, f"{self.bind(t.text)} = {tmp}[{i}]")
+            elif (fields := self.record_fields(s.value)) is not None:
+                value = f"(yield {self.call(s.value)})"
+                py = self.bind(s.targets[0].text)
+                self.records[py] = fields
+                self.emit(indent, f"{py} = {value}")
             else:
                 value = self.expr(s.value)  # before binding: `let x = x + 1` reads the outer x
                 self.emit(indent, f"{self.bind(s.targets[0].text)} = {value}")
         elif isinstance(s, A.Assign):
-            self.emit(indent, f"{self.lookup(s.target.text)} = {self.expr(s.value)}")
+            value = f"(yield {self.call(s.value)})" if self.record_fields(s.value) is not None \
+                else self.expr(s.value)
+            self.emit(indent, f"{self.lookup(s.target.text)} = {value}")
         elif isinstance(s, A.AssignTuple):
             tmp = self.fresh("t")
             self.emit(indent, f"{tmp} = (yield {self.call(s.value)})")
@@ -158,7 +183,7 @@ class CompiledSkill:
 def compile_skill(info: SkillInfo, path: str) -> CompiledSkill:
     decl = info.decl
     assert isinstance(decl.body, A.Block), "holes are not compiled"
-    em = _Emitter(info.name, dict(info.sig.enums))
+    em = _Emitter(info.name, dict(info.sig.enums), info)
     em.scopes.append({})
     params = [em.bind(p.name) for p in info.sig.params]
     em.hsl_line = decl.span.line
@@ -167,7 +192,7 @@ def compile_skill(info: SkillInfo, path: str) -> CompiledSkill:
     em.hsl_line = decl.body.span.end_line
     em.emit(1, "yield (None, ())")  # falling off the end returns nothing (checked: no returns)
     source = "\n".join(em.lines) + "\n"
-    filename = f"<hsl {path}:{info.name}>"
+    filename = f"<hsl {info.path or path}:{info.name}>"
     namespace: dict = {"__builtins__": {}}
     exec(compile(source, filename, "exec"), namespace)  # noqa: S102 - generated from the AST
     return CompiledSkill(info.name, namespace[f"skill_{info.name}"], tuple(em.linemap),

@@ -65,7 +65,7 @@ class _Frame:
 def _entry(program: Program, f: _Frame) -> StackEntry:
     line = f.act.line() if f.coded else f.info.decl.span.line
     label = f.skill if f.coded else f"{f.skill} [{f.kind}]"
-    return StackEntry(label, f.args, program.path, line)
+    return StackEntry(label, f.args, f.info.path or program.path, line)
 
 
 def _check_values(values, fields, what: str) -> tuple:

@@ -39,7 +39,7 @@ class Var:
 
 @dataclass(frozen=True, slots=True)
 class Member:
-    """``Enum.member``."""
+    """``Enum.member``, or ``record.field`` when ``enum`` names a local (the checker tells)."""
 
     enum: Name
     member: Name
@@ -206,6 +206,28 @@ class RobotDecl:
 
 
 @dataclass(frozen=True, slots=True)
+class ImportDecl:
+    """``import a.b`` (every definition of module a/b.hsl) or ``from a.b import X, Y``."""
+
+    module: tuple[Name, ...]  # the dotted parts
+    names: tuple[Name, ...] | None  # None: everything the module defines
+    span: Span
+
+    @property
+    def module_name(self) -> str:
+        return ".".join(n.text for n in self.module)
+
+
+@dataclass(frozen=True, slots=True)
+class ConstDecl:
+    """``const NAME = value``: a number (with a unit), an enum member or a tuple of them."""
+
+    name: Name
+    value: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class EnumDecl:
     name: Name
     members: tuple[Name, ...]
@@ -237,7 +259,7 @@ class SkillDecl:
         return isinstance(self.body, Hole)
 
 
-Item = Union[RobotDecl, EnumDecl, TaskDecl, SkillDecl]
+Item = Union[RobotDecl, ImportDecl, ConstDecl, EnumDecl, TaskDecl, SkillDecl]
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,6 +284,14 @@ class Module:
     @property
     def robots(self) -> tuple[RobotDecl, ...]:
         return tuple(i for i in self.items if isinstance(i, RobotDecl))
+
+    @property
+    def imports(self) -> tuple[ImportDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, ImportDecl))
+
+    @property
+    def consts(self) -> tuple[ConstDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, ConstDecl))
 
 
 # --------------------------------------------------------------------------- utilities

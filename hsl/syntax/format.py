@@ -45,14 +45,40 @@ def format_source(text: str, path: str = "<string>") -> str:
     _refuse_unrepresentable(module, path)
     src = text.split("\n")  # lark counts lines by "\n" alone
     comments = _comments(src)
-    code = _Printer(comments, src).module(module)
+    code = _Printer(comments, src).module(canonical(module))
     out = _weave(code, comments, src)
     # Formatting must never change the program; if it would, that is a bug in this module and
     # the file is left alone rather than rewritten wrongly.
-    if not A.compare(parse(out, path), module):
+    if not A.compare(parse(out, path), canonical(module)):
         raise HslError(f"{path}: internal error: formatting would change the program; "
                        "the file was left unchanged (please report this)")
     return out
+
+
+def canonical(module: A.Module) -> A.Module:
+    """The module as `hsl fmt` prints it: its imports grouped where the first one stands,
+    sorted by module (``import M`` before ``from M import ...``), the names of each sorted."""
+    imports = module.imports
+    if not imports:
+        return module
+    ordered = sorted((dataclasses.replace(i, names=tuple(sorted(i.names, key=_name_key)))
+                      if i.names is not None else i for i in imports), key=_import_key)
+    items: list = []
+    for item in module.items:
+        if isinstance(item, A.ImportDecl):
+            if item is imports[0]:
+                items.extend(ordered)
+        else:
+            items.append(item)
+    return A.Module(module.path, tuple(items))
+
+
+def _name_key(n: A.Name) -> tuple:
+    return (n.text.lower(), n.text)
+
+
+def _import_key(i: A.ImportDecl) -> tuple:
+    return (i.module_name, i.names is not None, tuple(n.text for n in i.names or ()))
 
 
 def _refuse_unrepresentable(module: A.Module, path: str) -> None:
@@ -150,6 +176,8 @@ class _Printer:
         for item in m.items:
             if prev is None:
                 blank = "never"
+            elif isinstance(item, A.ImportDecl) and isinstance(prev, A.ImportDecl):
+                blank = "tight"  # one group, in canonical order
             elif isinstance(item, A.SkillDecl) or type(item) is not type(prev):
                 blank = "force"
             else:
@@ -161,6 +189,14 @@ class _Printer:
     def item(self, item, blank: str) -> None:
         if isinstance(item, A.RobotDecl):
             self.emit(0, f"robot {item.name.text}", item.span.line, blank=blank)
+        elif isinstance(item, A.ImportDecl):
+            last = max([n.span.end_line for n in (*item.module, *(item.names or ()))])
+            text = f"import {item.module_name}" if item.names is None else \
+                _fill(f"from {item.module_name} import ", [n.text for n in item.names], "", 0)
+            self.emit(0, text, item.span.line, last, blank)
+        elif isinstance(item, A.ConstDecl):
+            self.emit(0, f"const {item.name.text} = {_wrap(item.value, 0)}", item.span.line,
+                      _end(item.value), blank)
         elif isinstance(item, A.TaskDecl):
             last = max([_end(a) for a in item.root.args] + [item.span.line])
             self.emit(0, f"task {item.name.text} = {_expr(item.root)[0]}", item.span.line, last,
@@ -393,4 +429,4 @@ def _render(rows: list[tuple[int, str, str | None]]) -> str:
     return "\n".join(out) + "\n" if out else ""
 
 
-__all__ = ["format_source"]
+__all__ = ["format_source", "canonical"]

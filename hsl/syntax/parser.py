@@ -154,6 +154,23 @@ class _Builder(Transformer):
         n = _name(ch[0])
         return A.RobotDecl(n, n.span)
 
+    def module_name(self, ch):
+        return tuple(_name(t) for t in ch)
+
+    def import_decl(self, ch):
+        kw, module = ch
+        return A.ImportDecl(module, None, _span(kw).to(module[-1].span))
+
+    def from_decl(self, ch):
+        module, _kw, *names = ch
+        names = tuple(_name(n) for n in names if n is not None)
+        return A.ImportDecl(module, names, module[0].span.to(names[-1].span))
+
+    def const_decl(self, ch):
+        name, value = ch
+        n = _name(name)
+        return A.ConstDecl(n, value, n.span)
+
     def enum_decl(self, ch):
         name, *members = ch
         return A.EnumDecl(_name(name), tuple(_name(m) for m in members if m is not None),
@@ -267,6 +284,8 @@ def _check_depth(items: tuple) -> None:
                 roots.append(item.body)
         elif isinstance(item, A.TaskDecl):
             roots.extend(item.root.args)
+        elif isinstance(item, A.ConstDecl):
+            roots.append(item.value)
     depth: dict[int, int] = {}
     for root in roots:
         stack = [(root, False)]

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hsl.cli.main import main
 from hsl.errors import HslCheckError, HslSyntaxError
 from hsl.syntax import ast as A
-from hsl.syntax.format import format_source
+from hsl.syntax.format import canonical, format_source
 from hsl.syntax.parser import parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,7 +41,7 @@ def test_formatting_is_idempotent_keeps_comments_and_never_changes_the_program(p
             format_source(text, path.name)
         return
     out = format_source(text, path.name)
-    assert A.compare(parse(out), module)
+    assert A.compare(parse(out), canonical(module))
     assert format_source(out) == out
     kept = "\n".join(comments(out))
     for c in comments(text):

@@ -22,7 +22,7 @@ from hsl.check.graph import call_graph, to_dot
 from hsl.cli.main import main
 from hsl.errors import HslError, HslSyntaxError
 from hsl.syntax import ast as A
-from hsl.syntax.format import format_source
+from hsl.syntax.format import canonical, format_source
 from hsl.syntax.parser import decode, parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -31,7 +31,11 @@ LAB = ROOT / "tests" / "data" / "check" / "lab"
 # A sketch that uses every construct, on the bundled toy robot.
 TOUR = """\
 robot toy
+import walk.lib   # modules that do not exist: only the syntax is exercised
+from shapes import Far, NEAR,
 enum Mode { slow, fast }   # a comment
+const HOVER = -48 cm
+const PAIR = (1 cm, HOVER, Mode.fast)
 task reach = Reach(10, fast)
 
 skill Reach(tries: real, mode: Mode)
@@ -40,7 +44,8 @@ skill Reach(tries: real, mode: Mode)
     tolerance Step (1 cm, 2 mm)
 {
     let x, goal = Sense()
-    let n = 0
+    let s = Sense()
+    let n = s.goal - s.x
     while n < tries and (x - goal) * (x - goal) > 0.0001 {
         if mode == fast and not (n > 3) {
             x, goal = Step(x, goal)
@@ -88,7 +93,7 @@ def exercise(text: str) -> None:
     module = parse(text, "m.hsl")
     if not any(s.calls_clauses > 1 or s.model_clauses > 1 for s in module.skills):
         out = format_source(text, "m.hsl")
-        assert A.compare(parse(out), module)
+        assert A.compare(parse(out), canonical(module))
         assert format_source(out) == out
     if program is not None:
         to_dot(call_graph(program))
