@@ -135,12 +135,13 @@ def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
                        "call", "bad-tolerance", hint or "a tolerance applies to the "
                        "arguments of a callee in the 'calls' list, or to 'return'")
             continue
-        if len(t.values) != len(fields):
+        given = _spread(t.values, consts)
+        if len(given) != len(fields):
             sink.error(t.span, f"{what} {len(fields)} value{'s' if len(fields) != 1 else ''}"
-                       f", the tolerance gives {len(t.values)}", "bad-tolerance")
+                       f", the tolerance gives {len(given)}", "bad-tolerance")
             continue
         values = []
-        for v, f in zip(t.values, fields):
+        for v, f in zip(given, fields):
             x = const_value(sink, v, {}, consts=consts)
             if x is None:
                 values.append(0.0)
@@ -153,6 +154,19 @@ def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
             values.append(x if isinstance(x, float) else 0.0)
         tols[target] = tuple(values)
     return tols
+
+
+def _spread(values, consts) -> list:
+    """Tolerance values with each tuple constant replaced by its items (as literals)."""
+    out: list = []
+    for v in values:
+        c = consts.get(v.name) if isinstance(v, A.Var) else None
+        if c is None or not c.is_tuple:
+            out.append(v)
+            continue
+        out.extend(A.Num(x, repr(x), v.span) if isinstance(x, float) else A.Var(x, v.span)
+                   for x in c.value)
+    return out
 
 
 def _callees(sink: DiagnosticSink, s: A.SkillDecl, callables, enums) -> dict[str, CalleeSig]:

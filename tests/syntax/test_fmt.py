@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def sketches() -> list[Path]:
     # Globbed at test time: other people keep adding programs.
-    return sorted((ROOT / "programs").rglob("*.hsl")) + sorted((ROOT / "tests").rglob("*.hsl"))
+    return sorted((ROOT / "programs").rglob("*.hsl")) + sorted((ROOT / "robots").rglob("*.hsl")) \
+        + sorted((ROOT / "tests").rglob("*.hsl"))
 
 
 def comments(text: str) -> list[str]:
