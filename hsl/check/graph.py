@@ -18,6 +18,7 @@ class Node:
     kind: str  # "skill" | "action" | "task"
     hole: bool = False
     signature: str = ""
+    module: str = ""  # the file that declares a skill
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,7 +45,8 @@ def call_graph(program: Program) -> CallGraph:
     actions: dict[str, CalleeSig] = {}
     for name, info in program.skills.items():
         sig = info.sig
-        nodes.append(Node(name, "skill", info.is_hole, _show(name, sig.params, sig.returns)))
+        nodes.append(Node(name, "skill", info.is_hole, _show(name, sig.params, sig.returns),
+                          info.path or program.path))
         called = None if info.is_hole else _called(info.decl.body)
         for c in info.decl.calls:
             callee = sig.callee(c.text)
@@ -78,18 +80,33 @@ def _q(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def to_dot(graph: CallGraph) -> str:
-    """Graphviz text: skills green boxes (holes dashed), actions yellow, tasks plain text."""
+def to_dot(graph: CallGraph, modules: bool = False) -> str:
+    """Graphviz text: skills green boxes (holes dashed), actions yellow, tasks plain text;
+    with ``modules``, the skills of each file in a box labelled with its path."""
     out = [f"digraph {_q(graph.name)} {{",
            '    graph [rankdir=TB, fontname="Helvetica"];',
            '    node [shape=box, style="rounded,filled", fontname="Helvetica", '
            f'fillcolor="{SKILL_COLOUR}"];',
            "    edge [arrowsize=0.7];"]
+    files = list(dict.fromkeys(n.module for n in graph.nodes if n.kind == "skill"))
+    for k, path in enumerate(files if modules else [None]):
+        indent = "    "
+        if path is not None:
+            out.append(f"    subgraph cluster_{k} {{")
+            out.append(f'        label={_q(path)}; style=dashed; color="#888888";')
+            indent = "        "
+        for n in graph.nodes:
+            if n.kind == "skill" and (path is None or n.module == path):
+                style = ', style="rounded,filled,dashed"' if n.hole else ""
+                what = "hole" if n.hole else "coded"
+                tip = f"{n.signature} ({what}, {n.module})" if path else \
+                    f"{n.signature} ({what})"
+                out.append(f"{indent}{_q(n.name)} [tooltip={_q(tip)}{style}];")
+        if path is not None:
+            out.append("    }")
     for n in graph.nodes:
         if n.kind == "skill":
-            style = ', style="rounded,filled,dashed"' if n.hole else ""
-            what = "hole" if n.hole else "coded"
-            out.append(f"    {_q(n.name)} [tooltip={_q(f'{n.signature} ({what})')}{style}];")
+            continue
         elif n.kind == "action":
             out.append(f'    {_q(n.name)} [style=filled, fillcolor="{ACTION_COLOUR}", '
                        f"tooltip={_q(n.signature + ' (action)')}];")

@@ -55,8 +55,18 @@ def find_module(parts: Sequence[str], folders: Sequence[Path]) -> Found | None:
     for folder in folders:
         candidate = folder / rel
         if candidate.is_file():
-            return Found(str(candidate), str(candidate.resolve()))
+            return Found(_shown_path(candidate), str(candidate.resolve()))
     return None
+
+
+def _shown_path(p: Path) -> str:
+    """Relative to the working folder when the file is inside it (shorter messages)."""
+    if p.is_absolute():
+        try:
+            return str(p.relative_to(Path.cwd()))
+        except ValueError:
+            return str(p)
+    return str(p)
 
 
 def shown(folders: Sequence[Path]) -> str:

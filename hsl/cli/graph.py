@@ -28,6 +28,8 @@ def add_parser(sub) -> None:
                    help="write to OUT instead of stdout: .dot for DOT text, .svg/.png/.pdf to "
                    "render it (needs Graphviz)")
     p.add_argument("--robot", metavar="DIR", help="use the robot in DIR instead of the bundled one")
+    p.add_argument("--modules", action="store_true",
+                   help="group the skills by the file (module) that declares each")
     p.set_defaults(func=run)
 
 
@@ -39,7 +41,7 @@ def run(args) -> int:
         if fmt is None:
             raise UsageError(f"{out}: unknown output format '{out.suffix or out.name}'; use "
                              ".dot, .svg, .png or .pdf")
-    dot = to_dot(call_graph(check_file(args.file, args.robot)))
+    dot = to_dot(call_graph(check_file(args.file, args.robot)), modules=args.modules)
     if out is None:
         sys.stdout.write(dot)
         return 0
