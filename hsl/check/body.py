@@ -122,22 +122,9 @@ def _block(ctx: BodyContext, block: A.Block, scope: Scope) -> bool:
 
 
 def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
-    sink = ctx.sink
+    """Check a statement; True when it always ends its block (return, break, continue)."""
     if isinstance(stmt, A.Let):
-        if stmt.destructure:
-            types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
-        else:
-            types = [_value(ctx, stmt.value, scope)]
-        for name, t in zip(stmt.targets, types):
-            if name.text == "_":
-                continue
-            if name.text in ctx.enums:
-                sink.error(name.span, f"'{name.text}' is an enum type, not a variable name",
-                           "bad-name")
-            elif name.text in ctx.consts:
-                sink.error(name.span, f"'{name.text}' is a constant; a variable cannot hide it",
-                           "assign-const", "choose another name")
-            scope.names[name.text] = t or REAL
+        _let(ctx, stmt, scope)
         return False
     if isinstance(stmt, A.Assign):
         _assign_to(ctx, scope, stmt.target, _value(ctx, stmt.value, scope), stmt.value.span)
@@ -149,49 +136,72 @@ def _stmt(ctx: BodyContext, stmt, scope: Scope) -> bool:
                 _assign_to(ctx, scope, name, vt, stmt.value.span)
         return False
     if isinstance(stmt, A.If):
-        all_end = True
+        all_end = stmt.orelse is not None
         for cond, block in stmt.branches:
             _condition(ctx, cond, scope)
             all_end &= _block(ctx, block, Scope(parent=scope))
         if stmt.orelse is not None:
             all_end &= _block(ctx, stmt.orelse, Scope(parent=scope))
-        else:
-            all_end = False
         return all_end
     if isinstance(stmt, A.While):
-        _condition(ctx, stmt.cond, scope)
-        if ctx.loop_depth == MAX_LOOP_NESTING:
-            sink.error(stmt.span, f"loops nested more than {MAX_LOOP_NESTING} deep",
-                       "too-deep", "move the inner loops into a sub-skill")
-        ctx.loop_depth += 1
-        _block(ctx, stmt.body, Scope(parent=scope))
-        ctx.loop_depth -= 1
+        _while(ctx, stmt, scope)
         return False  # the condition may be false on entry
     if isinstance(stmt, (A.Break, A.Continue)):
         word = "break" if isinstance(stmt, A.Break) else "continue"
         if ctx.loop_depth == 0:
-            sink.error(stmt.span, f"'{word}' outside a loop", "bad-break")
+            ctx.sink.error(stmt.span, f"'{word}' outside a loop", "bad-break")
         return True
     if isinstance(stmt, A.Return):
-        want = ctx.sig.returns
-        if len(stmt.values) != len(want):
-            declared = ", ".join(f"{f.name}: {f.type}" for f in want) or "nothing"
-            sink.error(stmt.span, f"{ctx.sig.name} returns {len(want)} value"
-                       f"{'s' if len(want) != 1 else ''} ({declared}), "
-                       f"this return gives {len(stmt.values)}", "return-arity")
-            for v in stmt.values:
-                _expr(ctx, v, scope)
-        else:
-            for v, f in zip(stmt.values, want):
-                t = _expr(ctx, v, scope, expected=f.type)
-                if t is not None and t != f.type:
-                    sink.error(v.span, f"return value '{f.name}' must be {show_type(f.type)}, "
-                               f"got {show_type(t)}", "type")
+        _return(ctx, stmt, scope)
         return True
     if isinstance(stmt, A.CallStmt):
         _call(ctx, stmt.call, scope)
         return False
     raise AssertionError(type(stmt))  # pragma: no cover
+
+
+def _let(ctx: BodyContext, stmt: A.Let, scope: Scope) -> None:
+    if stmt.destructure:
+        types = _call_returns(ctx, stmt.value, scope, len(stmt.targets))
+    else:
+        types = [_value(ctx, stmt.value, scope)]
+    for name, t in zip(stmt.targets, types):
+        if name.text == "_":
+            continue
+        if name.text in ctx.enums:
+            ctx.sink.error(name.span, f"'{name.text}' is an enum type, not a variable name",
+                           "bad-name")
+        elif name.text in ctx.consts:
+            ctx.sink.error(name.span, f"'{name.text}' is a constant; a variable cannot hide it",
+                           "assign-const", "choose another name")
+        scope.names[name.text] = t or REAL
+
+
+def _while(ctx: BodyContext, stmt: A.While, scope: Scope) -> None:
+    _condition(ctx, stmt.cond, scope)
+    if ctx.loop_depth == MAX_LOOP_NESTING:
+        ctx.sink.error(stmt.span, f"loops nested more than {MAX_LOOP_NESTING} deep",
+                       "too-deep", "move the inner loops into a sub-skill")
+    ctx.loop_depth += 1
+    _block(ctx, stmt.body, Scope(parent=scope))
+    ctx.loop_depth -= 1
+
+
+def _return(ctx: BodyContext, stmt: A.Return, scope: Scope) -> None:
+    want = ctx.sig.returns
+    if len(stmt.values) != len(want):
+        declared = ", ".join(f"{f.name}: {f.type}" for f in want) or "nothing"
+        ctx.sink.error(stmt.span, f"{ctx.sig.name} returns {len(want)} value"
+                       f"{'s' if len(want) != 1 else ''} ({declared}), "
+                       f"this return gives {len(stmt.values)}", "return-arity")
+        for v in stmt.values:
+            _expr(ctx, v, scope)
+        return
+    for v, f in zip(stmt.values, want):
+        t = _expr(ctx, v, scope, expected=f.type)
+        if t is not None and t != f.type:
+            ctx.sink.error(v.span, f"return value '{f.name}' must be {show_type(f.type)}, "
+                           f"got {show_type(t)}", "type")
 
 
 def _assign_to(ctx: BodyContext, scope: Scope, name: A.Name, vt: str | None, vspan: Span) -> None:

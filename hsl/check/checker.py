@@ -88,35 +88,6 @@ def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = 
                 sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
 
 
-def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = False) -> None:
-    if spec is None:
-        return
-    if isinstance(spec, A.Choice):
-        for o in spec.options:
-            _model(sink, o, inside_timed)
-    elif isinstance(spec, A.Timed):
-        if inside_timed:
-            sink.error(spec.span, "'timed' inside 'timed' means nothing more", "bad-model")
-        if spec.cap is not None and spec.cap < 1:
-            sink.error(spec.span, "the counter cap of 'timed(N)' must be at least 1", "bad-model")
-        _model(sink, spec.inner, True)
-    else:
-        name = spec.name.text
-        if name not in FAMILIES:
-            sink.error(spec.name.span, f"unknown model family '{name}'", "bad-model",
-                       did_you_mean(name, list(FAMILIES) + ["timed"]) or
-                       "families: linear, quadratic, table, poly(N), timed X, A | B")
-        elif FAMILIES[name] is None and spec.degree is not None:
-            sink.error(spec.span, f"'{name}' takes no degree", "bad-model",
-                       f"use poly({spec.degree}) for degree {spec.degree}")
-        elif FAMILIES[name] is not None:
-            lo, hi = FAMILIES[name]
-            if spec.degree is None:
-                sink.error(spec.span, f"'{name}' needs a degree, e.g. {name}(3)", "bad-model")
-            elif not lo <= spec.degree <= hi:
-                sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
-
-
 def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
                 callees: dict[str, CalleeSig], consts) -> dict[str, tuple[float, ...]]:
     tols: dict[str, tuple[float, ...]] = {}

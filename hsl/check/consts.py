@@ -48,29 +48,9 @@ def const_value(sink: DiagnosticSink, e, enums, expected: str | None = None,
             sink.error(e.span, "'-' needs a number", "type")
         return None
     if isinstance(e, A.Binary) and e.op in "+-*/":
-        a = const_value(sink, e.left, enums, consts=consts)
-        b = const_value(sink, e.right, enums, consts=consts)
-        if not (isinstance(a, float) and isinstance(b, float)):
-            return None
-        if e.op == "/" and b == 0:
-            sink.error(e.span, "division by zero", "const")
-            return None
-        return {"+": a + b, "-": a - b, "*": a * b, "/": a / b if b else 0.0}[e.op]
-    if isinstance(e, A.Var):
-        if e.name in consts:
-            c = consts[e.name]
-            if not c.is_tuple:
-                return c.value
-            sink.error(e.span, f"'{e.name}' is a tuple of {len(c.value)} values; only a call's "
-                       "arguments or another tuple constant can hold it", "tuple")
-            return None
-        owners = [n for n, ms in enums.items() if e.name in ms]
-        if len(owners) == 1 or (expected in owners):
-            return e.name
-        if owners:
-            sink.error(e.span, f"'{e.name}' is a member of several enums", "ambiguous",
-                       "qualify it: " + " or ".join(f"{o}.{e.name}" for o in owners))
-            return None
+        return _arithmetic(sink, e, enums, consts)
+    if isinstance(e, A.Var) and (e.name in consts or any(e.name in ms for ms in enums.values())):
+        return _named(sink, e, enums, expected, consts)
     if isinstance(e, A.Member):
         if e.enum.text in enums and e.member.text in enums[e.enum.text]:
             return e.member.text
@@ -79,6 +59,34 @@ def const_value(sink: DiagnosticSink, e, enums, expected: str | None = None,
         return None
     sink.error(e.span, "expected a constant (a number, with an optional unit, or an enum member)",
                "const")
+    return None
+
+
+def _arithmetic(sink: DiagnosticSink, e: A.Binary, enums, consts) -> float | None:
+    a = const_value(sink, e.left, enums, consts=consts)
+    b = const_value(sink, e.right, enums, consts=consts)
+    if not (isinstance(a, float) and isinstance(b, float)):
+        return None
+    if e.op == "/" and b == 0:
+        sink.error(e.span, "division by zero", "const")
+        return None
+    return {"+": a + b, "-": a - b, "*": a * b, "/": a / b if b else 0.0}[e.op]
+
+
+def _named(sink: DiagnosticSink, e: A.Var, enums, expected, consts):
+    """A constant's name or an enum member's."""
+    if e.name in consts:
+        c = consts[e.name]
+        if not c.is_tuple:
+            return c.value
+        sink.error(e.span, f"'{e.name}' is a tuple of {len(c.value)} values; only a call's "
+                   "arguments or another tuple constant can hold it", "tuple")
+        return None
+    owners = [n for n, ms in enums.items() if e.name in ms]
+    if len(owners) == 1 or (expected in owners):
+        return e.name
+    sink.error(e.span, f"'{e.name}' is a member of several enums", "ambiguous",
+               "qualify it: " + " or ".join(f"{o}.{e.name}" for o in owners))
     return None
 
 
