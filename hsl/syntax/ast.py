@@ -300,36 +300,40 @@ class Module:
 # up to the parser's limit, and recursion would cost Python frames for each level.
 
 _POSITIONS = frozenset({"span", "path"})  # where a node was read from, not what it says
-_FIELDS: dict[type, tuple[str, ...]] = {}
+_PRIMITIVE = frozenset({"str", "float", "bool", "int", "int | None"})
+_NODE, _FLAT, _NESTED = 0, 1, 2
+_SPECS: dict[type, tuple[tuple[str, int], ...]] = {}
 
 
-def _fields(cls: type) -> tuple[str, ...]:
-    names = _FIELDS.get(cls)
-    if names is None:
-        names = _FIELDS[cls] = tuple(f.name for f in fields(cls))
-    return names
-
-
-def _is_node(x) -> bool:
-    return hasattr(x, "__dataclass_fields__")
+def _spec(cls: type) -> tuple[tuple[str, int], ...]:
+    """The fields of a node class that may hold nodes, and how (read from the annotations)."""
+    spec = _SPECS.get(cls)
+    if spec is None:
+        out = []
+        for f in fields(cls):
+            t = str(f.type)
+            if f.name in _POSITIONS or t in _PRIMITIVE:
+                continue
+            kind = _NESTED if t.startswith("tuple[tuple[") else \
+                _FLAT if t.startswith("tuple[") else _NODE
+            out.append((f.name, kind))
+        spec = _SPECS[cls] = tuple(out)
+    return spec
 
 
 def iter_child_nodes(node) -> Iterator:
     """The AST nodes directly inside ``node``, in source order (tuples are looked into)."""
-    for name in _fields(type(node)):
-        if name in _POSITIONS:
-            continue
+    for name, kind in _spec(type(node)):
         value = getattr(node, name)
-        if type(value) is tuple:
-            todo = list(reversed(value))
-            while todo:
-                x = todo.pop()
-                if type(x) is tuple:
-                    todo.extend(reversed(x))
-                elif _is_node(x):
-                    yield x
-        elif _is_node(value):
+        if value is None:
+            continue
+        if kind == _NODE:
             yield value
+        elif kind == _FLAT:
+            yield from value
+        else:
+            for part in value:
+                yield from part
 
 
 def walk(node) -> Iterator:
@@ -352,9 +356,9 @@ def compare(a, b) -> bool:
             if len(x) != len(y):
                 return False
             todo.extend(zip(x, y))
-        elif _is_node(x):
-            todo.extend((getattr(x, f), getattr(y, f)) for f in _fields(type(x))
-                        if f not in _POSITIONS)
+        elif hasattr(x, "__dataclass_fields__"):
+            todo.extend((getattr(x, f.name), getattr(y, f.name)) for f in fields(x)
+                        if f.name not in _POSITIONS)
         elif x != y:
             return False
     return True
