@@ -22,7 +22,7 @@ import mujoco  # noqa: E402
 from hsl.check import check_file  # noqa: E402
 from hsl.interp import run_episode  # noqa: E402
 from hsl.robot import open_robot  # noqa: E402
-import robots.fetch.adapter as adapter  # noqa: E402
+import hsl.robots.fetch.adapter as adapter  # noqa: E402
 
 
 class _TimedMujoco:

@@ -6,8 +6,10 @@ module named by the manifest.  See docs/robots.md for the manifest format.
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import math
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,13 +17,15 @@ from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
 
 import yaml
 
+from . import bundled
 from .errors import DataError, UsageError
 from .signature import Field
 from .units import SUFFIXES
 
 MANIFEST = "robot.yaml"
 MANIFEST_VERSION = 1
-BUNDLED = Path(__file__).resolve().parent.parent / "robots"
+# A search path of folders holding robot folders, searched before the bundled robots.
+PATH_VARIABLE = "HSL_ROBOT_PATH"
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,20 +131,49 @@ def load_manifest(folder: str | Path) -> Manifest:
         extra={k: v for k, v in raw.items() if k not in known})
 
 
-def find_robot(name: str, robot_dir: str | Path | None = None) -> Path:
-    """The folder of robot ``name``: ``robot_dir`` when given, else the bundled one."""
-    if robot_dir is not None:
-        p = Path(robot_dir)
-        if not (p / MANIFEST).is_file():
-            raise UsageError(f"{p}: not a robot folder (no {MANIFEST})")
-        return p
-    p = BUNDLED / name
+def search_path(env: Mapping[str, str] | None = None) -> list[Path]:
+    """Folders searched for robots by name: ``$HSL_ROBOT_PATH`` entries, then the bundled ones."""
+    env = os.environ if env is None else env
+    roots = [Path(p) for p in env.get(PATH_VARIABLE, "").split(os.pathsep) if p]
+    found = bundled.robots_dir()
+    return roots + ([found] if found else [])
+
+
+def known_robots() -> list[str]:
+    """Names of every robot found on the search path, for messages."""
+    return sorted({d.name for root in search_path() if root.is_dir()
+                   for d in root.iterdir() if (d / MANIFEST).is_file()})
+
+
+def robot_folder(robot_dir: str | Path) -> Path:
+    """``robot_dir`` checked to be a robot folder, or a usage error saying what it is instead."""
+    p = Path(robot_dir)
+    if p.is_file() and p.name == MANIFEST:
+        raise UsageError(f"{p}: pass the robot's folder, not its {MANIFEST} (--robot {p.parent})")
+    if not p.exists():
+        raise UsageError(f"{p}: no such robot folder")
+    if not p.is_dir():
+        raise UsageError(f"{p}: not a folder (a robot is a folder holding {MANIFEST})")
     if not (p / MANIFEST).is_file():
-        known = sorted(d.name for d in BUNDLED.iterdir() if (d / MANIFEST).is_file()) \
-            if BUNDLED.is_dir() else []
-        raise UsageError(f"unknown robot '{name}' (bundled: {', '.join(known) or 'none'}); "
-                         "pass --robot DIR for a robot of your own")
+        what = "an empty folder" if not any(p.iterdir()) else f"a folder without {MANIFEST}"
+        raise UsageError(f"{p}: {what}, not a robot folder")
     return p
+
+
+class UnknownRobot(UsageError):
+    """No robot of that name on the search path."""
+
+
+def find_robot(name: str, robot_dir: str | Path | None = None) -> Path:
+    """The folder of robot ``name``: ``robot_dir`` when given, else found on :func:`search_path`."""
+    if robot_dir is not None:
+        return robot_folder(robot_dir)
+    for root in search_path():
+        if (root / name / MANIFEST).is_file():
+            return root / name
+    raise UnknownRobot(f"unknown robot '{name}' (known: {', '.join(known_robots()) or 'none'}); "
+                       f"pass --robot DIR for a robot of your own, or list the folders holding "
+                       f"your robots in {PATH_VARIABLE}")
 
 
 # ---------------------------------------------------------------------------- protocols
@@ -209,8 +242,9 @@ def load_adapter(manifest: Manifest):
         raise DataError(f"{manifest.path / MANIFEST}: error: adapter file {file} not found")
     # Bundled robots are a package so that their modules can share code; a user's folder is
     # loaded as a stand-alone module under a private name.
-    if manifest.path.resolve().parent == BUNDLED and (BUNDLED / "__init__.py").exists():
-        mod = importlib.import_module(f"robots.{manifest.path.name}.{Path(file).stem}")
+    if manifest.path.resolve().parent == bundled.robots_dir():
+        mod = importlib.import_module(
+            f"{bundled.ROBOTS_PACKAGE}.{manifest.path.name}.{Path(file).stem}")
     else:
         modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
         spec = importlib.util.spec_from_file_location(modname, src)

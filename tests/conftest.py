@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
+import site
+import subprocess
+import sys
+import sysconfig
+import venv
+from pathlib import Path
+
 import pytest
 
 from hsl.check import check_source
@@ -21,3 +29,39 @@ def sketch():
     def make(body: str, path: str = "t.hsl"):
         return check_source("robot toy\n" + body, path)
     return make
+
+
+
+# ------------------------------------------------------------------- hsl installed from a wheel
+
+REPO = Path(__file__).resolve().parents[1]
+WHEEL_SOURCES = ("pyproject.toml", "setup.py", "README.md", "hsl", "robots", "programs")
+
+
+@pytest.fixture(scope="session")
+def installed_hsl(tmp_path_factory) -> Path:
+    """The ``hsl`` command of a wheel built from this checkout, installed (not editable) into a
+    fresh virtual environment.  Its dependencies are this environment's, reached through a .pth
+    file, so nothing is downloaded; this checkout's own (editable) hsl stays out of sight."""
+    root = tmp_path_factory.mktemp("wheel")
+    src = root / "src"
+    src.mkdir()
+    for name in WHEEL_SOURCES:  # a copy, so that building leaves no build/ in the checkout
+        if (REPO / name).is_dir():
+            shutil.copytree(REPO / name, src / name,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy(REPO / name, src / name)
+    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run(pip + ["wheel", "--no-deps", "--no-build-isolation", "-w", str(root / "dist"),
+                          str(src)], check=True, capture_output=True)
+    env = root / "venv"
+    venv.create(env, with_pip=False)
+    purelib = Path(sysconfig.get_path("purelib", vars={"base": env, "platbase": env}))
+    (purelib / "_deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    wheel = next((root / "dist").glob("hsl-*.whl"))
+    # --ignore-installed: the .pth makes this checkout's own hsl visible as installed
+    subprocess.run(pip + ["--python", str(env / "bin" / "python"), "install", "--no-deps",
+                          "--no-index", "--ignore-installed", str(wheel)],
+                   check=True, capture_output=True)
+    return env / "bin" / "hsl"

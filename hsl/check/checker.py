@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, Span, UsageError,
+from ..bundled import find_sketch
+from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, UsageError,
                       did_you_mean)
-from ..robot import BUNDLED, MANIFEST, Manifest, find_robot, load_manifest
+from ..modelspec import DEFAULT, Spec
+from ..modelspec import resolve as resolve_model
+from ..robot import Manifest, UnknownRobot, find_robot, known_robots, load_manifest
 from ..signature import REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
 from ..syntax.parser import decode, parse
@@ -15,9 +18,6 @@ from ..units import SUFFIXES, si_unit
 from .body import BodyContext, check_body, show_type
 from .learnable import check_learnable
 from .program import Program, SkillInfo, Task
-
-FAMILIES = {"linear": None, "quadratic": None, "table": None, "poly": (1, 6)}
-
 
 def _robot(sink: DiagnosticSink, module: A.Module, path: str,
            robot_dir: str | Path | None) -> Manifest | None:
@@ -30,19 +30,23 @@ def _robot(sink: DiagnosticSink, module: A.Module, path: str,
     name = decls[0].name
     try:
         folder = find_robot(name.text, robot_dir)
-    except UsageError:
-        known = sorted(d.name for d in BUNDLED.iterdir()
-                       if (d / MANIFEST).is_file()) if BUNDLED.is_dir() else []
+    except UnknownRobot:
+        known = known_robots()
         sink.error(name.span, f"unknown robot '{name.text}'", "unknown-robot",
                    did_you_mean(name.text, known) or
-                   f"bundled robots: {', '.join(known) or 'none'}; or pass --robot DIR")
+                   f"known robots: {', '.join(known) or 'none'}; or pass --robot DIR")
         return None
     try:
-        return load_manifest(folder)
+        manifest = load_manifest(folder)
     except HslError as e:
         sink.error(name.span, f"robot '{name.text}' has a bad manifest: {e.message}",
                    "bad-robot")
         return None
+    if manifest.name != name.text:
+        sink.error(name.span, f"the sketch is for robot '{name.text}', but the manifest in "
+                   f"{folder} is robot '{manifest.name}'", "unknown-robot",
+                   f"write 'robot {manifest.name}', or pass the folder of robot '{name.text}'")
+    return manifest
 
 
 def _enums(sink: DiagnosticSink, module: A.Module,
@@ -102,33 +106,12 @@ def _fields(sink: DiagnosticSink, params: tuple[A.Param, ...], enums, what: str)
     return out
 
 
-def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = False) -> None:
-    if spec is None:
-        return
-    if isinstance(spec, A.Choice):
-        for o in spec.options:
-            _model(sink, o, inside_timed)
-    elif isinstance(spec, A.Timed):
-        if inside_timed:
-            sink.error(spec.span, "'timed' inside 'timed' means nothing more", "bad-model")
-        if spec.cap is not None and spec.cap < 1:
-            sink.error(spec.span, "the counter cap of 'timed(N)' must be at least 1", "bad-model")
-        _model(sink, spec.inner, True)
-    else:
-        name = spec.name.text
-        if name not in FAMILIES:
-            sink.error(spec.name.span, f"unknown model family '{name}'", "bad-model",
-                       did_you_mean(name, list(FAMILIES) + ["timed"]) or
-                       "families: linear, quadratic, table, poly(N), timed X, A | B")
-        elif FAMILIES[name] is None and spec.degree is not None:
-            sink.error(spec.span, f"'{name}' takes no degree", "bad-model",
-                       f"use poly({spec.degree}) for degree {spec.degree}")
-        elif FAMILIES[name] is not None:
-            lo, hi = FAMILIES[name]
-            if spec.degree is None:
-                sink.error(spec.span, f"'{name}' needs a degree, e.g. {name}(3)", "bad-model")
-            elif not lo <= spec.degree <= hi:
-                sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
+def _model(sink: DiagnosticSink, model: A.ModelSpec | None) -> Spec | None:
+    """The spec of a ``model`` clause; its problems reported (the rules: hsl.modelspec)."""
+    spec, problems = resolve_model(model)
+    for p in problems:
+        sink.error(p.span, p.message, "bad-model", p.hint)
+    return spec
 
 
 def const_value(sink: DiagnosticSink, e, enums, expected: str | None = None):
@@ -235,7 +218,7 @@ def analyze(text: str, path: str = "<string>",
                            "unknown-name", hint)
             else:
                 callees[c.text] = callables[c.text]
-        _model(sink, s.model)
+        spec = _model(sink, s.model) or DEFAULT
         used_enums = {f.type for f in (*me.params, *me.returns) if f.type != REAL}
         for c in callees.values():
             used_enums |= {f.type for f in (*c.params, *c.returns) if f.type != REAL}
@@ -277,7 +260,7 @@ def analyze(text: str, path: str = "<string>",
                                "always matched exactly", "bad-tolerance", "write 0")
                 values.append(x if isinstance(x, float) else 0.0)
             tols[target] = tuple(values)
-        skills[name] = SkillInfo(sig, s, tols)
+        skills[name] = SkillInfo(sig, s, tols, spec)
         if not s.is_hole:
             errors_before = sum(d.severity == "error" for d in sink.items)
             check_body(BodyContext(sink, enums, callables, sig), s, s.body)
@@ -362,7 +345,8 @@ def read_source(path: str | Path) -> str:
 
 
 def check_file(path: str | Path, robot_dir: str | Path | None = None) -> Program:
-    """Read, parse and check a sketch file."""
+    """Read, parse and check a sketch file (a missing ``programs/...`` path: the bundled one)."""
+    path = find_sketch(path)
     text = read_source(path)
     try:
         return check_source(text, str(path), robot_dir)

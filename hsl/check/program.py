@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from ..modelspec import DEFAULT, Spec
 from ..robot import Manifest
 from ..signature import SkillSig
 from ..syntax import ast as A
@@ -20,6 +21,7 @@ class SkillInfo:
     decl: A.SkillDecl
     # Per callee (or "return"), one tolerance per argument, in SI units.
     tolerances: Mapping[str, tuple[float, ...]] = field(default_factory=dict)
+    spec: Spec = DEFAULT  # the `model` clause, resolved (hsl.modelspec)
 
     @property
     def name(self) -> str:

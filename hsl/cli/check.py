@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from ..bundled import find_sketch
 from ..check import analyze, read_source
 from ..errors import HslError, HslSyntaxError
 
@@ -25,7 +26,7 @@ def run(args) -> int:
     n_err = n_warn = 0
     for f in args.files:
         try:
-            text = read_source(f)
+            text = read_source(find_sketch(f))
         except HslSyntaxError as e:  # not text at all
             print(e.render(), file=sys.stderr)
             status, n_err = 1, n_err + 1

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from ..bundled import sketch
 from ..check.program import Program
 from ..errors import DataError, UsageError
 from ..signature import REAL, Field, SkillSig, diff_signatures
@@ -318,8 +319,7 @@ def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None =
 
 # ------------------------------------------------------------------------ importing many files
 
-BUNDLED_SKETCHES = Path(__file__).resolve().parent.parent.parent / "programs" / "hilmt"
-DEFAULT_SKETCHES = ("dishes.hsl", "pyramid.hsl")  # the enum variant is the default for dishes
+DEFAULT_SKETCHES = ("hilmt/dishes.hsl", "hilmt/pyramid.hsl")  # the enum variant is the default for dishes
 
 
 @dataclass(frozen=True)
@@ -393,9 +393,8 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
             traces.append(read_trace(f))
         except DataError as e:
             traces.append(FileResult(f, "failed", message=e.message))
-    programs = [program] if program else [check_file(BUNDLED_SKETCHES / n, robot_dir)
-                                          for n in DEFAULT_SKETCHES
-                                          if (BUNDLED_SKETCHES / n).is_file()]
+    programs = [program] if program else [check_file(sketch(n), robot_dir)
+                                          for n in DEFAULT_SKETCHES if sketch(n).is_file()]
     if not programs:
         raise UsageError("the bundled HIL-MT sketches are not installed; pass --program FILE")
 

@@ -7,13 +7,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable
 
+from ..bundled import sketch
 from ..check import check_file
 from ..learn import learn
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
 from .protocol import EVAL_SEED, run_study, success_vs_demos
 
-PROGRAMS = Path(__file__).resolve().parent.parent.parent / "programs"
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ class Context:
     def demos(self, program: str, task: str, n: int | None = None):
         n = self.size.pool if n is None else n
         base = TASK_SEED * TASK_INDEX.get(task, 99)
-        return record(PROGRAMS / program, task, range(base, base + n),
+        return record(sketch(program), task, range(base, base + n),
                       self.out / "demos" / Path(program).stem, jobs=self.jobs)
 
 
@@ -77,8 +77,8 @@ def _flat(ctx: Context, prog, program: str, task: str, demos, target: float | No
 def _base(ctx: Context, program: str, task: str, past_task: str | None = None,
           modes=("auto",), baselines: bool = True) -> dict:
     t0 = time.perf_counter()
-    prog = check_file(PROGRAMS / program)
-    ref = str(PROGRAMS / program)
+    prog = check_file(sketch(program))
+    ref = str(sketch(program))
     new = ctx.demos(program, task)
     past = ctx.demos(program, past_task) if past_task else []
     studies = []
@@ -121,10 +121,10 @@ def pyramid(ctx: Context) -> dict:
     runs.append(_base(ctx, "pyramid.hsl", "pyramid4", "pyramid3", modes=("auto", "joint", "new"),
                       baselines=False))
     # Zero-shot: every skill trained on all demonstrations of Pyramid2-4, run on Pyramid5.
-    prog = check_file(PROGRAMS / "pyramid.hsl")
+    prog = check_file(sketch("pyramid.hsl"))
     demos = [d for t in ("pyramid2", "pyramid3", "pyramid4") for d in ctx.demos("pyramid.hsl", t)]
     res = learn(prog, demos, jobs=ctx.jobs)
-    rate = success_rate(PROGRAMS / "pyramid.hsl", "pyramid5",
+    rate = success_rate(sketch("pyramid.hsl"), "pyramid5",
                         range(EVAL_SEED, EVAL_SEED + ctx.size.zero_shot), policy=res.policy,
                         learned_all=True, jobs=ctx.jobs)
     not_validated = [s for s, r in res.reports.items() if not r.validated]
@@ -148,8 +148,8 @@ def _fetch_transfer(ctx: Context, variant: str, base: str) -> dict:
     """Low-level skills reused from the base task (per-skill selection) vs learned anew."""
     t0 = time.perf_counter()
     program = f"{variant}.hsl"
-    prog = check_file(PROGRAMS / program)
-    ref = str(PROGRAMS / program)
+    prog = check_file(sketch(program))
+    ref = str(sketch(program))
     new = ctx.demos(program, variant)
     past = ctx.demos(f"{base}.hsl", base)
     studies = [run_study("hsl / reuse (per-skill)", prog, ref, variant, new, past, mode="auto",

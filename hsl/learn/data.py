@@ -14,7 +14,7 @@ from ..signature import describe_change
 from . import metrics
 from .features import Layout, SkillData, encode_steps, make_layout
 from .skillmodel import LEARNERS
-from .spec import Spec, from_ast
+from ..modelspec import Spec
 
 
 @dataclass(frozen=True)
@@ -86,7 +86,7 @@ def problems(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[D
         name = names.__getitem__
         notes = tuple(f"past data of {p} ignored: its {s} has a different signature"
                       for p in sorted(ignored[s]))
-        out[s] = Problem(s, info.is_hole, lay, from_ast(info.model, f"skill {s}"), tol,
+        out[s] = Problem(s, info.is_hole, lay, info.spec, tol,
                          encode_steps(lay, new_rows[s], name),
                          encode_steps(lay, past_rows[s], name), names, notes)
     return out

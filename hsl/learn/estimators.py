@@ -136,6 +136,9 @@ class _Poly:
 class PolyClassifier(_Poly, _ClassifierFit, ClassifierMixin, BaseEstimator):
     """Logistic regression over (standardised) polynomial features of degree ``degree``."""
 
+    # fitted attributes a policy file stores (hsl.learn.state)
+    state_fields = ("classes_", "coef_", "intercept_", "mean_", "scale_")
+
     def __init__(self, degree: int = 2, C: float = C_HSL, scale: bool = True,
                  max_iter: int = 2000, solver: str = "newton-cg"):
         self.degree = degree
@@ -198,6 +201,8 @@ class PolyClassifier(_Poly, _ClassifierFit, ClassifierMixin, BaseEstimator):
 
 class PolyRegressor(_Poly, _RegressorFit, RegressorMixin, BaseEstimator):
     """Least squares over (standardised) polynomial features, with a deliberate cut-off."""
+
+    state_fields = ("coef_", "intercept_", "mean_", "scale_", "n_outputs_")
 
     def __init__(self, degree: int = 2, scale: bool = True, cutoff: float = CUTOFF,
                  bias_column: bool = False, taper: float = TAPER):
@@ -286,6 +291,8 @@ class _Table:
 class TableClassifier(_Table, _ClassifierFit, ClassifierMixin, BaseEstimator):
     """Look-up of seen input rows (majority label per row); the most common label otherwise."""
 
+    state_fields = ("classes_", "keys_", "labels_", "default_")
+
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
         w = np.ones(len(X)) if w is None else w
@@ -309,6 +316,8 @@ class TableClassifier(_Table, _ClassifierFit, ClassifierMixin, BaseEstimator):
 
 class TableRegressor(_Table, _RegressorFit, RegressorMixin, BaseEstimator):
     """Look-up of seen input rows (their mean output); the most common output row otherwise."""
+
+    state_fields = ("keys_", "values_", "default_", "n_outputs_")
 
     def _fit(self, X, y, w=None):
         self.n_features_in_ = X.shape[1]
@@ -344,6 +353,8 @@ class Timed(MetaEstimatorMixin, BaseEstimator):
     Counters at or above ``cap`` share one model; a counter between seen values uses the
     nearest seen value below it (above all of them: the last), below all: the first.
     """
+
+    state_fields = ("classes_", "keys_")
 
     def __init__(self, estimator=None, column: int = 0, cap: int | None = None):
         self.estimator = estimator

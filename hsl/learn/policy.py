@@ -29,7 +29,7 @@ from ..check.program import Program
 from ..demos.format import write_atomic
 from ..errors import DataError
 from ..signature import SkillSig, diff_signatures
-from . import spec as S
+from .. import modelspec as S
 from .data import encoding
 from .estimators import Timed
 from .features import Layout, decode, encode_input, make_layout

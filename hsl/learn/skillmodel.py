@@ -19,17 +19,10 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from . import metrics
-from .estimators import (
-    C_HILMT,
-    PolyClassifier,
-    PolyRegressor,
-    TableClassifier,
-    TableRegressor,
-    Timed,
-)
+from . import estimators, metrics
+from .estimators import C_HILMT, PolyClassifier, PolyRegressor, Timed
 from .features import Layout, SkillData
-from .spec import ChoiceSpec, FamilySpec, Spec, TimedSpec
+from ..modelspec import ChoiceSpec, FamilySpec, Spec, TimedSpec
 
 LEARNERS = ("hsl", "hilmt")
 # The authors' scikit-learn (0.19, 2018) solved least squares with scipy's lstsq at its default
@@ -45,15 +38,16 @@ def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
         return Timed(component(spec.inner, kind, layout, learner), layout.cnt_col, spec.cap)
     if not isinstance(spec, FamilySpec):
         raise TypeError(f"no single estimator for {spec.text}")
-    if spec.name == "table":
-        return TableClassifier() if kind == "clf" else TableRegressor()
+    fam = spec.family
+    if fam.degree == 0:  # a family without a degree (table)
+        return getattr(estimators, fam.classifier if kind == "clf" else fam.regressor)()
     if learner == "hilmt":
         if kind == "clf":
             return PolyClassifier(spec.degree, C=C_HILMT, scale=False, max_iter=100,
                                   solver="liblinear")
         return PolyRegressor(spec.degree, scale=False, cutoff=AUTHORS_CUTOFF,
                              bias_column=spec.degree > 1, taper=1.0)
-    return PolyClassifier(spec.degree) if kind == "clf" else PolyRegressor(spec.degree)
+    return getattr(estimators, fam.classifier if kind == "clf" else fam.regressor)(spec.degree)
 
 
 def _cols(layout: Layout, k: int) -> tuple[list[int], list[int]]:

@@ -4,18 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .estimators import PolyClassifier, PolyRegressor, TableClassifier, TableRegressor, Timed
+from .. import modelspec
+from . import estimators
+from .estimators import Timed
 
-_CLASSES = {c.__name__: c for c in (PolyClassifier, PolyRegressor, TableClassifier,
-                                    TableRegressor, Timed)}
+# Every estimator a model family builds, and the timed wrapper; each class names the fitted
+# attributes stored (``state_fields``), so a new family's estimators need no entry here.
+_CLASSES = {c.__name__: c for c in [Timed] + [
+    getattr(estimators, name) for f in modelspec.KINDS.values()
+    for name in (f.classifier, f.regressor)]}
 SOLVERS = ("lbfgs", "newton-cg", "liblinear")  # the only strings a policy's parameters may hold
-_FITTED = {
-    "PolyClassifier": ("classes_", "coef_", "intercept_", "mean_", "scale_"),
-    "PolyRegressor": ("coef_", "intercept_", "mean_", "scale_", "n_outputs_"),
-    "TableClassifier": ("classes_", "keys_", "labels_", "default_"),
-    "TableRegressor": ("keys_", "values_", "default_", "n_outputs_"),
-    "Timed": ("classes_", "keys_"),
-}
 
 
 def _json(v):
@@ -35,7 +33,7 @@ def to_state(est) -> dict:
     if name == "Timed":
         params = {"column": est.column, "cap": est.cap, "estimator": to_state(est.estimator)
                   if hasattr(est.estimator, "n_features_in_") else _unfitted(est.estimator)}
-    fitted = {a: _json(getattr(est, a)) for a in _FITTED[name] if hasattr(est, a)}
+    fitted = {a: _json(getattr(est, a)) for a in _CLASSES[name].state_fields if hasattr(est, a)}
     fitted["n_features_in_"] = int(est.n_features_in_)
     out = {"type": name, "params": params, "fitted": fitted}
     if name == "Timed":
@@ -89,7 +87,7 @@ def from_state(d: dict):
     if not isinstance(n_in, int) or isinstance(n_in, bool) or n_in < 1:
         raise ValueError(f"{name}: bad n_features_in_")
     est.n_features_in_ = n_in
-    for a in _FITTED[name]:
+    for a in _CLASSES[name].state_fields:
         if a not in fitted:
             continue
         v = fitted[a]

@@ -11,7 +11,6 @@ from ..check import check_source
 from ..check.program import Program
 from ..errors import HslCheckError, HslError
 from ..signature import SkillSig, diff_signatures, program_hash
-from ..syntax import ast as A
 from . import db, demos
 from .auth import Principal
 
@@ -216,15 +215,7 @@ def task_json(con, task: sqlite3.Row) -> dict[str, Any]:
 
 
 def _model_text(s) -> str:
-    # Rendered from the AST: importing the learner (scikit-learn) here would stall the
-    # server's first registration for seconds.
-    def text(m) -> str:
-        if isinstance(m, A.Family):
-            return m.name.text + (f"({m.degree})" if m.degree is not None else "")
-        if isinstance(m, A.Timed):
-            return "timed" + (f"({m.cap})" if m.cap is not None else "") + " " + text(m.inner)
-        return " | ".join(text(o) for o in m.options)
-    return "quadratic" if s.model is None else text(s.model)
+    return s.spec.text  # resolved by the checker (hsl.modelspec needs no scikit-learn)
 
 
 # ------------------------------------------------------------------------- demonstrations

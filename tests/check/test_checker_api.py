@@ -123,7 +123,7 @@ def test_ambiguous_enum_members_must_be_qualified():
 def test_an_unknown_robot_lists_the_bundled_ones():
     program, diags = analyze("robot robby\n", "r.hsl")
     (d,) = diags
-    assert d.code == "unknown-robot" and "bundled robots:" in d.hint and "toy" in d.hint
+    assert d.code == "unknown-robot" and "known robots:" in d.hint and "toy" in d.hint
 
 
 def test_a_sketch_without_a_robot_checks_on_its_own():

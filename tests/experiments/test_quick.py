@@ -1,16 +1,21 @@
-"""`hsl experiment --quick` as CI's smoke test: the real command on the real robot, end to end."""
+"""`hsl experiment --quick` as CI's smoke test: the real command on the real robot, end to end,
+run by hsl installed from its wheel in a directory that is not the checkout."""
 
 from __future__ import annotations
 
 import json
+import subprocess
 
-from hsl.cli.main import main
 
+def test_quick_pyramid_writes_results_plots_and_report(installed_hsl, tmp_path):
+    def hsl(*args):
+        r = subprocess.run([str(installed_hsl), *args], cwd=tmp_path, capture_output=True,
+                           text=True, timeout=1200)
+        assert r.returncode == 0, r.stderr
+        return r
 
-def test_quick_pyramid_writes_results_plots_and_report(tmp_path, capsys):
+    hsl("experiment", "pyramid", "--quick", "--jobs", "2", "--out", "out", "--docs", "docs")
     docs = tmp_path / "docs"
-    assert main(["experiment", "pyramid", "--quick", "--jobs", "2", "--out",
-                 str(tmp_path / "out"), "--docs", str(docs)]) == 0
     res = json.loads((docs / "results" / "pyramid.json").read_text())
     assert res["size_name"] == "quick" and res["command"].startswith("hsl experiment pyramid")
     tasks = [r["task"] for r in res["runs"]]
@@ -30,6 +35,5 @@ def test_quick_pyramid_writes_results_plots_and_report(tmp_path, capsys):
         assert (docs / "img" / f"{png}.png").stat().st_size > 1000
     # --report-only rebuilds the same report from the JSON, running nothing
     (docs / "results.md").unlink()
-    assert main(["experiment", "pyramid", "--quick", "--report-only", "--docs", str(docs)]) == 0
+    hsl("experiment", "pyramid", "--quick", "--report-only", "--docs", "docs")
     assert (docs / "results.md").read_text() == text
-    capsys.readouterr()

@@ -13,11 +13,12 @@ import pytest  # noqa: E402
 from hsl.check import check_file, check_source  # noqa: E402
 from hsl.errors import HslError, UsageError  # noqa: E402
 from hsl.interp import run_episode  # noqa: E402
-from hsl.robot import BUNDLED, ActionError, load_manifest, open_robot  # noqa: E402
-from robots.fetch import adapter as A  # noqa: E402
-from robots.fetch.tasks import TASKS  # noqa: E402
+from hsl.bundled import programs_dir, robots_dir  # noqa: E402
+from hsl.robot import ActionError, load_manifest, open_robot  # noqa: E402
+from hsl.robots.fetch import adapter as A  # noqa: E402
+from hsl.robots.fetch.tasks import TASKS  # noqa: E402
 
-PROGRAMS = BUNDLED.parent / "programs"
+PROGRAMS = programs_dir()
 TASK_NAMES = ["push", "push_gate", "push_gap", "pick_and_place", "pick_and_place_wall",
               "pick_and_place_table"]
 
@@ -57,7 +58,7 @@ def place_cube(robot, x, y, z=0.425):
 
 
 def test_manifest_declares_move_observe_and_the_six_tasks():
-    m = load_manifest(BUNDLED / "fetch")
+    m = load_manifest(robots_dir() / "fetch")
     assert set(m.actions) == {"Move", "Observe"}
     move = m.actions["Move"]
     assert [a.name for a in move.args] == ["dx", "dy", "dz", "gripper"]

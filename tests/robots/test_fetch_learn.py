@@ -9,9 +9,10 @@ from hsl.demos.format import load_set
 from hsl.demos.record import save_episode
 from hsl.interp import run_episode
 from hsl.learn import learn
-from hsl.robot import BUNDLED, open_robot
+from hsl.bundled import programs_dir
+from hsl.robot import open_robot
 
-PROGRAMS = BUNDLED.parent / "programs"
+PROGRAMS = programs_dir()
 
 
 @pytest.fixture(scope="module")

@@ -11,9 +11,10 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported, for the GL test
 
-from hsl.robot import ActionError, BUNDLED, load_manifest, open_robot
-from robots.hsr import tasks as T
-from robots.hsr.sim import REACH, TABLE_TOP
+from hsl.bundled import robots_dir
+from hsl.robot import ActionError, load_manifest, open_robot
+from hsl.robots.hsr import tasks as T
+from hsl.robots.hsr.sim import REACH, TABLE_TOP
 
 DOWN = (-math.pi / 2, 0.0, -math.pi / 2, 0.0)  # arm ahead, hand pointing down
 
@@ -35,7 +36,7 @@ def exact():
 
 
 def test_manifest_loads_with_si_units():
-    m = load_manifest(BUNDLED / "hsr")
+    m = load_manifest(robots_dir() / "hsr")
     assert m.name == "hsr" and m.adapter == "adapter.py:HsrRobot"
     assert set(m.tasks) == set(T.TASKS)
     assert m.enums["Dish"] == ("none", "any", "plate", "cup")

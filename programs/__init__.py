@@ -1,0 +1,1 @@
+"""The sketches bundled with hsl, installed as package data of ``hsl.programs``."""
