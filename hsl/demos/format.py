@@ -10,7 +10,10 @@ Schema (version 1), documented for users in docs/demos.md:
      "op": "MoveBaseRel", "op_args": [...], "depth": 4}
 
 ``op`` is null when the skill returns; ``op_args`` then holds the returned values.
-Reals are JSON numbers (finite), enum values are their member names.
+Reals are JSON numbers (finite, at most ``MAX_REAL`` in magnitude), enum values are their
+member names; ``cnt`` and ``depth`` are integers below ``MAX_COUNT`` and ``MAX_DEPTH``.
+Every line is read by :func:`parse_line`, which refuses what no recording holds (huge
+integers, 1e400, NaN, nesting past ``MAX_NESTING``) before anything else sees it.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +33,64 @@ from ..signature import SkillSig, diff_signatures, program_hash
 
 FORMAT_VERSION = 1
 SUFFIX = ".jsonl"
+# Bounds on what a demonstration may hold.  A learner squares and sums its inputs, so a real
+# near the float limit (1e308) would make every later training run fail on infinities.
+MAX_REAL = 1e15
+MAX_INT_DIGITS = 19  # any integer literal of a header or step (a seed fits in 63 bits)
+MAX_COUNT = 10**9  # step counters
+MAX_DEPTH = 100_000  # call depth (the interpreter stops at 10 000 by default)
+MAX_NESTING = 64  # JSON arrays and objects inside one another
+
+
+class _Refused(ValueError):
+    """A number or a nesting no demonstration holds, found while decoding one line."""
+
+
+def _int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise _Refused(f"an integer of {len(text.lstrip('-'))} digits")
+    return int(text)
+
+
+def _float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):
+        raise _Refused(f"the number {text[:30]} is out of range")
+    return v
+
+
+def _constant(name: str):
+    raise _Refused(f"{name} is not a number a demonstration can hold")
+
+
+def _nesting(text: str) -> int:
+    depth = deepest = 0
+    for ch in re.findall(r'[\[\]{}]|"(?:[^"\\]|\\.)*"', text):
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    return deepest
+
+
+def parse_line(line: str, where: str) -> Any:
+    """One JSON line of a demonstration; DataError for anything a recording cannot hold."""
+    try:
+        if line.count("[") + line.count("{") > MAX_NESTING and _nesting(line) > MAX_NESTING:
+            raise _Refused(f"arrays or objects nested more than {MAX_NESTING} deep")
+        obj = json.loads(line, parse_int=_int, parse_float=_float, parse_constant=_constant)
+        if "\\u" in line:  # an escaped lone surrogate decodes to a str no store can encode
+            json.dumps(obj, ensure_ascii=False).encode("utf-8")
+        return obj
+    except json.JSONDecodeError as e:
+        raise DataError(f"{where}: not JSON ({e.msg})") from None
+    except _Refused as e:
+        raise DataError(f"{where}: refused: {e}") from None
+    except (RecursionError, ValueError) as e:  # ValueError: Python's own integer-size limit
+        raise DataError(f"{where}: not a readable line ({type(e).__name__})") from None
+    except UnicodeEncodeError:
+        raise DataError(f"{where}: a string is not valid Unicode (lone surrogate)") from None
 
 
 class Step(NamedTuple):
@@ -90,12 +152,19 @@ def _check_value(v: Any, where: str) -> Any:
     if isinstance(v, bool):
         return float(v)
     if isinstance(v, (int, float)):
-        if not math.isfinite(v):
+        if isinstance(v, float) and not math.isfinite(v):
             raise DataError(f"{where}: non-finite value {v!r} cannot be recorded")
+        if not -MAX_REAL <= v <= MAX_REAL:  # compares ints of any size without overflow
+            raise DataError(f"{where}: value {_short(v)} is beyond ±{MAX_REAL:g}")
         return v
     if isinstance(v, str):
         return v
-    raise DataError(f"{where}: value {v!r} is neither a number nor an enum member")
+    raise DataError(f"{where}: value {_short(v)} is neither a number nor an enum member")
+
+
+def _short(v: Any) -> str:
+    text = repr(v) if not isinstance(v, (list, dict)) else type(v).__name__
+    return text if len(text) <= 40 else text[:20] + f"...({len(text)} characters)"
 
 
 def encode(header: Header, steps: Iterable[Step]) -> bytes:
@@ -183,12 +252,14 @@ def parse_step(obj: Any, where: str) -> Step:
         if not isinstance(obj["skill"], str) or not (prev is None or isinstance(prev, str)) \
                 or not (op is None or isinstance(op, str)):
             raise TypeError("names must be strings")
-        cnt = obj["cnt"]
-        if not isinstance(cnt, int) or isinstance(cnt, bool) or cnt < 0:
-            raise TypeError("'cnt' must be a non-negative integer")
+        cnt, depth = obj["cnt"], obj.get("depth", 0)
+        if not isinstance(cnt, int) or isinstance(cnt, bool) or not 0 <= cnt < MAX_COUNT:
+            raise TypeError(f"'cnt' must be a non-negative integer below {MAX_COUNT:.0e}")
+        if not isinstance(depth, int) or isinstance(depth, bool) or not 0 <= depth < MAX_DEPTH:
+            raise TypeError(f"'depth' must be a non-negative integer below {MAX_DEPTH}")
         return Step(obj["skill"], _tuple(obj["args"], where), cnt, prev,
                     _tuple(obj.get("ret", []), where), op, _tuple(obj.get("op_args", []), where),
-                    int(obj.get("depth", 0)))
+                    depth)
     except (KeyError, TypeError, ValueError) as e:
         raise DataError(f"{where}: malformed step ({e})") from None
 
@@ -205,21 +276,14 @@ def load(path: str | Path, expect: Mapping[str, SkillSig] | None = None) -> Demo
     lines = text.splitlines()
     if not lines:
         raise DataError(f"{path}: empty file")
-    try:
-        header = parse_header(json.loads(lines[0]), f"{path}:1")
-    except json.JSONDecodeError as e:
-        raise DataError(f"{path}:1: not JSON ({e.msg})") from None
+    header = parse_header(parse_line(lines[0], f"{path}:1"), f"{path}:1")
     if expect is not None:
         check_signatures(header, expect, str(path))
     steps = []
     for i, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
-        try:
-            obj = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise DataError(f"{path}:{i}: not JSON ({e.msg})") from None
-        steps.append(parse_step(obj, f"{path}:{i}"))
+        steps.append(parse_step(parse_line(line, f"{path}:{i}"), f"{path}:{i}"))
     return Demo(header, steps, path)
 
 

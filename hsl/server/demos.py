@@ -7,7 +7,8 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..demos.format import Header, Step, check_signatures, parse_header, parse_step
+from ..demos.format import (Header, Step, check_signatures, parse_header, parse_line,
+                            parse_step)
 from ..errors import DataError
 from ..signature import REAL, Field, SkillSig, program_hash
 
@@ -36,7 +37,7 @@ def parse(text: str, where: str) -> tuple[Header, tuple[Step, ...]]:
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise DataError(f"{where}: empty demonstration")
-    header = parse_header(_json(lines[0], f"{where}:1"), f"{where}:1")
+    header = parse_header(parse_line(lines[0], f"{where}:1"), f"{where}:1")
     seed = header.seed
     if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool)
                              or abs(seed) >= 2**63):
@@ -46,22 +47,8 @@ def parse(text: str, where: str) -> tuple[Header, tuple[Step, ...]]:
     steps = []
     for i, line in enumerate(lines[1:], start=2):
         if line.strip():
-            steps.append(parse_step(_json(line, f"{where}:{i}"), f"{where}:{i}"))
+            steps.append(parse_step(parse_line(line, f"{where}:{i}"), f"{where}:{i}"))
     return header, tuple(steps)
-
-
-def _json(line: str, where: str):
-    try:
-        obj = json.loads(line)
-        if "\\u" in line:  # an escaped lone surrogate decodes to a str no store can encode
-            json.dumps(obj, ensure_ascii=False).encode("utf-8")
-        return obj
-    except json.JSONDecodeError as e:
-        raise DataError(f"{where}: not JSON ({e.msg})") from None
-    except RecursionError:
-        raise DataError(f"{where}: nested too deeply") from None
-    except UnicodeEncodeError:
-        raise DataError(f"{where}: a string is not valid Unicode (lone surrogate)") from None
 
 
 def check(text: str, expect: Mapping[str, SkillSig], program_task: str, robot: str | None,
