@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hsl.check import check_file
-from hsl.client import Client, ServerError
+from hsl.server.client import Client, ServerError
 from hsl.demos.format import encode
 from hsl.demos.record import header_for
 from hsl.interp import run_episode

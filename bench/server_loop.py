@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hsl.check import check_file
-from hsl.client import Client, fetch_policy
+from hsl.server.client import Client, fetch_policy
 from hsl.demos.format import encode
 from hsl.demos.record import header_for
 from hsl.interp import run_episode

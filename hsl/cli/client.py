@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from ..check import read_source
-from ..client import Client, push
+from ..server.client import Client, push
 from ..errors import UsageError
 
 
@@ -37,6 +37,15 @@ def add_parser(sub) -> None:
                    "the status")
     p.set_defaults(func=run_push)
 
+    r = sub.add_parser("remove", help="delete demonstrations from a server's task",
+                       description="Delete demonstrations (by the numbers 'hsl push' printed) "
+                       "from the server's task for good, say one recorded by mistake that "
+                       "keeps training from succeeding; a retraining follows. Needs a write "
+                       "token.")
+    r.add_argument("numbers", nargs="+", type=int, metavar="NUMBER")
+    _common(r)
+    r.set_defaults(func=run_remove)
+
     s = sub.add_parser("status", help="per-skill training status of a server's task",
                        description="Which skills of the task are learned (with which model "
                        "and data) and how far the others are from their tolerances.")
@@ -65,6 +74,16 @@ def run_push(args) -> int:
     print(f"{new} new, {len(results) - new} already on the server (task {args.task})")
     if args.wait:
         print_status(client.wait(args.task, args.timeout), client.policy_url(args.task))
+    return 0
+
+
+def run_remove(args) -> int:
+    client = Client.connect(args.server, args.token)
+    for n in args.numbers:
+        if n < 1:
+            raise UsageError(f"demonstrations are numbered from 1, got {n}")
+        client.remove(args.task, n)
+        print(f"removed demonstration {n} of task {args.task}")
     return 0
 
 
@@ -103,6 +122,8 @@ def print_status(st: dict, policy_url: str) -> None:
         what = "every hole learned" if pol["all_learned"] else "not every hole learned"
         print(f"policy version {pol['version']} ({what}): {policy_url}")
     if not st["skills"]:
+        if run and run["state"] == "failed":
+            print("the last training failed")
         return
     rows = [("skill", "hole", "learned", "model", "mode", "demos", "ops right", "off by")]
     for s in st["skills"]:
@@ -116,7 +137,9 @@ def print_status(st: dict, policy_url: str) -> None:
     for s in st["skills"]:
         if not s["learned"] and s["reason"]:
             print(f"{s['skill']}: {s['reason']}")
-    if st["all_skills_learned"]:
+    if run and run["state"] == "failed":
+        print("the last training failed: the table above is from an earlier run")
+    elif st["all_skills_learned"]:
         print("every skill is learned")
     elif st["all_learned"]:
         print("every hole is learned (not every coded skill validates)")

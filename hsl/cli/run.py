@@ -61,7 +61,7 @@ def _options(pairs: list[str]) -> dict:
 def load_policy(ref: str, program):
     """A policy from a file or from a server (http/https URL)."""
     if ref.startswith(("http://", "https://")):
-        from ..client import fetch_policy
+        from ..server.client import fetch_policy
         return fetch_policy(ref, program)
     from ..learn import Policy
     return Policy.load(ref, program)

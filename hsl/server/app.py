@@ -114,6 +114,12 @@ def _handlers(app: FastAPI) -> None:
         code = {404: "not_found"}.get(e.status_code, "http_error")
         return _error(e.status_code, code, str(e.detail), headers=getattr(e, "headers", None))
 
+    @app.exception_handler(Exception)
+    async def bug(request, e: Exception):
+        # A bug, not the client's mistake; still the documented body, never plain text.
+        log.exception("internal error on %s %s", request.method, request.url.path)
+        return _error(500, "internal", "internal server error")
+
     @app.exception_handler(sqlite3.OperationalError)
     async def busy(request, e: sqlite3.OperationalError):
         log.warning("database error: %s", e)
@@ -269,6 +275,16 @@ def _routes(app: FastAPI) -> None:
         """One demonstration, byte for byte as uploaded."""
         data = store.demo_content(con, store.task_row(con, p, task), number)
         return Response(data, media_type="application/x-ndjson")
+
+    @app.delete("/v1/tasks/{task}/demos/{number}", status_code=204, tags=["demonstrations"],
+                responses=_errors(403, 404))
+    def delete_demo(task: TaskName, number: Annotated[int, Path(ge=1, le=10**9)], p: Writer,
+                    con: Con, request: Request):
+        """Remove one demonstration for good (say, one that should never have been recorded);
+        its number is not given out again.  Queues a retraining."""
+        store.remove_demo(con, p, task, number)
+        _wake(request)
+        return Response(status_code=204)
 
     @app.post("/v1/tasks/{task}/train", response_model=M.RunOut, status_code=202,
               tags=["training"], responses=_errors(403, 404, 409))

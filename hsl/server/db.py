@@ -79,6 +79,12 @@ CREATE TABLE IF NOT EXISTS runs (
     policy_version INTEGER);
 CREATE INDEX IF NOT EXISTS runs_by_task ON runs (task_id, id);
 CREATE INDEX IF NOT EXISTS runs_by_state ON runs (state, id);
+CREATE TABLE IF NOT EXISTS removed (
+    task_id INTEGER NOT NULL REFERENCES tasks(id),
+    number INTEGER NOT NULL,
+    digest TEXT NOT NULL,
+    removed REAL NOT NULL,
+    PRIMARY KEY (task_id, number));
 CREATE TABLE IF NOT EXISTS policies (
     id INTEGER PRIMARY KEY,
     task_id INTEGER NOT NULL REFERENCES tasks(id),

@@ -176,7 +176,7 @@ class StatusOut(BaseModel):
     demos: int
     state: Literal["idle", "queued", "running"]
     all_learned: bool = Field(description="every hole of the sketch validated in the last "
-                              "finished training")
+                              "finished training (false when the last run failed)")
     all_skills_learned: bool = Field(description="every skill, coded ones too, validated (the "
                                      "papers' criterion: the whole hierarchy is learnable)")
     trained_on: int | None = Field(description="demonstrations used by the last finished "

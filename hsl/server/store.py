@@ -245,8 +245,10 @@ def upload(con, p: Principal, name: str, text: str, limits: Limits) -> tuple[dic
                           (task["id"], up.digest)).fetchone()
         if old is not None:
             return demo_json(old, duplicate=True), False
-        last = con.execute("SELECT COALESCE(MAX(number), 0) FROM demos WHERE task_id=?",
-                           (task["id"],)).fetchone()[0]
+        # Numbers are never reused, also after a removal: runs name demonstrations by them.
+        last = con.execute("SELECT MAX(COALESCE((SELECT MAX(number) FROM demos WHERE "
+                           "task_id=?1), 0), COALESCE((SELECT MAX(number) FROM removed WHERE "
+                           "task_id=?1), 0))", (task["id"],)).fetchone()[0]
         if last >= limits.max_demos:
             raise Refused(409, "limit", f"task '{name}' has {last} demonstrations, the most "
                           "allowed")
@@ -259,6 +261,19 @@ def upload(con, p: Principal, name: str, text: str, limits: Limits) -> tuple[dic
         row = con.execute("SELECT * FROM demos WHERE task_id=? AND number=?",
                           (task["id"], last + 1)).fetchone()
     return demo_json(row), True
+
+
+def remove_demo(con, p: Principal, name: str, number: int) -> None:
+    """Delete one demonstration for good (its number is not given out again) and retrain."""
+    with db.write(con):
+        task = task_row(con, p, name)
+        row = con.execute("SELECT digest FROM demos WHERE task_id=? AND number=?",
+                          (task["id"], number)).fetchone()
+        if row is None:
+            raise not_found(f"task '{name}' has no demonstration {number}")
+        con.execute("DELETE FROM demos WHERE task_id=? AND number=?", (task["id"], number))
+        con.execute("INSERT INTO removed VALUES (?,?,?,?)", (task["id"], number, row[0], db.now()))
+        queue_training(con, task["id"], f"demonstration {number} removed", only_if_demos=True)
 
 
 def demo_json(row: sqlite3.Row, duplicate: bool = False) -> dict[str, Any]:
@@ -338,9 +353,13 @@ def status(con, task: sqlite3.Row) -> dict[str, Any]:
                        "LIMIT 1", (tid,)).fetchone()
     skills = [_skill_status(r) for r in json.loads(done["reports"] or "[]")] if done else []
     pol = policy_meta(con, tid)
+    failed = last is not None and last["state"] == "failed"
     return {"task": task["name"], "demos": n, "state": state,
-            "all_learned": bool(done and done["all_learned"]),
-            "all_skills_learned": bool(skills) and all(s["learned"] for s in skills),
+            # A failed latest run learned nothing: what the run before it learned is no
+            # longer the task's state (its data changed since), whatever the policy says.
+            "all_learned": bool(done and done["all_learned"]) and not failed,
+            "all_skills_learned": bool(skills) and all(s["learned"] for s in skills)
+            and not failed,
             "trained_on": done["demos"] if done else None,
             "last_run": run_json(last) if last else None, "policy": pol, "skills": skills}
 

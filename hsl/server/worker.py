@@ -54,7 +54,11 @@ def train(con, run) -> tuple[list[dict], bool, bytes | None]:
     policy = None
     if res.policy.entries:
         with tempfile.TemporaryDirectory(prefix="hsl-policy-") as tmp:
-            policy = res.policy.save(Path(tmp) / f"{task['name']}.policy.json").read_bytes()
+            path = Path(tmp) / "policy.json"
+            try:
+                policy = res.policy.save(path).read_bytes()
+            except HslError as e:  # the server's temporary folder is no business of clients
+                raise HslError(e.message.replace(str(path), "the learned policy")) from None
     return reports, res.ok, policy
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from hsl.client import Client
+from hsl.server.client import Client
 from hsl.server import auth, db
 
 for _mod in ("fastapi", "uvicorn"):  # a test module importing this one is skipped without them

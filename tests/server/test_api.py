@@ -7,7 +7,7 @@ import json
 import pytest
 from live_server import raw, start_server
 
-from hsl.client import ServerError
+from hsl.server.client import ServerError
 from hsl.server import auth, db
 
 

@@ -7,7 +7,7 @@ import socket
 import pytest
 
 from hsl.cli.main import main
-from hsl.client import Client, ServerError, split_task_url
+from hsl.server.client import Client, ServerError, split_task_url
 from hsl.errors import UsageError
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from live_server import Server, free_port, raw, start_server
 
-from hsl.client import ServerError
+from hsl.server.client import ServerError
 from hsl.server import db
 from hsl.server.demos import digest, parse
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from live_server import REACH, raw
 
 from hsl.cli.main import main
-from hsl.client import fetch_policy
+from hsl.server.client import fetch_policy
 
 MAX_ROUNDS = 6
 

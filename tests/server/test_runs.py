@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import tempfile
 from types import SimpleNamespace
 
 import pytest
@@ -67,3 +69,54 @@ def test_old_policies_are_pruned(con, me, reach_text, toy_demos):
     versions = [v for (v,) in con.execute("SELECT version FROM policies ORDER BY version")]
     assert versions == list(range(4, runs.KEEP_POLICIES + 4))
     assert store.policy(con, task)[0]["version"] == runs.KEEP_POLICIES + 3
+
+
+def _train(con, worker_id: str):
+    from hsl.server import worker
+    run = runs.claim(con, worker_id)
+    worker.run_one(con, run["id"], worker_id)
+    return con.execute("SELECT * FROM runs WHERE id=?", (run["id"],)).fetchone()
+
+
+def test_a_bad_stored_demonstration_fails_training_visibly_until_the_owner_removes_it(
+        con, me, reach_text, toy_demos, capsys):
+    from hsl.cli.client import print_status
+    task = _register(con, me, reach_text)
+    for seed in range(3):
+        store.upload(con, me, "reach", toy_demos(seed), store.Limits())
+    assert _train(con, "w1")["state"] == "done"
+    st = store.status(con, task)
+    assert st["all_learned"] or st["skills"]  # a good run first
+    # Stored by a server that did not check numbers at the door: 1e308 in a step.
+    lines = toy_demos(3).splitlines()
+    step = json.loads(lines[1])
+    step["args"][0] = 1e308
+    bad = "\n".join([lines[0], json.dumps(step), *lines[2:]]) + "\n"
+    with db.write(con):
+        con.execute("INSERT INTO demos (task_id, number, digest, content, size, steps, created) "
+                    "VALUES (?, 4, 'x', ?, 1, 1, 0)", (task["id"], bad.encode()))
+        store.queue_training(con, task["id"], "test")
+    run = _train(con, "w2")
+    assert run["state"] == "failed" and "reach/4.jsonl:2" in run["error"]
+    assert tempfile.gettempdir() not in run["error"] and "internal error" not in run["error"]
+    st = store.status(con, task)
+    assert not st["all_learned"] and not st["all_skills_learned"]
+    print_status(st, "URL")
+    out = capsys.readouterr().out
+    assert "the last training failed" in out and "every skill is learned" not in out
+    assert "every hole is learned" not in out
+    store.remove_demo(con, me, "reach", 4)
+    assert _train(con, "w3")["state"] == "done"
+    assert store.status(con, task)["last_run"]["state"] == "done"
+
+
+def test_a_policy_that_cannot_be_saved_names_no_server_path(con, me, reach_text, toy_demos,
+                                                            monkeypatch):
+    from hsl.learn.policy import Policy
+    _register(con, me, reach_text)
+    store.upload(con, me, "reach", toy_demos(0), store.Limits())
+    real = Policy.to_json
+    monkeypatch.setattr(Policy, "to_json", lambda self: {**real(self), "bad": float("nan")})
+    run = _train(con, "w1")
+    assert run["state"] == "failed" and "non-finite" in run["error"], run["error"]
+    assert tempfile.gettempdir() not in run["error"] and "policy.json" not in run["error"]

@@ -1,5 +1,9 @@
 """The robot's side of `hsl serve` (standard library only): upload demonstrations, read
-training status, fetch the learned policy.  Retries safely: uploads are idempotent."""
+training status, fetch the learned policy.  Retries safely: uploads are idempotent.
+
+The token goes only to the server's own origin: a redirect elsewhere is refused, never
+followed with the token (urllib would keep ``Authorization`` on it).  Answers are read up to
+``max_response`` bytes and no further."""
 
 from __future__ import annotations
 
@@ -19,11 +23,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import DataError, HslError, UsageError
+from ..errors import DataError, HslError, UsageError
 
 TOKEN_ENV = "HSL_TOKEN"
 SERVER_ENV = "HSL_SERVER"
 RETRY_STATUS = (429, 502, 503, 504)
+MAX_RESPONSE = 64 * 1024 * 1024  # bytes of one answer (a policy is far smaller)
+TASK_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]{0,63}$")  # as the server names tasks
 _TASK_URL = re.compile(r"^(?P<prefix>.*?)(?:/v1)?/tasks/(?P<task>[^/]+)(?:/policy)?/?$")
 
 
@@ -57,6 +63,45 @@ def token_from(token: str | None) -> str:
     return token.strip()
 
 
+def _origin(url: str) -> tuple[str, str, int | None]:
+    u = urllib.parse.urlsplit(url)
+    port = u.port or {"http": 80, "https": 443}.get(u.scheme)
+    return u.scheme.lower(), (u.hostname or "").lower(), port
+
+
+class _SameOrigin(urllib.request.HTTPRedirectHandler):
+    """Follow redirects within the server's origin only; anywhere else the token would go."""
+
+    def redirect_request(self, req, fp, code, msg, headers, newurl):
+        if _origin(newurl) != _origin(req.full_url):
+            raise ServerError(f"{req.get_method()} {req.full_url}: the server redirected to "
+                              f"another origin ({_origin_text(newurl)}); not followed, the "
+                              "token is only sent to the server named (use the URL it "
+                              "redirects to if you trust it)", code, "redirect")
+        return super().redirect_request(req, fp, code, msg, headers, newurl)
+
+
+def _origin_text(url: str) -> str:
+    scheme, host, port = _origin(url)
+    return f"{scheme}://{host}:{port}"
+
+
+_OPENER = urllib.request.build_opener(_SameOrigin)
+
+
+def _read(r, limit: int, url: str) -> bytes:
+    """The body of an answer, refused past ``limit`` bytes (declared or streamed)."""
+    declared = r.headers.get("content-length")
+    if declared and declared.isdigit() and int(declared) > limit:
+        raise ServerError(f"{url}: the answer is {int(declared)} bytes, more than the "
+                          f"{limit} this client reads", r.status, "too_large")
+    data = r.read(limit + 1)
+    if len(data) > limit:
+        raise ServerError(f"{url}: the answer is larger than the {limit} bytes this client "
+                          "reads", r.status, "too_large")
+    return data
+
+
 def _base(url: str) -> str:
     u = urllib.parse.urlsplit(url)
     if u.scheme not in ("http", "https") or not u.netloc:
@@ -75,6 +120,7 @@ class Client:
     retries: int = 6
     backoff: float = 0.25
     max_delay: float = 8.0
+    max_response: int = MAX_RESPONSE
     rng: random.Random = field(default_factory=random.Random, compare=False, repr=False)
     sleep: Callable[[float], None] = field(default=time.sleep, compare=False, repr=False)
 
@@ -99,11 +145,12 @@ class Client:
             retry_after = None
             try:
                 req = urllib.request.Request(url, data=data, method=method, headers=hdrs)
-                with urllib.request.urlopen(req, timeout=self.timeout) as r:
+                with _OPENER.open(req, timeout=self.timeout) as r:
                     return Reply(r.status, {k.lower(): v for k, v in r.headers.items()},
-                                 r.read())
+                                 _read(r, self.max_response, url))
             except urllib.error.HTTPError as e:
-                reply = Reply(e.code, {k.lower(): v for k, v in e.headers.items()}, e.read())
+                body = _read(e, min(self.max_response, 1024 * 1024), url)
+                reply = Reply(e.code, {k.lower(): v for k, v in e.headers.items()}, body)
                 if e.code in ok:
                     return reply
                 if e.code not in RETRY_STATUS or attempt == self.retries:
@@ -156,6 +203,10 @@ class Client:
         """Store one demonstration; ``duplicate`` is true when it was already there."""
         return self.request("POST", f"/v1/tasks/{_q(task)}/demos", {"content": content}).json()
 
+    def remove(self, task: str, number: int) -> None:
+        """Delete demonstration ``number`` of the task from the server (write scope)."""
+        self.request("DELETE", f"/v1/tasks/{_q(task)}/demos/{int(number)}")
+
     def status(self, task: str) -> dict:
         return self.request("GET", f"/v1/tasks/{_q(task)}/status").json()
 
@@ -190,7 +241,7 @@ def _q(name: str) -> str:
 
 def push(client: Client, task: str, paths: Iterable[str | Path]) -> list[tuple[Path, dict]]:
     """Upload every demonstration file under ``paths`` (files or folders)."""
-    from .demos.format import iter_files
+    from ..demos.format import iter_files
     out = []
     for p in paths:
         for f in iter_files(p):
@@ -214,8 +265,11 @@ def split_task_url(url: str) -> tuple[str, str]:
     if not m:
         raise UsageError(f"'{url}' names no task: use SERVER/v1/tasks/NAME/policy, e.g. "
                          "http://127.0.0.1:8765/v1/tasks/reach/policy")
-    return (f"{u.scheme}://{u.netloc}{m['prefix']}",
-            urllib.parse.unquote(m["task"]))
+    task = urllib.parse.unquote(m["task"])
+    if not TASK_NAME.match(task):
+        raise UsageError(f"'{url}': '{task}' is not a task name (letters, digits, '_', '.', "
+                         "'-'; at most 64, starting with a letter or '_')")
+    return f"{u.scheme}://{u.netloc}{m['prefix']}", task
 
 
 def fetch_policy(url: str, program, token: str | None = None, client: Client | None = None):
@@ -223,7 +277,7 @@ def fetch_policy(url: str, program, token: str | None = None, client: Client | N
 
     ``url`` is ``SERVER/v1/tasks/NAME/policy``; the token comes from ``HSL_TOKEN`` unless given.
     """
-    from .learn import Policy
+    from ..learn import Policy
     server, task = split_task_url(url)
     client = client or Client(server, token_from(token))
     reply = client.policy_bytes(task)
@@ -232,7 +286,7 @@ def fetch_policy(url: str, program, token: str | None = None, client: Client | N
               f"{reply.headers.get('x-hsl-policy-version', '?')}) has holes that did not "
               "validate yet", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="hsl-fetch-") as tmp:
-        path = Path(tmp) / f"{task}.policy.json"
+        path = Path(tmp) / "policy.json"  # a fixed name: nothing the server says picks a path
         path.write_bytes(reply.body)
         try:
             return Policy.load(path, program)
