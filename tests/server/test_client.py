@@ -64,3 +64,18 @@ def test_token_commands(tmp_path, capsys):
     assert main(["token", "list", "--db", str(tmp_path / "no" / "t.db")]) == 2
     (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
     assert main(["token", "list", "--db", str(tmp_path / "junk.db")]) == 2
+
+
+def test_the_client_imports_without_the_server_extra():
+    import subprocess
+    import sys
+    code = ("import sys\n"
+            "for m in ('fastapi', 'uvicorn', 'starlette', 'pydantic', 'anyio', 'h11'):\n"
+            "    sys.modules[m] = None  # as if not installed: importing them fails\n"
+            "import hsl.server.client, hsl.cli.client\n"
+            "from hsl.cli.main import main\n"
+            "assert main(['remove', '0', '--task', 't', '--server', 'http://127.0.0.1:1', "
+            "'--token', 'hsl_x']) == 2\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
