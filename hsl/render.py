@@ -2,21 +2,14 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
 from .errors import UsageError
+from .headless import ensure_headless_gl
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
-
-
-def ensure_headless_gl() -> None:
-    """Pick a headless OpenGL backend for MuJoCo unless the user chose one."""
-    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
-        os.environ["MUJOCO_GL"] = "egl"
-        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 
 def write_png(image: np.ndarray, path: str | Path) -> Path:

@@ -9,7 +9,7 @@ from ..errors import HslError, HslSyntaxError
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="check sketches and report every problem",
+    p = sub.add_parser("check",
                        description="Check sketch files. Exit 0 when clean (warnings allowed), "
                        "1 when any file has errors, 2 on usage errors.")
     p.add_argument("files", nargs="+", metavar="FILE")

@@ -21,7 +21,7 @@ def _common(p) -> None:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("push", help="upload demonstrations to a learning server",
+    p = sub.add_parser("push",
                        description="Upload every demonstration in DIR (or the given files) to "
                        "the server's task; a file already there is not stored twice, so a "
                        "push can simply be repeated after a failure.")
@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
                    "the status")
     p.set_defaults(func=run_push)
 
-    s = sub.add_parser("status", help="per-skill training status of a server's task",
+    s = sub.add_parser("status",
                        description="Which skills of the task are learned (with which model "
                        "and data) and how far the others are from their tolerances.")
     _common(s)

@@ -12,7 +12,7 @@ from ..errors import UsageError
 def add_parser(sub) -> None:
     from .learn import add_common
     p = sub.add_parser(
-        "curve", help="how many demonstrations until every skill validates (paper protocol)",
+        "curve",
         description="HIL-MT's protocol: add the demonstrations in --demos one at a time, in "
         "--orders seeded random orders, until every skill validates; print the count per "
         "order, its mean, and when each skill first validated and in which data mode. Exit 0 "

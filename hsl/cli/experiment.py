@@ -12,7 +12,7 @@ from ..errors import UsageError, did_you_mean
 
 def add_parser(sub) -> None:
     from ..experiments.suite import EXPERIMENTS
-    p = sub.add_parser("experiment", help="reproduce the papers' experiments in simulation",
+    p = sub.add_parser("experiment",
                        description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all), "
                        "write raw results as JSON, plots as PNG and the report docs/results.md.")
     p.add_argument("names", nargs="*", default=["all"], metavar="NAME")

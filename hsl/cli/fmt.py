@@ -15,7 +15,7 @@ from ..syntax.parser import decode
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("fmt", help="rewrite sketches in the canonical layout",
+    p = sub.add_parser("fmt",
                        description="Rewrite sketch files in hsl's one canonical layout, keeping "
                        "their comments. Formatting never changes what a sketch means. "
                        "Exit 0 when done (or, with --check, when nothing would change), 1 when "

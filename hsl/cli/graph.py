@@ -18,7 +18,7 @@ INSTALL = ("Graphviz's 'dot' program is not installed: install Graphviz (Debian/
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("graph", help="print a sketch's call graph (Graphviz DOT)",
+    p = sub.add_parser("graph",
                        description="Print the call graph of a sketch as Graphviz DOT, styled "
                        "like the HIL-MT paper's Fig. 3: skills are green boxes (holes dashed), "
                        "robot actions yellow; dashed grey edges are callees a coded body never "

@@ -7,7 +7,7 @@ from collections import Counter
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("import", help="convert other systems' recordings into demonstrations",
+    p = sub.add_parser("import",
                        description="Convert recordings made by other systems into hsl "
                        "demonstration files.")
     formats = p.add_subparsers(dest="format", metavar="FORMAT", required=True)

@@ -12,7 +12,7 @@ from ..units import show
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "learn", help="learn skill models from demonstrations and write a policy",
+        "learn",
         description="Learn a model of every skill of PROGRAM from the demonstrations in "
         "--demos (and related tasks' in --past), validate each by k-fold cross-validation "
         "with folds by demonstration, and write the policy to -o. Exit 0 when every hole "

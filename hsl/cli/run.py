@@ -16,7 +16,7 @@ from .progress import Progress
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="run a task of a sketch on its robot",
+    p = sub.add_parser("run",
                        description="Run TASK of PROGRAM on the program's robot. Holes are "
                        "filled by --policy (learned models) or --teacher. Exit 0 when every "
                        "episode succeeds, 1 when any fails or errs, 2 on usage errors.")

@@ -10,7 +10,7 @@ from ..robot import find_robot, load_adapter, load_manifest
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("scene", help="write a PNG of a task's initial scene",
+    p = sub.add_parser("scene",
                        description="Render the initial state of TASK on ROBOT (a bundled "
                        "robot's name, or a sketch file whose robot is used) headless.")
     p.add_argument("robot", metavar="ROBOT|PROGRAM")

@@ -13,7 +13,7 @@ DEFAULT_DB = "hsl-server.db"
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("serve", help="run the learning server (HTTP API over SQLite)",
+    p = sub.add_parser("serve",
                        description="Store demonstrations, train skills in the background and "
                        "serve learned policies. Needs the server extra: pip install "
                        "'hsl[server]'. Create tokens first with 'hsl token create'.")
@@ -31,7 +31,7 @@ def add_parser(sub) -> None:
                    choices=["critical", "error", "warning", "info", "debug"])
     p.set_defaults(func=run_serve)
 
-    t = sub.add_parser("token", help="create, list or revoke the server's API tokens",
+    t = sub.add_parser("token",
                        description="Manage API tokens in a server database directly (whoever "
                        "can write the database file is the administrator).")
     tsub = t.add_subparsers(dest="token_command", metavar="ACTION")

@@ -11,7 +11,7 @@ from ..units import show
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("trace", help="inspect demonstration files",
+    p = sub.add_parser("trace",
                        description="Inspect recorded demonstrations.")
     tsub = p.add_subparsers(dest="trace_command", metavar="SUBCOMMAND")
     s = tsub.add_parser("show", help="print a demonstration as a table of skill steps",

@@ -1,0 +1,76 @@
+"""The command line imports only what the command being run needs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hsl.cli.main import COMMANDS, _command_in, build_parser
+
+ROOT = Path(__file__).resolve().parents[2]
+TABLE = str(ROOT / "programs" / "table.hsl")
+# Libraries that take a second or more to import between them; no sketch-editing command needs one.
+HEAVY = ("sklearn", "scipy", "mujoco", "matplotlib", "numpy", "PIL", "joblib", "fastapi")
+
+PROBE = """
+import json, sys
+from hsl.cli.main import main
+try:
+    code = main(sys.argv[1:])
+except SystemExit as e:
+    code = e.code
+loaded = sorted({m.split('.')[0] for m in sys.modules} & set(json.loads(HEAVY)))
+print(json.dumps({"code": code, "loaded": loaded}), file=sys.stderr)
+"""
+
+
+def _probe(*argv: str) -> dict:
+    src = PROBE.replace("json.loads(HEAVY)", f"json.loads({json.dumps(json.dumps(HEAVY))})")
+    r = subprocess.run([sys.executable, "-c", src, *argv], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    return json.loads(r.stderr.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("argv", [
+    ["--help"],
+    ["check", TABLE],
+    ["--color", "never", "check", TABLE],
+    ["fmt", "--check", TABLE],
+    ["graph", TABLE],
+])
+def test_editing_commands_import_no_heavy_library(argv):
+    out = _probe(*argv)
+    assert out["code"] == 0
+    assert out["loaded"] == [], f"hsl {' '.join(argv)} imported {out['loaded']}"
+
+
+def test_learning_commands_still_get_their_libraries():
+    # The probe itself must be able to see a heavy import, or the test above proves nothing.
+    out = _probe("experiment", "--help")
+    assert "sklearn" in out["loaded"]
+
+
+def test_every_command_in_the_table_builds_its_own_parser():
+    for name, (_module, help_line) in COMMANDS.items():
+        sub = build_parser(name)._subparsers._group_actions[0]
+        assert name in sub.choices
+        assert sub.choices[name].add_help, f"{name}: still the placeholder"
+        shown = {a.dest: a.help for a in sub._choices_actions}
+        assert shown[name] == help_line
+
+
+def test_help_lists_every_command_without_importing_them():
+    sub = build_parser(None)._subparsers._group_actions[0]
+    assert list(sub.choices) == list(COMMANDS)
+    assert not any(p.add_help for p in sub.choices.values())  # placeholders only
+
+
+def test_the_command_word_skips_global_options():
+    assert _command_in(["--color", "never", "check", "x.hsl"]) == "check"
+    assert _command_in(["--color=always", "fmt", "-"]) == "fmt"
+    assert _command_in(["--version"]) is None
+    assert _command_in([]) is None
