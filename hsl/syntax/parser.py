@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
+import os
 import re
+import sys
+from pathlib import Path
 
+from lark import __version__ as lark_version
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, \
     UnexpectedInput, UnexpectedToken
 
@@ -17,13 +22,34 @@ MAX_NESTING = 100  # expression and block nesting; far beyond what a person writ
 MAX_BYTES = 16 * 1024 * 1024
 
 
+GRAMMAR = Path(__file__).resolve().parent.parent / "grammar.lark"
+
+
 @functools.cache
 def _lark() -> Lark:
     # The AST is built during the parse (the transformer runs at each LALR reduction), with
     # positions taken from tokens: no parse tree, no propagated positions.  This is several
     # times faster; the builder keeps no state, so the one parser is safe to share.
-    return Lark.open("../grammar.lark", rel_to=__file__, parser="lalr", lexer="contextual",
-                     transformer=_Builder(), maybe_placeholders=True, cache=False)
+    grammar = GRAMMAR.read_text(encoding="utf-8")
+    return Lark(grammar, parser="lalr", lexer="contextual", transformer=_Builder(),
+                maybe_placeholders=True, cache=_table_cache(grammar))
+
+
+def _table_cache(grammar: str) -> str | bool:
+    """The file lark keeps the grammar's LALR tables in between runs, or False for none.
+
+    Building the tables is most of the start-up time of `hsl check`.  The file is in the
+    user's own cache folder (not a shared temporary one, since lark reads it with pickle);
+    lark rebuilds the tables whenever the grammar's hash in the file differs."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "hsl")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return False
+    digest = hashlib.sha256(grammar.encode("utf-8")).hexdigest()[:16]
+    return os.path.join(folder, f"grammar-{digest}-lark{lark_version}-py{sys.version_info[0]}"
+                        f"{sys.version_info[1]}.cache")
 
 
 def _span(tok: Token) -> Span:
