@@ -22,6 +22,9 @@ from .units import SUFFIXES
 MANIFEST = "robot.yaml"
 MANIFEST_VERSION = 1
 BUNDLED = Path(__file__).resolve().parent.parent / "robots"
+# libyaml's loader where PyYAML has it: the pure-Python one takes tens of milliseconds per
+# manifest, which the language server pays on every keystroke.
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,7 +96,7 @@ def load_manifest(folder: str | Path) -> Manifest:
     folder = Path(folder)
     path = folder / MANIFEST
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        raw = yaml.load(path.read_text(encoding="utf-8"), Loader=SAFE_LOADER)
     except FileNotFoundError:
         raise UsageError(f"{folder}: not a robot folder (no {MANIFEST})") from None
     except (yaml.YAMLError, UnicodeDecodeError) as e:

@@ -180,10 +180,12 @@ def _const_type(value, e, enums, expected: str | None = None) -> str:
     return expected if expected in owners else (owners[0] if owners else REAL)
 
 
-def analyze(text: str, path: str = "<string>",
-            robot_dir: str | Path | None = None) -> tuple[Program | None, list[Diagnostic]]:
-    """Parse and check one sketch; the program (None on errors) and every diagnostic."""
-    module = parse(text, path)
+def analyze(text: str, path: str = "<string>", robot_dir: str | Path | None = None, *,
+            module: A.Module | None = None) -> tuple[Program | None, list[Diagnostic]]:
+    """Parse and check one sketch; the program (None on errors) and every diagnostic.
+
+    ``module`` is ``text`` already parsed (the language server re-parses only what changed)."""
+    module = parse(text, path) if module is None else module
     sink = DiagnosticSink(path)
     manifest = _robot(sink, module, path, robot_dir)
     enums = _enums(sink, module, manifest)

@@ -33,6 +33,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "push": ("client", "upload demonstrations to a learning server"),
     "status": ("client", "per-skill training status of a server's task"),
     "token": ("serve", "create, list or revoke the server's API tokens"),
+    "lsp": ("lsp", "run the language server for editors (LSP on stdin/stdout)"),
 }
 
 

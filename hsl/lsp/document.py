@@ -1,0 +1,130 @@
+"""One open sketch, analysed: parse (re-parsing only the declarations that changed) and check.
+
+The editor sends the whole text after every keystroke.  A sketch is a sequence of top-level
+declarations, so the text is cut before each line that starts a declaration and each piece is
+parsed on its own, padded with the newlines before it so that every span stays where it is in
+the file.  A piece whose text and first line did not change is not parsed again.  Cutting can
+only be wrong where a piece fails to parse (a parameter called ``task`` at the start of a
+line, say); then the whole text is parsed as ``hsl check`` would, so the diagnostics are
+always exactly the checker's.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+from ..check import Program, analyze
+from ..errors import Diagnostic, HslError, HslSyntaxError, Span
+from ..robot import MANIFEST, Manifest, find_robot, load_manifest
+from ..syntax import ast as A
+from ..syntax.parser import parse
+from .index import Index, ManifestPlace, build_index, manifest_places
+
+_DECLARATION = re.compile(r"^(robot|enum|task|skill)\b", re.M)
+
+
+@dataclass
+class Analysis:
+    """Everything the editor features need about one version of a document."""
+
+    text: str
+    path: str
+    diagnostics: list[Diagnostic]
+    program: Program | None  # None while the sketch has errors
+    module: A.Module | None  # the last text that parsed (positions may lag behind `text`)
+    manifest: Manifest | None
+    places: dict[tuple, ManifestPlace] = field(default_factory=dict)
+
+    @cached_property
+    def lines(self) -> list[str]:
+        # Lines as the parser counts them (and LSP clients do): ended by "\n" only.
+        return [x[:-1] if x.endswith("\r") else x for x in self.text.split("\n")]
+
+    @cached_property
+    def index(self) -> Index:
+        # Built on the first request that needs it, not on every keystroke's diagnostics.
+        return build_index(self.module, self.manifest, self.places)
+
+
+class Analyzer:
+    """Analyses successive versions of one document, reusing what did not change."""
+
+    def __init__(self, path: str, robot_dir: str | Path | None = None):
+        self.path = path
+        self.robot_dir = robot_dir
+        self._pieces: dict[tuple[int, str], tuple] = {}
+        self._robots: dict[str, tuple[tuple, Manifest | None, dict]] = {}
+        self._last_module: A.Module | None = None
+
+    def update(self, text: str) -> Analysis:
+        try:
+            module = self._parse(text)
+        except HslSyntaxError as e:
+            module = None
+            diags = list(e.diagnostics)
+            program = None
+        else:
+            self._last_module = module
+            try:
+                program, diags = analyze(text, self.path, self.robot_dir, module=module)
+            except HslError as e:  # e.g. a robot folder that cannot be read
+                program, diags = None, list(e.diagnostics) or [Diagnostic(
+                    self.path, Span.point(1, 1), "error", e.message, "usage")]
+        shown = module or self._last_module
+        manifest, places = self._robot(shown)
+        if program is not None:
+            manifest = program.manifest
+        return Analysis(text, self.path, diags, program, shown, manifest, places)
+
+    # ------------------------------------------------------------------ parsing
+
+    def _parse(self, text: str) -> A.Module:
+        starts = [m.start() for m in _DECLARATION.finditer(text)]
+        if not starts or starts[0] != 0:
+            starts.insert(0, 0)
+        pieces: dict[tuple[int, str], tuple] = {}
+        items: list = []
+        line = 1
+        for i, start in enumerate(starts):
+            end = starts[i + 1] if i + 1 < len(starts) else len(text)
+            piece = text[start:end]
+            key = (line, piece)
+            got = self._pieces.get(key)
+            if got is None:
+                try:
+                    got = parse("\n" * (line - 1) + piece, self.path).items
+                except HslSyntaxError:
+                    # Cut in the wrong place, or a real error: let the whole text say which.
+                    self._pieces = {}
+                    return parse(text, self.path)
+            pieces[key] = got
+            items.extend(got)
+            line += piece.count("\n")
+        self._pieces = pieces  # only the current pieces: memory stays bounded
+        return A.Module(self.path, tuple(items))
+
+    # ------------------------------------------------------------------ the robot
+
+    def _robot(self, module: A.Module | None) -> tuple[Manifest | None, dict]:
+        """The robot a sketch names and where its manifest defines each name, also while the
+        sketch has errors (hover and completion still need them)."""
+        if module is None or not module.robots:
+            return None, {}
+        name = module.robots[0].name.text
+        try:
+            folder = find_robot(name, self.robot_dir)
+            stat = (folder / MANIFEST).stat()
+        except (HslError, OSError):
+            return None, {}
+        stamp = (str(folder), stat.st_mtime_ns, stat.st_size)
+        cached = self._robots.get(name)
+        if cached is None or cached[0] != stamp:
+            try:
+                manifest = load_manifest(folder)
+            except HslError:
+                manifest = None
+            cached = self._robots[name] = (stamp, manifest, manifest_places(folder / MANIFEST))
+        return cached[1], cached[2]

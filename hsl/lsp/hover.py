@@ -1,0 +1,118 @@
+"""Hover text: what a name denotes, as Markdown, from the sketch and the robot's manifest."""
+
+from __future__ import annotations
+
+from ..robot import ActionSpec, ArgSpec
+from ..syntax import ast as A
+from ..units import show
+from .document import Analysis
+from .index import ACTION, ENUM, LOCAL, MEMBER, PARAM, RETURN, ROBOT, SKILL, TASK, Occurrence
+
+
+def hover_text(an: Analysis, occ: Occurrence) -> str | None:
+    sym = occ.symbol
+    m = an.manifest
+    if sym.kind == SKILL:
+        decl = _skill(an, sym.name)
+        return _skill_text(an, decl) if decl else None
+    if sym.kind == ACTION and m and sym.name in m.actions:
+        return _action_text(m.actions[sym.name], m.name)
+    if sym.kind == ENUM:
+        members = an.index.enums.get(sym.name, ())
+        where = "" if sym.span else f"\n\nfrom robot `{m.name}`" if m else ""
+        return _code(f"enum {sym.name} {{ {', '.join(members)} }}") + where
+    if sym.kind == MEMBER:
+        members = an.index.enums.get(sym.scope, ())
+        return _code(f"{sym.scope}.{sym.name}") + f"\n\nmember of enum `{sym.scope}` " \
+            f"({', '.join(members)})"
+    if sym.kind in (PARAM, RETURN):
+        decl = _skill(an, sym.scope)
+        fields = (decl.params if sym.kind == PARAM else decl.returns) if decl else ()
+        for p in fields:
+            if p.name.span == sym.span:
+                unit = f" {p.unit.text}" if p.unit else ""
+                return _code(f"({sym.kind}) {p.name.text}: {p.type.text}{unit}") + \
+                    f"\n\nof skill `{sym.scope}`"
+    if sym.kind == LOCAL:
+        return _code(f"(local) let {sym.name}") + f"\n\nin skill `{sym.scope}`, " \
+            f"declared on line {sym.span.line}"
+    if sym.kind == TASK:
+        parts = []
+        if sym.span is not None:
+            parts.append(_code(_source_lines(an, sym.span.line, sym.span.line)))
+        if m and sym.name in m.tasks:
+            doc = m.tasks[sym.name].doc
+            parts.append(f"task of robot `{m.name}`" + (f": {doc}" if doc else ""))
+        return "\n\n".join(parts) or None
+    if sym.kind == ROBOT and m:
+        return _code(f"robot {m.name}") + (f"\n\n{m.doc.strip()}" if m.doc else "") + \
+            f"\n\nactions: {', '.join(m.actions)}"
+    return None
+
+
+def _skill(an: Analysis, name: str) -> A.SkillDecl | None:
+    if an.module is None:
+        return None
+    return next((s for s in an.module.skills if s.name.text == name), None)
+
+
+def _code(text: str) -> str:
+    return f"```hsl\n{text}\n```"
+
+
+def _source_lines(an: Analysis, first: int, last: int) -> str:
+    return "\n".join(an.lines[first - 1:last]).strip()
+
+
+def comment_above(lines: list[str], line: int) -> str:
+    """The `#` comment lines directly above a 1-based line, without their `#`."""
+    out = []
+    i = line - 2
+    while i >= 0 and lines[i].lstrip().startswith("#"):
+        out.append(lines[i].lstrip()[1:].strip())
+        i -= 1
+    return "\n".join(reversed(out)).strip()
+
+
+def header_text(an: Analysis, decl: A.SkillDecl) -> str:
+    """A skill's header as written: signature with units, then its calls, model, tolerances."""
+    body = decl.body.span
+    rows = an.lines[decl.span.line - 1:body.line]
+    if not rows:  # the text moved on since it last parsed
+        return decl.name.text
+    rows[-1] = rows[-1][:body.col - 1]  # what precedes the `{` or `?`
+    return "\n".join(r.rstrip() for r in rows).strip()
+
+
+def _skill_text(an: Analysis, decl: A.SkillDecl) -> str:
+    parts = [_code(header_text(an, decl))]
+    notes = []
+    if decl.model is None:
+        notes.append("model `quadratic` (the default)")
+    if decl.is_hole:
+        notes.append("a hole: filled by a teacher or a learned model")
+    if notes:
+        parts.append("; ".join(notes))
+    doc = comment_above(an.lines, decl.span.line)
+    if doc:
+        parts.append(doc)
+    return "\n\n".join(parts)
+
+
+def _arg(a: ArgSpec) -> str:
+    unit = f" {a.unit}" if a.unit else ""
+    text = f"{a.name}: {a.type}{unit}"
+    if a.type == "real" and (a.min > float("-inf") or a.max < float("inf")):
+        text += f" in [{show(a.min, a.unit)}, {show(a.max, a.unit)}]"
+    return text
+
+
+def action_signature(a: ActionSpec) -> str:
+    rets = f" -> ({', '.join(_arg(r) for r in a.returns)})" if a.returns else ""
+    return f"action {a.name}({', '.join(_arg(x) for x in a.args)}){rets}"
+
+
+def _action_text(a: ActionSpec, robot: str) -> str:
+    doc = a.doc.strip()
+    return _code(action_signature(a)) + (f"\n\n{doc}" if doc else "") + \
+        f"\n\naction of robot `{robot}`"

@@ -1,0 +1,285 @@
+"""Name resolution for the editor: every name in a sketch, what it denotes, where that is defined.
+
+This is the one place the language server decides what a name means; hover, go to definition,
+find references, completion and code actions all ask it.  It follows the checker's rules
+(docs/language.md): a bare name in a body is a local, else a parameter, else an enum member;
+`Enum.member` is a member; a call names a skill or a robot action.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from ..errors import Span
+from ..robot import SAFE_LOADER, Manifest
+from ..signature import REAL
+from ..syntax import ast as A
+
+# Kinds of symbol.  Definitions of "action", and of "enum"/"member"/"task" that only the robot
+# declares, live in the robot's manifest rather than in the sketch.
+SKILL, ACTION, ENUM, MEMBER, TASK, ROBOT, PARAM, RETURN, LOCAL = (
+    "skill", "action", "enum", "member", "task", "robot", "parameter", "return value", "local")
+
+
+@dataclass(frozen=True)
+class Symbol:
+    kind: str
+    name: str
+    scope: str = ""  # the enum of a member; the skill of a parameter or local
+    span: Span | None = None  # where the sketch defines it; None: in the robot's manifest
+
+    @property
+    def key(self) -> tuple:
+        # Locals of one skill may share a name in different blocks: their definitions differ.
+        return (self.kind, self.scope, self.name, self.span if self.kind == LOCAL else None)
+
+
+@dataclass(frozen=True)
+class Occurrence:
+    symbol: Symbol
+    span: Span
+    is_definition: bool = False
+
+
+@dataclass(frozen=True)
+class ManifestPlace:
+    path: Path
+    line: int  # 1-based
+    col: int
+
+
+@dataclass
+class Index:
+    occurrences: list[Occurrence] = field(default_factory=list)
+    symbols: dict[tuple, Symbol] = field(default_factory=dict)  # every global symbol by key
+    enums: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    manifest_places: dict[tuple, ManifestPlace] = field(default_factory=dict)
+    _starts: list[tuple[int, int]] = field(default_factory=list)
+
+    def finish(self) -> "Index":
+        self.occurrences.sort(key=lambda o: (o.span.line, o.span.col))
+        self._starts = [(o.span.line, o.span.col) for o in self.occurrences]
+        return self
+
+    def at(self, line: int, col: int) -> Occurrence | None:
+        """The occurrence under a 1-based position (the cursor may sit just after the name)."""
+        i = bisect.bisect_right(self._starts, (line, col)) - 1
+        for j in (i, i - 1):
+            if 0 <= j < len(self.occurrences):
+                o = self.occurrences[j]
+                s = o.span
+                if s.line == line and s.col <= col <= s.end_col:
+                    return o
+        return None
+
+    def references(self, symbol: Symbol) -> list[Occurrence]:
+        return [o for o in self.occurrences if o.symbol.key == symbol.key]
+
+    def definition(self, symbol: Symbol) -> Span | ManifestPlace | None:
+        if symbol.span is not None:
+            return symbol.span
+        return self.manifest_places.get((symbol.kind, symbol.scope, symbol.name))
+
+    def of_kind(self, *kinds: str) -> list[Symbol]:
+        return [s for s in self.symbols.values() if s.kind in kinds]
+
+
+class _Builder:
+    def __init__(self, index: Index):
+        self.ix = index
+
+    def add(self, symbol: Symbol, span: Span, is_def: bool = False) -> None:
+        self.ix.occurrences.append(Occurrence(symbol, span, is_def))
+
+    def define(self, symbol: Symbol) -> Symbol:
+        """A global symbol: the first definition wins, as in the checker."""
+        return self.ix.symbols.setdefault(symbol.key, symbol)
+
+    def lookup(self, kind: str, name: str, scope: str = "") -> Symbol | None:
+        return self.ix.symbols.get((kind, scope, name, None))
+
+    def callee(self, name: A.Name) -> None:
+        sym = self.lookup(SKILL, name.text) or self.lookup(ACTION, name.text)
+        if sym is not None:
+            self.add(sym, name.span)
+
+    def type_name(self, name: A.Name) -> None:
+        if name.text != REAL:
+            sym = self.lookup(ENUM, name.text)
+            if sym is not None:
+                self.add(sym, name.span)
+
+    def member(self, enum: str, member: str, span: Span) -> None:
+        sym = self.lookup(MEMBER, member, enum)
+        if sym is not None:
+            self.add(sym, span)
+
+    def bare_member(self, name: str, span: Span) -> bool:
+        owners = [e for e, ms in self.ix.enums.items() if name in ms]
+        if len(owners) == 1:
+            self.member(owners[0], name, span)
+            return True
+        return False
+
+    # ------------------------------------------------------------------ bodies
+
+    def expr(self, e, scopes: list[dict[str, Symbol]]) -> None:
+        t = type(e)
+        if t is A.Var:
+            for scope in reversed(scopes):
+                if e.name in scope:
+                    self.add(scope[e.name], e.span)
+                    return
+            self.bare_member(e.name, e.span)
+        elif t is A.Member:
+            sym = self.lookup(ENUM, e.enum.text)
+            if sym is not None:
+                self.add(sym, e.enum.span)
+                self.member(e.enum.text, e.member.text, e.member.span)
+        elif t is A.Call:
+            self.callee(e.callee)
+            for a in e.args:
+                self.expr(a, scopes)
+        elif t is A.Unary:
+            self.expr(e.operand, scopes)
+        elif t is A.Binary:
+            self.expr(e.left, scopes)
+            self.expr(e.right, scopes)
+        elif t is A.Tuple:
+            for x in e.items:
+                self.expr(x, scopes)
+
+    def block(self, skill: str, b: A.Block, scopes: list[dict[str, Symbol]]) -> None:
+        scopes.append({})
+        for st in b.stmts:
+            self.stmt(skill, st, scopes)
+        scopes.pop()
+
+    def stmt(self, skill: str, st, scopes: list[dict[str, Symbol]]) -> None:
+        t = type(st)
+        if t is A.Let:
+            self.expr(st.value, scopes)
+            for n in st.targets:
+                if n.text != "_":
+                    sym = Symbol(LOCAL, n.text, skill, n.span)
+                    scopes[-1][n.text] = sym
+                    self.add(sym, n.span, True)
+        elif t is A.Assign or t is A.AssignTuple:
+            self.expr(st.value, scopes)
+            for n in (st.targets if t is A.AssignTuple else (st.target,)):
+                self.expr(A.Var(n.text, n.span), scopes)
+        elif t is A.If:
+            for cond, then in st.branches:
+                self.expr(cond, scopes)
+                self.block(skill, then, scopes)
+            if st.orelse is not None:
+                self.block(skill, st.orelse, scopes)
+        elif t is A.While:
+            self.expr(st.cond, scopes)
+            self.block(skill, st.body, scopes)
+        elif t is A.Return:
+            for v in st.values:
+                self.expr(v, scopes)
+        elif t is A.CallStmt:
+            self.expr(st.call, scopes)
+
+    # ------------------------------------------------------------------ declarations
+
+    def globals(self, module: A.Module, manifest: Manifest | None) -> None:
+        ix = self.ix
+        if manifest is not None:
+            for e, members in manifest.enums.items():
+                ix.enums[e] = tuple(members)
+        for e in module.enums:
+            ix.enums.setdefault(e.name.text, tuple(m.text for m in e.members))
+            sym = self.define(Symbol(ENUM, e.name.text, "", e.name.span))
+            self.add(sym, e.name.span, sym.span == e.name.span)
+            for m in e.members:
+                msym = self.define(Symbol(MEMBER, m.text, e.name.text, m.span))
+                self.add(msym, m.span, msym.span == m.span)
+        for e, members in ix.enums.items():  # enums only the robot declares
+            self.define(Symbol(ENUM, e))
+            for m in members:
+                self.define(Symbol(MEMBER, m, e))
+        if manifest is not None:
+            for a in manifest.actions:
+                self.define(Symbol(ACTION, a))
+            for t in manifest.tasks:
+                self.define(Symbol(TASK, t))
+        for s in module.skills:
+            self.define(Symbol(SKILL, s.name.text, "", s.name.span))
+        for t in module.tasks:
+            self.define(Symbol(TASK, t.name.text, "", t.name.span))
+
+    def module(self, module: A.Module, manifest: Manifest | None) -> None:
+        for r in module.robots:
+            self.add(Symbol(ROBOT, r.name.text), r.name.span)
+        for t in module.tasks:
+            self.add(self.lookup(TASK, t.name.text), t.name.span, True)
+            self.callee(t.root.callee)
+            for a in t.root.args:
+                self.expr(a, [])
+        for s in module.skills:
+            self.skill(s)
+
+    def skill(self, s: A.SkillDecl) -> None:
+        name = s.name.text
+        sym = self.lookup(SKILL, name)
+        self.add(sym, s.name.span, sym.span == s.name.span)
+        params: dict[str, Symbol] = {}
+        for kind, fields in ((PARAM, s.params), (RETURN, s.returns)):
+            for p in fields:
+                psym = Symbol(kind, p.name.text, name, p.name.span)
+                self.add(psym, p.name.span, True)
+                self.type_name(p.type)
+                if kind is PARAM:
+                    params.setdefault(p.name.text, psym)
+        for c in s.calls:
+            self.callee(c)
+        for tol in s.tolerances:
+            if tol.target.text != "return":
+                self.callee(tol.target)
+        if isinstance(s.body, A.Block):
+            self.block(name, s.body, [params])
+
+
+def build_index(module: A.Module | None, manifest: Manifest | None,
+                places: dict[tuple, ManifestPlace] | None = None) -> Index:
+    """Resolve every name of ``module``; ``places``: where the manifest defines its names."""
+    ix = Index(manifest_places=places or {})
+    if module is None:
+        return ix.finish()
+    b = _Builder(ix)
+    b.globals(module, manifest)
+    b.module(module, manifest)
+    return ix.finish()
+
+
+def manifest_places(path: Path) -> dict[tuple, ManifestPlace]:
+    """Where a robot manifest names each action, enum, enum member and task."""
+    try:
+        root = yaml.compose(path.read_text(encoding="utf-8"), Loader=SAFE_LOADER)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return {}
+    out: dict[tuple, ManifestPlace] = {}
+    if not isinstance(root, yaml.MappingNode):
+        return out
+
+    def place(node) -> ManifestPlace:
+        return ManifestPlace(path, node.start_mark.line + 1, node.start_mark.column + 1)
+
+    for key, value in root.value:
+        section = {"actions": ACTION, "enums": ENUM, "tasks": TASK}.get(key.value)
+        if section is None or not isinstance(value, yaml.MappingNode):
+            continue
+        for k, v in value.value:
+            out[(section, "", str(k.value))] = place(k)
+            if section == ENUM and isinstance(v, yaml.SequenceNode):
+                for m in v.value:
+                    if isinstance(m, yaml.ScalarNode):
+                        out[(MEMBER, str(k.value), str(m.value))] = place(m)
+    return out
