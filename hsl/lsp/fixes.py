@@ -32,7 +32,8 @@ def fixes_for(an: Analysis, d: Diagnostic) -> list[Fix]:
     m = _DID_YOU_MEAN.search(hint)
     if m and d.span.line:
         names = _QUOTED.findall(m.group(1))
-        return [Fix(f"Change to '{n}'", d, ((d.span, n),), len(names) == 1) for n in names]
+        # The closest first, as difflib ranks them: that one is the preferred fix.
+        return [Fix(f"Change to '{n}'", d, ((d.span, n),), i == 0) for i, n in enumerate(names)]
     m = _QUALIFY.search(hint)
     if m and d.span.line:
         return [Fix(f"Change to '{q}'", d, ((d.span, q),)) for q in m.group(1).split(" or ")]
