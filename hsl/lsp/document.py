@@ -3,7 +3,8 @@
 The editor sends the whole text after every keystroke.  A sketch is a sequence of top-level
 declarations, so the text is cut before each line that starts a declaration and each piece is
 parsed on its own, padded with the newlines before it so that every span stays where it is in
-the file.  A piece whose text and first line did not change is not parsed again.  Cutting can
+the file.  A piece whose text did not change is not parsed again; when lines were added or
+removed above it, its spans are moved instead (several times faster than parsing).  Cutting can
 only be wrong where a piece fails to parse (a parameter called ``task`` at the start of a
 line, say); then the whole text is parsed as ``hsl check`` would, so the diagnostics are
 always exactly the checker's.
@@ -11,8 +12,9 @@ always exactly the checker's.
 
 from __future__ import annotations
 
+import functools
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, is_dataclass
 from functools import cached_property
 from pathlib import Path
 
@@ -55,7 +57,7 @@ class Analyzer:
     def __init__(self, path: str, robot_dir: str | Path | None = None):
         self.path = path
         self.robot_dir = robot_dir
-        self._pieces: dict[tuple[int, str], tuple] = {}
+        self._pieces: dict[str, tuple[int, tuple]] = {}  # text -> (first line, items)
         self._robots: dict[str, tuple[tuple, Manifest | None, dict]] = {}
         self._last_module: A.Module | None = None
 
@@ -85,23 +87,24 @@ class Analyzer:
         starts = [m.start() for m in _DECLARATION.finditer(text)]
         if not starts or starts[0] != 0:
             starts.insert(0, 0)
-        pieces: dict[tuple[int, str], tuple] = {}
+        pieces: dict[str, tuple[int, tuple]] = {}
         items: list = []
         line = 1
         for i, start in enumerate(starts):
             end = starts[i + 1] if i + 1 < len(starts) else len(text)
             piece = text[start:end]
-            key = (line, piece)
-            got = self._pieces.get(key)
+            got = pieces.get(piece) or self._pieces.get(piece)
             if got is None:
                 try:
-                    got = parse("\n" * (line - 1) + piece, self.path).items
+                    got = (line, parse("\n" * (line - 1) + piece, self.path).items)
                 except HslSyntaxError:
                     # Cut in the wrong place, or a real error: let the whole text say which.
                     self._pieces = {}
                     return parse(text, self.path)
-            pieces[key] = got
-            items.extend(got)
+            if got[0] != line:  # the same text, moved up or down by lines added or removed
+                got = (line, _shifted(got[1], line - got[0]))
+            pieces[piece] = got
+            items.extend(got[1])
             line += piece.count("\n")
         self._pieces = pieces  # only the current pieces: memory stays bounded
         return A.Module(self.path, tuple(items))
@@ -128,3 +131,21 @@ class Analyzer:
                 manifest = None
             cached = self._robots[name] = (stamp, manifest, manifest_places(folder / MANIFEST))
         return cached[1], cached[2]
+
+
+@functools.cache
+def _field_names(t: type) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(t)) if is_dataclass(t) else ()
+
+
+def _shifted(node, lines: int):
+    """An AST (node, tuple of nodes, or leaf value) with every span moved down by ``lines``."""
+    t = type(node)
+    if t is Span:
+        return Span(node.line + lines, node.col, node.end_line + lines, node.end_col)
+    if t is tuple:
+        return tuple([_shifted(x, lines) for x in node])
+    names = _field_names(t)
+    if not names:
+        return node
+    return t(*[_shifted(getattr(node, n), lines) for n in names])

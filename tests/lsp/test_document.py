@@ -39,6 +39,8 @@ EDITS = [
     ("let n = 0", "let n = "),  # a syntax error
     ("skill MoveDish(task: real, n: real)", "skill MoveDish(\ntask: real, n: real)"),  # a bad cut
     ("\nskill PickDish", "\nskil PickDish"),
+    ("# Clear Table", "\n\n# Clear Table"),  # every declaration moves down
+    ("robot hsr\n", ""),  # ... and up
 ]
 
 
@@ -53,6 +55,8 @@ def test_successive_edits_give_the_checkers_diagnostics():
         for text in (edited, original):
             an = analyzer.update(text)
             assert an.diagnostics == _checker(text, path), (old, new)
+            if an.diagnostics == [] or an.diagnostics[0].code != "syntax":
+                assert an.module == parse(text, path)  # also where pieces moved
     assert analyzer.update(original).program is not None
 
 
