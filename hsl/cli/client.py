@@ -21,7 +21,7 @@ def _common(p) -> None:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("push", help="upload demonstrations to a learning server",
+    p = sub.add_parser("push",
                        description="Upload every demonstration in DIR (or the given files) to "
                        "the server's task; a file already there is not stored twice, so a "
                        "push can simply be repeated after a failure.")
