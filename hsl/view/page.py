@@ -1,0 +1,63 @@
+"""The page: one self-contained HTML file, its script and style inline, its data embedded.
+
+A Content-Security-Policy inside the page allows only its own inline script and style (by
+hash) and pictures embedded as data: URIs, so the page cannot reach any network, whatever
+the data it shows contains.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import json
+from importlib import resources
+from typing import Any
+
+from .. import __version__
+from ..units import DISPLAY
+
+FORMAT_VERSION = 1
+
+
+def _asset(name: str) -> str:
+    return resources.files("hsl.view").joinpath("static", name).read_text(encoding="utf-8")
+
+
+def _sha256(text: str) -> str:
+    return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode("utf-8")).digest()).decode() + "'"
+
+
+def embed_json(data: Any) -> str:
+    """JSON safe inside a <script> element: no '<', '>' or '&' that could end it."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+    return text.replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e")
+
+
+def render(data: dict[str, Any], title: str) -> str:
+    """The HTML text of the page showing ``data`` (a Bundle's JSON plus notes)."""
+    script, style = _asset("viewer.js"), _asset("viewer.css")
+    payload = {"hsl_view": FORMAT_VERSION, "hsl_version": __version__, "title": title,
+               "units": {k: list(v) for k, v in DISPLAY.items()}, **data}
+    csp = (f"default-src 'none'; script-src {_sha256(script)}; style-src {_sha256(style)}; "
+           "img-src data:; base-uri 'none'; form-action 'none'")
+    return f"""<!doctype html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="{html.escape(csp)}">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta name="generator" content="hsl {html.escape(__version__)}">
+<title>hsl view: {html.escape(title)}</title>
+<link rel="icon" href="data:,">
+<style>{style}</style>
+</head>
+<body>
+<header><h1>hsl view</h1><span class="title" id="page-title"></span><nav class="tabs" id="tabs"></nav></header>
+<main id="main"><noscript>This page needs JavaScript to draw its views.</noscript></main>
+<div class="tip" id="tip" hidden></div>
+<script id="hsl-data" type="application/json">{embed_json(payload)}</script>
+<script>{script}</script>
+</body>
+</html>
+"""
