@@ -29,6 +29,9 @@ def add_parser(sub) -> None:
     p.add_argument("--episodes", type=int, default=1, metavar="N")
     p.add_argument("--trace", metavar="DIR", help="record every episode as a demonstration "
                    "into the folder DIR")
+    p.add_argument("--frames", action="store_true", help="with --trace: also record a small "
+                   "picture after reset and after every action, next to each trace, for "
+                   "'hsl view'")
     p.add_argument("--teacher", metavar="KIND", help="fill holes with a teacher: oracle or "
                    "keyboard (whatever the robot offers)")
     p.add_argument("--teacher-option", action="append", default=[], metavar="KEY=VALUE",
@@ -88,6 +91,12 @@ def run(args) -> int:
     options = _options(args.teacher_option)
     robot = load_adapter(manifest)(manifest)
     compiled = compile_program(program)
+    if args.frames and not args.trace:
+        raise UsageError("--frames records pictures next to the traces: it needs --trace DIR")
+    grabber = None
+    if args.frames:
+        from ..demos.frames import FrameGrabber
+        robot = grabber = FrameGrabber(robot)
     recorder = None
     if args.render:
         from ..render import Recorder
@@ -110,6 +119,11 @@ def run(args) -> int:
             if args.trace:
                 saved = save_episode(args.trace, program, ep, args.teacher,
                                      {"command": "hsl run"})
+                if grabber is not None:
+                    from ..demos import frames
+                    frames.save(saved, grabber.frames,
+                                frames.frame_steps(ep.steps, manifest.actions,
+                                                   len(grabber.frames)))
             successes += ep.success
             failures += not ep.success
             if args.json:
