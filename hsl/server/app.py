@@ -24,6 +24,7 @@ from .auth import Principal
 from .middleware import Authenticate, LimitBody
 from .store import Limits, Refused
 from .trainer import Trainer
+from .view import router as view_router
 
 log = logging.getLogger("hsl.server")
 
@@ -80,6 +81,7 @@ def create_app(db_path: str | FsPath, limits: Limits | None = None, train: bool 
     app.state.write_lock = write_lock
     _handlers(app)
     _routes(app)
+    app.include_router(view_router)
     app.add_middleware(LimitBody, limit=limits.max_body)
     app.add_middleware(Authenticate, db_path=db_path)  # outermost: refuse strangers first
     return app
