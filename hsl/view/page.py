@@ -45,7 +45,7 @@ def render(data: dict[str, Any], title: str) -> str:
 <html lang="en">
 <head>
 <meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="{html.escape(csp)}">
+<meta http-equiv="Content-Security-Policy" content="{html.escape(csp, quote=False)}">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <meta name="generator" content="hsl {html.escape(__version__)}">
 <title>hsl view: {html.escape(title)}</title>

@@ -302,29 +302,33 @@
       const match = this.match;
       for (let d = 0; d < run.rows.length; d++) {
         const row = run.rows[d], ends = run.rowEnds[d], y = axisH + d * rowH;
-        let lastPx = -1;
-        for (let k = bsearch(ends, x0); k < row.length; k++) {
+        let k = bsearch(ends, x0);
+        while (k < row.length) {
           const s = row[k], a = sp.start[s];
           if (a >= x1) break;
           const px0 = (a - x0) * scale, px1 = (sp.end[s] - x0) * scale;
-          if (px1 - px0 < 1) { // too thin to see alone: one pixel column per run of them
-            if (Math.floor(px1) <= lastPx) continue;
-            lastPx = Math.floor(px1);
-          }
           const nm = run.names[sp.name[s]], h = hue(nm);
           const dim = match && !match.has(sp.name[s]);
           g.fillStyle = sp.kind[s]
             ? `hsl(${h}, 30%, ${dim ? 93 : 78}%)`
             : `hsl(${h}, ${dim ? 15 : 62}%, ${dim ? 92 : 72}%)`;
-          const left = Math.max(px0, -2), width = Math.max(1, Math.min(px1, W + 2) - left);
+          if (px1 - px0 < 1) {
+            // Thinner than a pixel: draw this pixel column once, then jump past it (a
+            // zoomed-out 20,000-step run costs one rectangle per column, not per span).
+            const col = Math.floor(px0);
+            g.fillRect(col, y + 1, 1, rowH - 2);
+            k = Math.max(k + 1, bsearch(ends, x0 + (col + 1) / scale));
+            continue;
+          }
+          const left = Math.max(px0, -2), width = Math.min(px1, W + 2) - left;
           g.fillRect(left, y + 1, width - (width > 3 ? 1 : 0), rowH - 2);
           if (width > 36) {
             g.fillStyle = dim ? "#9ca3af" : "#111827";
-            const label = sp.kind[s] ? nm : nm;
             g.save(); g.beginPath(); g.rect(left, y, width - 2, rowH); g.clip();
-            g.fillText(label, left + 4, y + rowH / 2 + 1);
+            g.fillText(nm, left + 4, y + rowH / 2 + 1);
             g.restore();
           }
+          k++;
         }
       }
       const line = (i, colour, w) => {
@@ -370,16 +374,25 @@
       const top = this.box.scrollTop, h = this.box.clientHeight || 400;
       const first = Math.max(0, Math.floor(top / ROW) - 8);
       const last = Math.min(this.n, Math.ceil((top + h) / ROW) + 8);
-      for (const [i, r] of this.pool) if (i < first || i >= last) { r.remove(); this.pool.delete(i); }
+      // Rows that left the window are reused for those that entered it: scrolling
+      // rewrites a few text nodes instead of building elements.
+      const free = [];
+      for (const [i, r] of this.pool) if (i < first || i >= last) { free.push(r); this.pool.delete(i); }
       for (let i = first; i < last; i++) {
         if (this.pool.has(i)) continue;
-        const r = el("div", { class: "vrow", "data-step": String(i) },
-          this.cells(i).map((t, k) => el("span", { class: this.cols[k][1] || "", text: t, title: t })));
+        let r = free.pop();
+        if (!r) {
+          r = el("div", { class: "vrow" }, this.cols.map(([, c]) => el("span", { class: c || "" })));
+          this.body.append(r);
+        }
+        r.dataset.step = String(i);
+        this.cells(i).forEach((t, k) => { const c = r.children[k]; c.textContent = t; c.title = t; });
         r.style.top = (i * ROW) + "px";
+        r.hidden = false;
         this.decorate(r, i);
-        this.body.append(r);
         this.pool.set(i, r);
       }
+      for (const r of free) { r.hidden = true; r.className = "vrow"; delete r.dataset.step; }
     }
     decorate(r, i) {
       r.classList.toggle("sel", i === this.selected);
@@ -516,6 +529,8 @@
       applySearch();
       if (run.n) select(0);
     }
+    // For benchmarks and tests: the timeline's live parts.
+    window.hslTimeline = { get flame() { return flame; }, get table() { return table; }, select };
     pick.addEventListener("change", () => show_(Number(pick.value)));
     search.addEventListener("input", applySearch);
     search.addEventListener("keydown", (e) => { if (e.key === "Enter") { e.preventDefault(); nextMatch(1); } });
