@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "remove": ("client", "delete demonstrations from a server's task"),
     "token": ("serve", "create, list or revoke the server's API tokens"),
     "lsp": ("lsp", "run the language server for editors (LSP on stdin/stdout)"),
+    "view": ("view", "demonstrations and learning results as one offline HTML page"),
 }
 
 
