@@ -15,6 +15,7 @@ from ..units import SUFFIXES, si_unit
 from .body import BodyContext, check_body, show_type
 from .learnable import check_learnable
 from .program import Program, SkillInfo, Task
+from .rl import check_rl
 
 FAMILIES = {"linear": None, "quadratic": None, "table": None, "poly": (1, 6)}
 
@@ -283,6 +284,8 @@ def analyze(text: str, path: str = "<string>",
             check_body(BodyContext(sink, enums, callables, sig), s, s.body)
             if sum(d.severity == "error" for d in sink.items) == errors_before:
                 check_learnable(sink, s)  # only meaningful for a body that is otherwise right
+
+    check_rl(sink, skill_decls, {n: i.sig for n, i in skills.items()}, manifest)
 
     tasks: dict[str, Task] = {}
     task_decls: dict[str, A.TaskDecl] = {}  # every task seen, also those with errors

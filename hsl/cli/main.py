@@ -15,7 +15,7 @@ COMMANDS = {
     "check": "check", "fmt": "fmt", "graph": "graph", "run": "run", "trace": "trace",
     "scene": "scene", "learn": "learn", "curve": "curve", "import": "importer",
     "experiment": "experiment", "serve": "serve", "push": "client", "status": "client",
-    "token": "serve",
+    "token": "serve", "train": "train",
 }
 
 

@@ -95,6 +95,8 @@ class Policy:
     def body(self, skill: str) -> LearnedBody | None:
         """The learned body of ``skill`` (validated or not), None when none was learned."""
         e = self.entries.get(skill)
+        if e is not None and hasattr(e.model, "as_body"):  # a model that drives its own steps
+            return e.model.as_body()
         return LearnedBody(e.layout, e.model) if e else None
 
     # -------------------------------------------------------------------- files
@@ -190,6 +192,8 @@ def digest(doc: Mapping) -> str:
 # ----------------------------------------------------------------- model states
 
 def model_state(model) -> dict:
+    if hasattr(model, "to_state"):  # RL holes (hsl.rl.policyio) serialise themselves
+        return model.to_state()
     if isinstance(model, ChoiceModel):
         return {"kind": "choice", "spec": S.to_json(model.spec), "chosen": model.chosen_,
                 "model": model_state(model.model_)}
@@ -210,6 +214,9 @@ def model_from_state(d: Any, layout: Layout, learner: str):
     """Rebuild and check a skill model; ValueError on anything inconsistent."""
     if not isinstance(d, dict):
         raise ValueError("a model must be an object")
+    if d.get("kind") == "hac":  # a hole learned by reinforcement: its arrays, numpy only
+        from ..rl.policyio import hac_from_state
+        return hac_from_state(d, layout.sig)
     spec = S.from_json(d.get("spec"), "model")
     if d.get("kind") == "choice":
         if not isinstance(spec, S.ChoiceSpec):

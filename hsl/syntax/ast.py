@@ -195,6 +195,32 @@ class Tolerance:
 
 
 @dataclass(frozen=True, slots=True)
+class RangeSpec:
+    """``range Callee (lo, ...) (hi, ...)`` inside a ``reinforce`` clause."""
+
+    target: Name
+    low: tuple[Expr, ...]
+    high: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Reinforce:
+    """``reinforce goal (...) achieved (...) within T budget N observe S [range C (...) (...)]``:
+    the hole is goal-conditioned and learned by reinforcement (meaning: hsl/check/rl.py).
+    ``parts`` lists the part keywords in the order written (repeats are errors)."""
+
+    goal: tuple[Name, ...]
+    achieved: tuple[Name, ...]
+    within: Expr | None
+    budget: Expr | None
+    observe: Name | None
+    ranges: tuple[RangeSpec, ...]
+    parts: tuple[str, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class Hole:
     span: Span
 
@@ -231,6 +257,7 @@ class SkillDecl:
     span: Span
     calls_clauses: int = 0  # how many `calls` clauses there were (more than one is an error)
     model_clauses: int = 0
+    reinforce: tuple[Reinforce, ...] = ()  # more than one is an error
 
     @property
     def is_hole(self) -> bool:

@@ -222,6 +222,8 @@ class _Printer:
             self.emit(1, _fill(f"tolerance {t.target.text} (", [_wrap(v, 0) for v in t.values],
                                ")", 1),
                       t.span.line, max([_end(v) for v in t.values] + [t.span.line]), "tight")
+        for r in s.reinforce:
+            self.emit(1, _reinforce(r), r.span.line, _reinforce_end(r), "tight")
         if isinstance(s.body, A.Hole):
             self.emit(1, "?", s.body.span.line, blank="tight")
         else:
@@ -282,6 +284,40 @@ class _Printer:
 
 def _param(p: A.Param) -> str:
     return f"{p.name.text}: {p.type.text}" + (f" {p.unit.text}" if p.unit else "")
+
+
+def _reinforce_parts(r: A.Reinforce) -> list[str]:
+    """The parts of a ``reinforce`` clause in the order written (a repeated part prints the
+    value the parser kept, so the printed file parses to the same clause)."""
+    ranges = iter(r.ranges)
+    out = []
+    for part in r.parts:
+        if part in ("goal", "achieved"):
+            out.append(f"{part} (" + ", ".join(n.text for n in getattr(r, part)) + ")")
+        elif part in ("within", "budget"):
+            out.append(f"{part} {_wrap(getattr(r, part), 0)}")
+        elif part == "observe":
+            out.append(f"observe {r.observe.text}")
+        else:
+            g = next(ranges)
+            out.append(f"range {g.target.text} (" + ", ".join(_wrap(v, 0) for v in g.low)
+                       + ") (" + ", ".join(_wrap(v, 0) for v in g.high) + ")")
+    return out
+
+
+def _reinforce(r: A.Reinforce) -> str:
+    parts = _reinforce_parts(r)
+    one = "reinforce " + " ".join(parts)
+    if len(INDENT + one) <= WIDTH:
+        return one
+    return "reinforce " + ("\n" + INDENT).join(parts)
+
+
+def _reinforce_end(r: A.Reinforce) -> int:
+    ends = [r.span.line] + [n.span.end_line for n in (*r.goal, *r.achieved)]
+    ends += [_end(e) for e in (r.within, r.budget) if e is not None]
+    ends += [_end(v) for g in r.ranges for v in (*g.low, *g.high)]
+    return max(ends)
 
 
 def _fill(prefix: str, items: list[str], suffix: str, indent: int) -> str:

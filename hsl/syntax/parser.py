@@ -186,6 +186,37 @@ class _Builder(Transformer):
         target, values = ch
         return ("tolerance", A.Tolerance(target, tuple(values), target.span))
 
+    def reinforce_clause(self, ch):
+        kw_tok, *ch = ch
+        kw = {}
+        for part, value in ch:
+            kw.setdefault(part, value)
+        parts = tuple(part for part, _ in ch)
+        span = _span(kw_tok)
+        return ("reinforce", A.Reinforce(
+            kw.get("goal", ()), kw.get("achieved", ()), kw.get("within"), kw.get("budget"),
+            kw.get("observe"), tuple(v for p, v in ch if p == "range"), parts, span))
+
+    def rl_goal(self, ch):
+        return ("goal", tuple(_name(n) for n in ch))
+
+    def rl_achieved(self, ch):
+        return ("achieved", tuple(_name(n) for n in ch))
+
+    def rl_within(self, ch):
+        return ("within", ch[0])
+
+    def rl_budget(self, ch):
+        return ("budget", ch[0])
+
+    def rl_observe(self, ch):
+        return ("observe", _name(ch[0]))
+
+    def rl_range(self, ch):
+        target, low, high = ch
+        n = _name(target)
+        return ("range", A.RangeSpec(n, tuple(low), tuple(high), n.span))
+
     def tol_target(self, ch):
         return _name(ch[0])
 
@@ -212,10 +243,12 @@ class _Builder(Transformer):
     def skill_decl(self, ch):
         name, params, _arrow, returns, *rest = ch
         body = rest.pop()
-        calls, model, tols = (), None, []
+        calls, model, tols, rl = (), None, [], []
         n_calls = n_model = 0
         for kind, value in rest:
-            if kind == "calls":
+            if kind == "reinforce":
+                rl.append(value)
+            elif kind == "calls":
                 calls += value
                 n_calls += 1
             elif kind == "model":
@@ -225,7 +258,7 @@ class _Builder(Transformer):
                 tols.append(value)
         n = _name(name)
         return A.SkillDecl(n, tuple(params or ()), tuple(returns or ()), calls, model,
-                           tuple(tols), body, n.span, n_calls, n_model)
+                           tuple(tols), body, n.span, n_calls, n_model, tuple(rl))
 
     def start(self, ch):
         return tuple(ch)
@@ -293,6 +326,9 @@ def _check_depth(items: tuple) -> None:
     for item in items:
         if isinstance(item, A.SkillDecl):
             roots.extend(v for t in item.tolerances for v in t.values)
+            for r in item.reinforce:
+                roots.extend(e for e in (r.within, r.budget) if e is not None)
+                roots.extend(v for g in r.ranges for v in (*g.low, *g.high))
             if isinstance(item.body, A.Block):
                 roots.append(item.body)
         elif isinstance(item, A.TaskDecl):

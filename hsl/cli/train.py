@@ -1,0 +1,85 @@
+"""`hsl train PROGRAM TASK -o POLICY`: learn the sketch's RL holes by HAC (both levels at once)."""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import UsageError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "train", help="learn the goal-conditioned holes of a sketch by reinforcement (HAC)",
+        description="Train every hole of PROGRAM that has a 'reinforce' clause with "
+        "Hierarchical Actor-Critic on TASK: hindsight action and goal transitions, subgoal "
+        "testing, all levels at once. Every --test-every episodes the greedy policy runs "
+        "--test-episodes held-out episodes; the policy (-o) and a checkpoint (-o + "
+        ".train.npz) are then written, so Ctrl-C or an error keeps the last ones. Needs the "
+        "'rl' extra (pip install 'hsl[rl]'); running the policy (hsl run --policy) does not.")
+    p.add_argument("program", metavar="PROGRAM", help="the sketch (.hsl)")
+    p.add_argument("task", metavar="TASK", help="the task to train on")
+    p.add_argument("-o", "--output", required=True, metavar="POLICY", help="policy file to write")
+    p.add_argument("--episodes", type=int, default=1000, metavar="N",
+                   help="training episodes in all (default 1000)")
+    p.add_argument("--test-every", type=int, default=100, metavar="N",
+                   help="test (and save) every N training episodes (default 100, the paper's)")
+    p.add_argument("--test-episodes", type=int, default=100, metavar="N",
+                   help="held-out test episodes per test (default 100, the paper's)")
+    p.add_argument("--until", type=float, metavar="RATE",
+                   help="stop once the test success rate reaches RATE (e.g. 0.9)")
+    p.add_argument("--init", action="append", default=[], metavar="POLICY",
+                   help="start skills from this policy, matched by name and signature "
+                   "(repeatable): RL holes continue training (transfer), other holes are "
+                   "filled by their learned models")
+    p.add_argument("--freeze", action="append", default=[], metavar="SKILL",
+                   help="keep this RL skill (from --init) fixed")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the checkpoint next to -o")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--batch", type=int, default=1024, help="minibatch (default 1024, HAC's)")
+    p.add_argument("--updates", type=int, default=40,
+                   help="gradient updates per level after each episode (default 40, HAC's)")
+    p.add_argument("--lr", type=float, default=1e-3, help="Adam's learning rate (default 1e-3)")
+    p.add_argument("--robot", metavar="DIR", help="robot folder (default: the bundled one)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..check import check_file
+    from ..robot import open_robot
+    for name, v in (("--episodes", args.episodes), ("--test-every", args.test_every),
+                    ("--test-episodes", args.test_episodes), ("--batch", args.batch),
+                    ("--updates", args.updates)):
+        if v < 1:
+            raise UsageError(f"{name} must be at least 1")
+    if not args.lr > 0:
+        raise UsageError("--lr must be positive")
+    program = check_file(args.program, args.robot)
+    try:
+        from ..rl.agent import HacConfig
+        from ..rl.trainer import Trainer
+        import jax  # noqa: F401
+        import optax  # noqa: F401
+    except ModuleNotFoundError as e:
+        raise UsageError(f"hsl train needs the 'rl' extra ({e.name} is missing): "
+                         "pip install 'hsl[rl]'") from None
+    if program.manifest is None:
+        raise UsageError(f"{args.program} declares no robot to train on")
+    robot = open_robot(program.manifest.name, args.robot)
+    say = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    cfg = HacConfig(batch=args.batch, updates=args.updates, lr=args.lr)
+    try:
+        tr = Trainer(program, args.task, robot, cfg, seed=args.seed, init=tuple(args.init),
+                     freeze=tuple(args.freeze), out=args.output, progress=say)
+        if args.resume:
+            tr.resume()
+        res = tr.train(args.episodes, args.test_every, args.test_episodes, args.until)
+    finally:
+        robot.close()
+    last = res.history[-1] if res.history else None
+    if res.stopped == "interrupted":
+        return 130
+    print(f"{args.output}: {res.episodes} episodes" +
+          (f", test success {100 * last['success']:.0f}%" if last else ""))
+    return 0

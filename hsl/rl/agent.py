@@ -1,0 +1,218 @@
+"""The HAC agent: one level per RL hole, each with its networks, optimiser and replay buffer.
+
+Levels act through skill bodies (the interpreter drives them like any other body); a
+``Rollout`` carries what one episode's levels share: whether it is a test episode, which
+subgoals are being tested, and the activations still open when the episode ends.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .body import HacActivation, to_action, to_norm
+from .buffer import ReplayBuffer
+from .hindsight import (Pending, action_replay, goal_replay, hindsight_action, penalty,
+                        reached, replay_indices)
+from .nets import init_level
+from .policyio import HacModel
+from .spec import HacSpec
+
+
+@dataclass(frozen=True)
+class HacConfig:
+    """The HAC authors' settings unless noted."""
+
+    batch: int = 1024
+    updates: int = 40  # gradient updates per level after each training episode
+    noise: float = 0.1  # exploration noise, a fraction of the half-range of each argument
+    random_action: float = 0.2  # probability of a uniformly random action while exploring
+    test_subgoal: float = 0.2  # probability that a proposed subgoal is tested
+    episodes_stored: int = 2000  # the buffer holds about this many episodes of transitions
+    gamma: float = 0.98
+    tau: float = 0.05
+    lr: float = 1e-3
+
+
+class TrainingError(Exception):
+    """Training cannot go on (the losses or weights stopped being finite)."""
+
+
+@dataclass
+class Level:
+    spec: HacSpec
+    state: dict  # the training pytree (hsl.rl.update.init_state)
+    actor_np: dict  # numpy copy of the online actor, for acting
+    buffer: ReplayBuffer
+    rng: np.random.Generator
+    frozen: bool = False
+    invocations: int = 0
+    reached: int = 0
+    updates: int = 0
+    losses: dict = field(default_factory=dict)
+
+
+@dataclass
+class Rollout:
+    """What the levels of one episode share."""
+
+    test: bool
+    live: list = field(default_factory=list)
+    tested: dict = field(default_factory=dict)  # skill -> whether its next call is a test
+    stats: dict = field(default_factory=dict)  # skill -> [invocations, goal reached]
+
+    def flush(self) -> None:
+        for act in self.live:
+            act.finish()
+        self.live.clear()
+
+
+class TrainActivation(HacActivation):
+    """An RL hole that explores, records HAC's transitions, and tests subgoals."""
+
+    def __init__(self, agent: "HacAgent", level: Level, ctx: Rollout, args: tuple):
+        super().__init__(level.spec, level.actor_np, args)
+        self.agent, self.level, self.ctx = agent, level, ctx
+        self.tested = ctx.tested.pop(level.spec.skill, False)
+        self.child_tested = False
+        self.pending: list[Pending] = []
+        self.done = False
+        ctx.live.append(self)
+
+    def _greedy(self) -> bool:
+        return self.ctx.test or self.tested or self.level.frozen
+
+    def choose(self, state, goal) -> np.ndarray:
+        lv, cfg = self.level, self.agent.config
+        if self._greedy():
+            a = super().choose(state, goal)
+        elif lv.rng.random() < cfg.random_action:
+            a = lv.rng.uniform(-1.0, 1.0, lv.spec.action_dim).astype(np.float32)
+        else:
+            a = super().choose(state, goal) + lv.rng.normal(0, cfg.noise, lv.spec.action_dim)
+            a = np.clip(a, -1.0, 1.0).astype(np.float32)
+        child = self.spec.child
+        if child is not None:
+            self.child_tested = self.tested or (not self.ctx.test and
+                                                lv.rng.random() < cfg.test_subgoal)
+            self.ctx.tested[child] = self.child_tested
+        return np.asarray(a, np.float32)
+
+    def after(self, state, achieved) -> None:
+        if self.ctx.test or self.level.frozen:
+            return
+        spec, buf = self.spec, self.level.buffer
+        ha, missed = self.action, False
+        if spec.child is not None:
+            child = self.agent.levels[spec.child].spec
+            obs = state[len(spec.state_args):]
+            got = obs[list(child.achieved)]
+            subgoal = np.asarray(to_action(spec, self.action), np.float32)
+            missed = not reached(got, subgoal, child.threshold)
+            ha = to_norm(spec, hindsight_action(subgoal, got, child.threshold))
+        buf.add(action_replay(self.state, ha, state, self.goal, achieved, spec.threshold))
+        self.pending.append(Pending(self.state, ha, state, achieved))
+        if self.child_tested and missed:
+            buf.add(penalty(self.state, self.action, state, self.goal, spec.budget))
+
+    def finish(self) -> None:
+        if self.done:
+            return
+        self.done = True
+        lv = self.level
+        st = self.ctx.stats.setdefault(self.spec.skill, [0, 0])
+        st[0] += 1
+        st[1] += int(self.reached)
+        if not self.ctx.test:
+            lv.invocations += 1
+            lv.reached += int(self.reached)
+        if self.ctx.test or lv.frozen:
+            return
+        idx = replay_indices(lv.rng, len(self.pending))
+        lv.buffer.extend(goal_replay(self.pending, idx, self.spec.threshold))
+
+
+@dataclass(frozen=True)
+class _TrainBody:
+    agent: "HacAgent"
+    level: Level
+    ctx: Rollout
+
+    def start(self, args: tuple) -> TrainActivation:
+        return TrainActivation(self.agent, self.level, self.ctx, args)
+
+
+class HacAgent:
+    """Every RL hole of a sketch trained together, as HAC trains its levels."""
+
+    def __init__(self, specs: dict[str, HacSpec], config: HacConfig, seed: int,
+                 init: dict[str, HacModel] | None = None, frozen=()):
+        from . import update as U  # JAX: only when training
+        self.U = U
+        self.config = config
+        self.levels: dict[str, Level] = {}
+        depth = _depths(specs)
+        for k, (name, spec) in enumerate(sorted(specs.items())):
+            params = init_level(seed * 1000 + k, spec.state_dim, spec.goal_dim, spec.action_dim)
+            if init and name in init:
+                params = {"actor": init[name].actor, "critic": init[name].critic}
+            hyper = self.hyper(spec)
+            # Transitions per invocation: about 4.5 per action (action + goal replay + tests),
+            # an invocation per call of the level above.
+            per_ep = int(4.5 * spec.budget) * _calls_per_episode(specs, name, depth)
+            cap = max(10_000, min(per_ep * config.episodes_stored, 2_000_000))
+            self.levels[name] = Level(
+                spec, U.init_state(params, hyper), U.to_numpy(params["actor"]),
+                ReplayBuffer(cap, spec.state_dim, spec.action_dim, spec.goal_dim),
+                np.random.default_rng([seed, k]), frozen=name in frozen)
+
+    def hyper(self, spec: HacSpec):
+        c = self.config
+        return self.U.Hyper(spec.budget, c.gamma, c.tau, c.lr, c.lr)
+
+    def bodies(self, ctx: Rollout) -> dict:
+        return {n: _TrainBody(self, lv, ctx) for n, lv in self.levels.items()}
+
+    def learn(self) -> None:
+        """The updates after one training episode, then the target networks' soft update."""
+        U, c = self.U, self.config
+        for name, lv in self.levels.items():
+            if lv.frozen or lv.buffer.size < min(c.batch, 256):
+                continue
+            batch = lv.buffer.sample(lv.rng, c.batch * c.updates)
+            batch = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in batch.items()}
+            st, metrics = U.update_many(lv.state, batch, self.hyper(lv.spec))
+            st = U.soft_update(st, c.tau)
+            losses = {k: float(v) for k, v in metrics.items()}
+            if not all(np.isfinite(v) for v in losses.values()):
+                raise TrainingError(f"skill {name}: the losses are no longer finite "
+                                    f"({', '.join(f'{k} {v}' for k, v in losses.items())})")
+            lv.state, lv.losses = st, losses
+            lv.actor_np = U.to_numpy(st["actor"])
+            lv.updates += c.updates
+
+    def model(self, name: str, trained: dict) -> HacModel:
+        lv = self.levels[name]
+        return HacModel(lv.spec, lv.actor_np, self.U.to_numpy(lv.state["critic"]), trained)
+
+
+def _depths(specs: dict[str, HacSpec]) -> dict[str, int]:
+    """0 for the lowest level, one more per level above (by the action callee chain)."""
+    out = {}
+    for name in specs:
+        d, cur, seen = 0, specs[name], set()
+        while cur.child in specs and cur.child not in seen:
+            seen.add(cur.child)
+            cur, d = specs[cur.child], d + 1
+        out[name] = d
+    return out
+
+
+def _calls_per_episode(specs, name, depth) -> int:
+    """Invocations of a level per episode, at most: the budgets of the levels above."""
+    n = 1
+    for other, s in specs.items():
+        if s.child == name:
+            n *= s.budget * _calls_per_episode(specs, other, depth)
+    return n

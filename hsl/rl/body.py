@@ -1,0 +1,90 @@
+"""RL holes as skill bodies (hsl.robot.Body): HAC's loop around an actor, numpy only.
+
+Every step of the hole is one Fig. 2 step: call the observe callee, then (unless the goal is
+reached or the budget used up) the action callee with the actor's arguments, and so on.  The
+actor sees the state (the arguments that are not the goal, then the observe callee's returns,
+i.e. the previous callee's returns) and the goal; the step counter is not an input, since
+HAC's policies are stationary.  Training subclasses the activation to add exploration and
+record transitions (hsl.rl.agent).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .hindsight import reached
+from .nets import actor
+from .spec import HacSpec
+
+
+def to_action(spec: HacSpec, a_norm) -> tuple:
+    """[-1, 1] -> the callee's range."""
+    lo, hi = np.asarray(spec.low), np.asarray(spec.high)
+    a = lo + (np.clip(np.asarray(a_norm, np.float64), -1.0, 1.0) + 1.0) * 0.5 * (hi - lo)
+    return tuple(float(x) for x in np.clip(a, lo, hi))
+
+
+def to_norm(spec: HacSpec, a) -> np.ndarray:
+    lo, hi = np.asarray(spec.low), np.asarray(spec.high)
+    return np.clip(2.0 * (np.asarray(a, np.float64) - lo) / (hi - lo) - 1.0, -1, 1) \
+        .astype(np.float32)
+
+
+class HacActivation:
+    """One invocation of an RL hole, acting greedily with its actor."""
+
+    def __init__(self, spec: HacSpec, params: dict, args: tuple):
+        self.spec, self.params, self.args = spec, params, tuple(args)
+        self.goal = None
+        if all(k == "arg" for k, _ in spec.goal):
+            self.goal = np.asarray([args[i] for _, i in spec.goal], np.float32)
+        self.n_actions = 0
+        self.state = self.achieved = self.action = None
+        self.reached = False
+
+    def step(self, cnt: int, prev: str | None, ret: tuple):
+        spec = self.spec
+        if cnt == 0 or prev != spec.observe:
+            return (spec.observe, ())
+        obs = np.asarray(ret, np.float32)
+        state = np.concatenate([np.asarray([self.args[i] for i in spec.state_args],
+                                           np.float32), obs])
+        if self.goal is None:
+            self.goal = np.asarray([obs[i] if k == "obs" else self.args[i]
+                                    for k, i in spec.goal], np.float32)
+        achieved = obs[list(spec.achieved)]
+        self.reached = reached(achieved, self.goal, spec.threshold)
+        if self.action is not None:
+            self.after(state, achieved)
+        self.state, self.achieved = state, achieved
+        if self.reached or self.n_actions >= spec.budget:
+            self.finish()
+            return (None, self._returns(obs, achieved))
+        self.action = self.choose(state, self.goal)
+        self.n_actions += 1
+        return (spec.action, to_action(spec, self.action))
+
+    def choose(self, state, goal) -> np.ndarray:
+        return actor(np, self.params, state[None], goal[None])[0]
+
+    def after(self, state, achieved) -> None:
+        """Called with the state an action led to (training records transitions here)."""
+
+    def finish(self) -> None:
+        """Called when the invocation returns."""
+
+    def _returns(self, obs, achieved) -> tuple:
+        kind = self.spec.returns
+        vals = () if kind == "none" else (achieved if kind == "achieved" else obs)
+        return tuple(float(x) for x in vals)
+
+
+@dataclass(frozen=True)
+class HacBody:
+    spec: HacSpec
+    params: dict
+
+    def start(self, args: tuple) -> HacActivation:
+        return HacActivation(self.spec, self.params, args)

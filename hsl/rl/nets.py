@@ -1,0 +1,63 @@
+"""HAC's actor and critic: parameters as plain arrays, one definition for numpy and JAX.
+
+The forward functions take the array module (``numpy`` or ``jax.numpy``) as their first
+argument, so that a trained policy runs with numpy alone and computes what training computed.
+Sizes follow the HAC authors: three hidden layers of 64 ReLU units; the actor ends in tanh
+(actions in [-1, 1], scaled to the callee's range outside); the critic ends in a sigmoid
+scaled to [-H, 0] (H = the level's budget), offset so that it starts near -0.067, an
+optimistic initial value.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+HIDDEN = (64, 64, 64)
+Q_INIT = -0.067
+
+
+def init_mlp(rng: np.random.Generator, sizes) -> dict[str, np.ndarray]:
+    """Fan-in uniform initialisation; the last layer small (±3e-3), as in DDPG."""
+    p = {}
+    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+        last = i == len(sizes) - 2
+        lim = 3e-3 if last else 1.0 / math.sqrt(n_in)
+        p[f"W{i}"] = rng.uniform(-lim, lim, (n_in, n_out)).astype(np.float32)
+        p[f"b{i}"] = rng.uniform(-lim, lim, (n_out,)).astype(np.float32)
+    return p
+
+
+def n_layers(p) -> int:
+    return sum(1 for k in p if k.startswith("W"))
+
+
+def mlp(xp, p, x):
+    n = n_layers(p)
+    for i in range(n):
+        x = x @ p[f"W{i}"] + p[f"b{i}"]
+        if i < n - 1:
+            x = xp.maximum(x, 0.0)
+    return x
+
+
+def actor(xp, p, s, g):
+    """Normalised action in [-1, 1] for state s and goal g (batched: rows)."""
+    return xp.tanh(mlp(xp, p, xp.concatenate([s, g], axis=-1)))
+
+
+def q_offset(budget: int) -> float:
+    return -math.log((-budget) / Q_INIT - 1.0)
+
+
+def critic(xp, p, s, g, a, budget: int):
+    """Q(s, g, a) in [-budget, 0] (one value per row)."""
+    z = mlp(xp, p, xp.concatenate([s, g, a], axis=-1))[..., 0]
+    return -float(budget) / (1.0 + xp.exp(-(z + q_offset(budget))))
+
+
+def init_level(seed: int, state_dim: int, goal_dim: int, action_dim: int) -> dict:
+    rng = np.random.default_rng(seed)
+    return {"actor": init_mlp(rng, (state_dim + goal_dim, *HIDDEN, action_dim)),
+            "critic": init_mlp(rng, (state_dim + goal_dim + action_dim, *HIDDEN, 1))}

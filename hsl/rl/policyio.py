@@ -1,0 +1,80 @@
+"""RL holes in policy files: the actor and critic as arrays of numbers, never pickle.
+
+A model entry ``{"kind": "hac", "spec": {...}, "actor": {"W0": [[...]], ...}, "critic": ...,
+"trained": {...}}``; loading checks every array's shape against the spec, so a file that
+does not fit its skill is refused instead of crashing mid-run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from .body import HacBody
+from .nets import HIDDEN
+from .spec import HacSpec
+
+
+@dataclass
+class HacModel:
+    """A trained (or training) RL hole: spec, network parameters, training record."""
+
+    spec: HacSpec
+    actor: dict
+    critic: dict
+    trained: dict = field(default_factory=dict)  # episodes, updates, test success, ...
+
+    def as_body(self) -> HacBody:
+        return HacBody(self.spec, self.actor)
+
+    def to_state(self) -> dict:
+        return {"kind": "hac", "spec": self.spec.to_json(),
+                "actor": _arrays_out(self.actor), "critic": _arrays_out(self.critic),
+                "trained": dict(self.trained)}
+
+
+def _arrays_out(p: Mapping[str, np.ndarray]) -> dict:
+    return {k: np.asarray(v, np.float32).tolist() for k, v in sorted(p.items())}
+
+
+def _arrays_in(d: Any, sizes, what: str) -> dict:
+    if not isinstance(d, dict):
+        raise ValueError(f"{what}: expected an object of arrays")
+    n = len(sizes) - 1
+    if set(d) != {f"{c}{i}" for i in range(n) for c in "Wb"}:
+        raise ValueError(f"{what}: expected layers W0..W{n - 1}, b0..b{n - 1}")
+    out = {}
+    for i in range(n):
+        W = np.asarray(d[f"W{i}"], np.float32)
+        b = np.asarray(d[f"b{i}"], np.float32)
+        if W.shape != (sizes[i], sizes[i + 1]) or b.shape != (sizes[i + 1],):
+            raise ValueError(f"{what}: layer {i} has shape {W.shape}, expected "
+                             f"{(sizes[i], sizes[i + 1])}")
+        if not (np.isfinite(W).all() and np.isfinite(b).all()):
+            raise ValueError(f"{what}: non-finite weights")
+        out[f"W{i}"], out[f"b{i}"] = W, b
+    return out
+
+
+def hac_from_state(d: Mapping, sig) -> HacModel:
+    """Rebuild an RL hole for skill signature ``sig``; ValueError when it does not fit."""
+    spec = HacSpec.from_json(d["spec"])
+    if spec.skill != sig.name:
+        raise ValueError(f"the model is of skill {spec.skill}")
+    obs, act = sig.callee(spec.observe), sig.callee(spec.action)
+    if obs is None or act is None:
+        raise ValueError(f"{sig.name} does not call {spec.observe} and {spec.action}")
+    if len(obs.returns) != spec.n_obs or len(act.params) != spec.action_dim:
+        raise ValueError("the callees' values do not match the model")
+    if any(i >= len(sig.params) for k, i in spec.goal if k == "arg") or \
+            any(i >= len(sig.params) for i in spec.state_args):
+        raise ValueError("goal or state arguments outside the signature")
+    s, g, a = spec.state_dim, spec.goal_dim, spec.action_dim
+    actor = _arrays_in(d.get("actor"), (s + g, *HIDDEN, a), "actor")
+    critic = _arrays_in(d.get("critic"), (s + g + a, *HIDDEN, 1), "critic")
+    trained = d.get("trained") or {}
+    if not isinstance(trained, dict):
+        raise ValueError("'trained' must be an object")
+    return HacModel(spec, actor, critic, trained)

@@ -1,0 +1,71 @@
+"""What a checked ``reinforce`` clause means, in the form the learner and the bodies use.
+
+A level of HAC (one RL hole) runs a fixed loop: it calls its ``observe`` callee (the state),
+stops when what that state achieves is within the threshold of its goal or its budget of
+action calls is used up, and otherwise calls its one *action* callee with arguments chosen by
+its actor (a robot action, or a lower RL skill whose arguments are that skill's goal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+RETURNS = ("none", "achieved", "observe")
+
+
+@dataclass(frozen=True)
+class HacSpec:
+    skill: str
+    observe: str  # the callee whose returns are the state
+    n_obs: int
+    action: str  # the callee the actor chooses arguments for
+    low: tuple[float, ...]  # the range of each action argument (SI)
+    high: tuple[float, ...]
+    goal: tuple[tuple[str, int], ...]  # ("arg", i): the skill's argument i; ("obs", i)
+    achieved: tuple[int, ...]  # indices into the observation
+    threshold: float  # Euclidean distance in the goal's unit
+    budget: int  # action calls per invocation: H
+    state_args: tuple[int, ...]  # arguments that are not the goal (part of the state)
+    returns: str  # one of RETURNS: what the skill returns
+    child: str | None = None  # the action callee when it is an RL skill itself
+
+    @property
+    def goal_dim(self) -> int:
+        return len(self.goal)
+
+    @property
+    def action_dim(self) -> int:
+        return len(self.low)
+
+    @property
+    def state_dim(self) -> int:
+        return len(self.state_args) + self.n_obs
+
+    def to_json(self) -> dict:
+        return {"skill": self.skill, "observe": self.observe, "n_obs": self.n_obs,
+                "action": self.action, "low": list(self.low), "high": list(self.high),
+                "goal": [list(g) for g in self.goal], "achieved": list(self.achieved),
+                "threshold": self.threshold, "budget": self.budget,
+                "state_args": list(self.state_args), "returns": self.returns,
+                "child": self.child}
+
+    @staticmethod
+    def from_json(d: Mapping[str, Any]) -> "HacSpec":
+        """ValueError/KeyError/TypeError on anything malformed."""
+        low, high = tuple(map(float, d["low"])), tuple(map(float, d["high"]))
+        goal = tuple((str(k), int(i)) for k, i in d["goal"])
+        spec = HacSpec(str(d["skill"]), str(d["observe"]), int(d["n_obs"]), str(d["action"]),
+                       low, high, goal, tuple(int(i) for i in d["achieved"]),
+                       float(d["threshold"]), int(d["budget"]),
+                       tuple(int(i) for i in d["state_args"]), str(d["returns"]),
+                       None if d.get("child") is None else str(d["child"]))
+        if len(low) != len(high) or not all(lo < hi for lo, hi in zip(low, high)):
+            raise ValueError("bad action range")
+        if spec.returns not in RETURNS or spec.budget < 1 or not spec.threshold > 0:
+            raise ValueError("bad budget, threshold or returns")
+        if len(spec.achieved) != len(goal) or not all(0 <= i < spec.n_obs for i in spec.achieved):
+            raise ValueError("bad achieved indices")
+        if any(k not in ("arg", "obs") or i < 0 for k, i in goal):
+            raise ValueError("bad goal indices")
+        return spec

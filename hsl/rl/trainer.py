@@ -1,0 +1,273 @@
+"""The training loop of ``hsl train``: episodes, tests, checkpoints, transfer, resume.
+
+Every ``test_every`` training episodes the greedy policy runs ``test_episodes`` held-out
+episodes (seeds from 90000) and the task's success rate is recorded; the policy file and a
+checkpoint of everything else (optimiser states, target networks, replay buffers, random
+generators; numpy arrays, no pickle) are then written atomically, so an interruption or a
+failure keeps the last one.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+import zipfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..check.rl import rl_specs
+from ..demos.format import write_atomic
+from ..errors import DataError, HslError, UsageError
+from ..interp.bodies import Bodies, choose_bodies
+from ..interp.machine import run_episode
+from ..learn.data import encoding
+from ..learn.features import make_layout
+from ..learn.policy import Entry, Policy, digest
+from .policyio import HacModel
+
+TEST_SEED = 90_000  # held-out episodes, as everywhere in hsl
+CKPT_SCHEMA = 1
+
+
+class TrainFailed(HslError):
+    """Training stopped on an error; what was trained before it is kept."""
+
+
+@dataclass
+class TrainResult:
+    episodes: int
+    history: list[dict] = field(default_factory=list)  # one row per test
+    policy: Policy | None = None
+    stopped: str = "done"  # done | until | interrupted
+
+
+def load_init(paths, program) -> tuple[dict[str, HacModel], dict[str, Entry]]:
+    """Skills from other policies, matched by name and signature: (RL holes, other skills)."""
+    hac, other = {}, {}
+    for path in paths:
+        path = Path(path)
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise UsageError(f"{path}: no such policy file") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+            raise DataError(f"{path}: not a policy file ({type(e).__name__})") from None
+        if not isinstance(doc, dict) or not isinstance(doc.get("skills"), dict):
+            raise DataError(f"{path}: not an hsl policy file")
+        if doc.get("digest") != digest(doc):
+            raise DataError(f"{path}: the file was modified after it was written (content "
+                            "digest mismatch); refusing to load it")
+        sigs = program.signatures
+        keep, differ = {}, []
+        for name, d in doc["skills"].items():
+            if name not in sigs:
+                continue
+            if not isinstance(d, dict) or d.get("signature_hash") != sigs[name].hash:
+                differ.append(name)
+            else:
+                keep[name] = d
+        if differ:
+            raise DataError(f"{path}: from another sketch: skill {', '.join(sorted(differ))} "
+                            "has another signature here (skills are matched by name and "
+                            "signature)")
+        if not keep:
+            raise DataError(f"{path}: has no skill of this sketch (skills are matched by name "
+                            "and signature)")
+        sub = {**doc, "skills": keep}
+        sub["digest"] = digest(sub)
+        pol = Policy.from_json(sub, program, str(path))
+        for name, e in pol.entries.items():
+            (hac if isinstance(e.model, HacModel) else other)[name] = e
+    return {n: e.model for n, e in hac.items()}, other
+
+
+@dataclass
+class Trainer:
+    program: object
+    task: str
+    robot: object
+    config: object  # hsl.rl.agent.HacConfig
+    seed: int = 0
+    init: tuple = ()
+    freeze: tuple = ()
+    out: Path | None = None
+    progress: object = None  # callable(str)
+
+    def __post_init__(self):
+        from .agent import HacAgent
+        self.specs = rl_specs(self.program)
+        if not self.specs:
+            holes = ", ".join(self.program.holes) or "none"
+            raise UsageError(f"{self.program.path} has no hole learned by reinforcement (holes: "
+                             f"{holes}); give a hole a clause such as 'reinforce goal (x) "
+                             "achieved (x) within 1 cm budget 10 observe Sense'")
+        if self.task not in self.program.tasks:
+            raise UsageError(f"{self.program.path} has no task '{self.task}' (tasks: "
+                             f"{', '.join(self.program.tasks) or 'none'})")
+        for f in self.freeze:
+            if f not in self.specs:
+                raise UsageError(f"--freeze {f}: not a hole learned by reinforcement here "
+                                 f"({', '.join(sorted(self.specs))})")
+        init_hac, self.fixed = load_init(self.init, self.program)
+        for f in self.freeze:
+            if f not in init_hac:
+                raise UsageError(f"--freeze {f}: no --init policy has {f}; a frozen skill "
+                                 "must start from a trained one")
+        for name in init_hac:
+            if init_hac[name].spec != self.specs[name]:
+                raise DataError(f"--init: skill {name} was trained with another reinforce "
+                                "clause (goal, threshold, budget or range differ)")
+        self.agent = HacAgent(self.specs, self.config, self.seed, init_hac, self.freeze)
+        fixed = Policy(self.program.name, "hsl", self.fixed) if self.fixed else None
+        self.base = choose_bodies(self.program, policy=fixed)
+        missing = [h for h in self.program.holes
+                   if h not in self.specs and self.base.get(h) is None]
+        if missing:
+            raise UsageError(f"{', '.join(missing)}: a hole without a 'reinforce' clause needs "
+                             "a model from --init POLICY (learned from demonstrations with "
+                             "hsl learn)")
+        self.episode = 0
+        self.history: list[dict] = []
+
+    # ------------------------------------------------------------------ episodes
+
+    def run(self, ctx, seed: int):
+        table, kinds = dict(self.base.table), dict(self.base.kinds)
+        for name, b in self.agent.bodies(ctx).items():
+            table[name], kinds[name] = b, "learned"
+        bs = Bodies(self.program, table, kinds, has_policy=True)
+        ep = run_episode(self.program, self.task, self.robot, seed=seed, bodies=bs, trace=False)
+        ctx.flush()
+        return ep
+
+    def evaluate(self, n: int) -> dict:
+        from .agent import Rollout
+        ok, stats = 0, {}
+        for i in range(n):
+            ctx = Rollout(test=True)
+            ep = self.run(ctx, TEST_SEED + i)
+            ok += bool(ep.success)
+            for name, (calls, hit) in ctx.stats.items():
+                s = stats.setdefault(name, [0, 0])
+                s[0] += calls
+                s[1] += hit
+        return {"success": ok / max(n, 1),
+                "subgoal": {k: (v[1] / v[0] if v[0] else 0.0) for k, v in stats.items()}}
+
+    def train(self, episodes: int, test_every: int, test_episodes: int,
+              until: float | None = None) -> TrainResult:
+        from .agent import Rollout, TrainingError
+        res = TrainResult(self.episode, self.history)
+        t0 = time.perf_counter()
+        try:
+            while self.episode < episodes:
+                ctx = Rollout(test=False)
+                self.run(ctx, self.seed * 1_000_003 + self.episode)
+                self.agent.learn()
+                self.episode += 1
+                if self.episode % test_every == 0 or self.episode == episodes:
+                    row = {"episode": self.episode, **self.evaluate(test_episodes),
+                           "wall": round(time.perf_counter() - t0, 2)}
+                    self.history.append(row)
+                    self.checkpoint()
+                    self._say(row)
+                    if until is not None and row["success"] >= until:
+                        res.stopped = "until"
+                        break
+        except KeyboardInterrupt:
+            res.stopped = "interrupted"
+            self._say(None, f"interrupted at episode {self.episode}; "
+                      + (f"kept the checkpoint of episode {self.history[-1]['episode']}"
+                         if self.history else "nothing was tested yet, nothing saved"))
+        except TrainingError as e:
+            kept = (f"the policy of episode {self.history[-1]['episode']} is kept in {self.out}"
+                    if self.history and self.out else "nothing was saved")
+            raise TrainFailed(f"training stopped at episode {self.episode + 1}: {e}; {kept}",
+                              ) from None
+        res.episodes, res.policy = self.episode, self.policy()
+        return res
+
+    def _say(self, row, text: str | None = None) -> None:
+        if self.progress is None:
+            return
+        if text is None:
+            sub = "  ".join(f"{k} {100 * v:.0f}%" for k, v in sorted(row["subgoal"].items()))
+            text = (f"episode {row['episode']}: test success {100 * row['success']:.0f}% "
+                    f"({sub} reached)  {row['wall']:.0f}s")
+        self.progress(text)
+
+    # ------------------------------------------------------------------ files
+
+    def policy(self) -> Policy:
+        enc = encoding("hsl")
+        last = self.history[-1] if self.history else {"success": 0.0, "subgoal": {}}
+        entries = dict(self.fixed)
+        for name in self.specs:
+            sig = self.program.signatures[name]
+            lv = self.agent.levels[name]
+            trained = {"episodes": self.episode, "updates": lv.updates, "task": self.task,
+                       "test_success": last["success"],
+                       "reached": last["subgoal"].get(name, 0.0)}
+            entries[name] = Entry(sig, make_layout(sig, enc), self.agent.model(name, trained),
+                                  last["success"] >= 0.9, "rl", trained)
+        return Policy(self.program.name, "hsl", entries)
+
+    def ckpt_path(self) -> Path:
+        return Path(str(self.out) + ".train.npz")
+
+    def checkpoint(self) -> None:
+        if self.out is None:
+            return
+        from .update import flatten
+        arrays, meta = {}, {"schema": CKPT_SCHEMA, "episode": self.episode, "task": self.task,
+                            "seed": self.seed, "history": self.history,
+                            "config": asdict(self.config), "levels": {}}
+        for k, (name, lv) in enumerate(sorted(self.agent.levels.items())):
+            for i, x in enumerate(flatten(lv.state)):
+                arrays[f"L{k}_state_{i}"] = x
+            for key, x in lv.buffer.state().items():
+                arrays[f"L{k}_buf_{key}"] = np.asarray(x)
+            meta["levels"][name] = {"index": k, "hash": self.program.signatures[name].hash,
+                                    "rng": lv.rng.bit_generator.state, "updates": lv.updates,
+                                    "invocations": lv.invocations, "reached": lv.reached}
+        arrays["meta"] = np.asarray(json.dumps(meta))
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        self.policy().save(self.out)
+        write_atomic(self.ckpt_path(), buf.getvalue())
+
+    def resume(self) -> None:
+        from .update import unflatten
+        path = self.ckpt_path()
+        try:
+            z = np.load(path, allow_pickle=False)
+            meta = json.loads(str(z["meta"]))
+        except FileNotFoundError:
+            raise UsageError(f"--resume: no checkpoint {path} (train without --resume first)") \
+                from None
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as e:
+            raise DataError(f"{path}: not a training checkpoint ({type(e).__name__})") from None
+        if meta.get("schema") != CKPT_SCHEMA or meta.get("task") != self.task or \
+                set(meta.get("levels", {})) != set(self.agent.levels):
+            raise DataError(f"{path}: a checkpoint of another task or sketch; start again "
+                            "without --resume")
+        try:
+            for name, m in meta["levels"].items():
+                lv, k = self.agent.levels[name], m["index"]
+                if m["hash"] != self.program.signatures[name].hash:
+                    raise ValueError(f"skill {name} changed")
+                n = sum(1 for key in z.files if key.startswith(f"L{k}_state_"))
+                lv.state = unflatten(lv.state, [z[f"L{k}_state_{i}"] for i in range(n)])
+                lv.buffer.load({key: z[f"L{k}_buf_{key}"] for key in
+                                ("size", "next", "s", "a", "r", "s2", "g", "done")})
+                lv.rng.bit_generator.state = m["rng"]
+                lv.updates, lv.invocations, lv.reached = m["updates"], m["invocations"], \
+                    m["reached"]
+                from .update import to_numpy
+                lv.actor_np = to_numpy(lv.state["actor"])
+        except (KeyError, ValueError, TypeError) as e:
+            raise DataError(f"{path}: checkpoint does not fit this sketch ({e})") from None
+        self.episode, self.history = int(meta["episode"]), list(meta["history"])

@@ -1,0 +1,106 @@
+"""HAC's gradient updates for one level, as pure functions (JAX + optax; the ``rl`` extra).
+
+A level's training state is one pytree: online and target actor and critic, and the two
+optimiser states.  ``update`` maps (state, batch) to (new state, metrics) without side
+effects; ``soft_update`` moves the targets a fraction ``tau`` towards the online networks.
+
+Bellman target (DDPG with HAC's bound):  y = r + gamma (1 - finished) Q'(s', g, pi'(s', g)),
+clipped to [-H, 0], where Q' and pi' are the target networks.  The authors' code computes y
+with the online networks by default and gives the target-network variant as an option; hsl
+uses target networks, which DDPG needs for stability, and updates them after each batch of
+updates (as the authors' code does).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from .nets import actor, critic
+
+
+@dataclass(frozen=True)
+class Hyper:
+    budget: int  # H: the critic's values lie in [-H, 0]
+    gamma: float = 0.98
+    tau: float = 0.05
+    lr_actor: float = 1e-3
+    lr_critic: float = 1e-3
+
+
+def init_state(params: dict, hyper: Hyper) -> dict:
+    a = jax.tree_util.tree_map(jnp.asarray, params["actor"])
+    c = jax.tree_util.tree_map(jnp.asarray, params["critic"])
+    return {"actor": a, "critic": c, "actor_t": a, "critic_t": c,
+            "opt_a": optax.adam(hyper.lr_actor).init(a),
+            "opt_c": optax.adam(hyper.lr_critic).init(c)}
+
+
+def targets(st: dict, batch: dict, hyper: Hyper):
+    """The clipped Bellman targets of a batch (no gradient flows through them)."""
+    a2 = actor(jnp, st["actor_t"], batch["s2"], batch["g"])
+    q2 = critic(jnp, st["critic_t"], batch["s2"], batch["g"], a2, hyper.budget)
+    y = batch["r"] + hyper.gamma * (1.0 - batch["done"]) * q2
+    return jax.lax.stop_gradient(jnp.clip(y, -float(hyper.budget), 0.0))
+
+
+def critic_loss(cp, st, batch, y, hyper: Hyper):
+    q = critic(jnp, cp, batch["s"], batch["g"], batch["a"], hyper.budget)
+    return jnp.mean((q - y) ** 2)
+
+
+def actor_loss(ap, cp, batch, hyper: Hyper):
+    a = actor(jnp, ap, batch["s"], batch["g"])
+    return -jnp.mean(critic(jnp, cp, batch["s"], batch["g"], a, hyper.budget))
+
+
+@partial(jax.jit, static_argnums=2)
+def update(st: dict, batch: dict, hyper: Hyper):
+    """One gradient step of the critic, then of the actor against the updated critic."""
+    y = targets(st, batch, hyper)
+    lc, gc = jax.value_and_grad(critic_loss)(st["critic"], st, batch, y, hyper)
+    uc, opt_c = optax.adam(hyper.lr_critic).update(gc, st["opt_c"], st["critic"])
+    c = optax.apply_updates(st["critic"], uc)
+    la, ga = jax.value_and_grad(actor_loss)(st["actor"], c, batch, hyper)
+    ua, opt_a = optax.adam(hyper.lr_actor).update(ga, st["opt_a"], st["actor"])
+    a = optax.apply_updates(st["actor"], ua)
+    new = {**st, "actor": a, "critic": c, "opt_a": opt_a, "opt_c": opt_c}
+    return new, {"critic_loss": lc, "actor_loss": la}
+
+
+@partial(jax.jit, static_argnums=1)
+def soft_update(st: dict, tau: float) -> dict:
+    mix = partial(jax.tree_util.tree_map, lambda t, o: (1.0 - tau) * t + tau * o)
+    return {**st, "actor_t": mix(st["actor_t"], st["actor"]),
+            "critic_t": mix(st["critic_t"], st["critic"])}
+
+
+def to_numpy(tree) -> dict:
+    return jax.tree_util.tree_map(lambda x: np.asarray(x, np.float32), tree)
+
+
+def flatten(st: dict) -> list[np.ndarray]:
+    """The arrays of a training state, in a fixed order (checkpoints)."""
+    return [np.asarray(x) for x in jax.tree_util.tree_leaves(st)]
+
+
+def unflatten(template: dict, leaves: list) -> dict:
+    treedef = jax.tree_util.tree_structure(template)
+    old = jax.tree_util.tree_leaves(template)
+    if len(old) != len(leaves) or any(np.shape(a) != np.shape(b) for a, b in zip(old, leaves)):
+        raise ValueError("the checkpoint does not fit this level's networks")
+    return jax.tree_util.tree_unflatten(treedef, [jnp.asarray(x) for x in leaves])
+
+
+@partial(jax.jit, static_argnums=2)
+def update_many(st: dict, batches: dict, hyper: Hyper):
+    """``update`` over a stack of batches (leading axis), in one compiled loop."""
+    def body(s, b):
+        return update.__wrapped__(s, b, hyper)
+    st, metrics = jax.lax.scan(body, st, batches)
+    return st, jax.tree_util.tree_map(lambda m: m[-1], metrics)
