@@ -63,6 +63,10 @@ def rl_specs(program) -> dict[str, HacSpec]:
     return check_rl(sink, decls, program.signatures, program.manifest)
 
 
+def _n(k: int, word: str) -> str:
+    return f"{k} {word}{'' if k == 1 else 's'}"
+
+
 def _with_child(spec: HacSpec, child: str) -> HacSpec:
     from dataclasses import replace
     return replace(spec, child=child)
@@ -83,7 +87,8 @@ def _resolve(sink: DiagnosticSink, decl: A.SkillDecl, sig: SkillSig, manifest) -
             sink.error(r.span, f"the reinforce clause of {name} has no {_WHAT[p]}",
                        "rl-missing")
     observe = _observe(sink, r, sig)
-    action, low, high = _action(sink, r, sig, observe, manifest)
+    # Without a state callee, which callee is the action is unknown: say nothing about it.
+    action, low, high = _action(sink, r, sig, observe, manifest) if observe else (None, (), ())
     goal, achieved, unit = _goal(sink, r, sig, observe)
     threshold = _within(sink, r, unit)
     budget = _budget(sink, r)
@@ -130,8 +135,10 @@ def _action(sink, r: A.Reinforce, sig: SkillSig, observe, manifest):
     enums = [f.name for f in c.params if f.type != REAL]
     if enums or not c.params:
         sink.error(span, f"{c.name} cannot be chosen continuously: " +
-                   (f"its arguments {', '.join(enums)} are enum values" if enums else
-                    "it takes no arguments"), "rl-action")
+                   (f"{_n(len(enums), 'argument')} " + ", ".join(f"'{e}'" for e in enums) +
+                    " of enum type" if enums else "it takes no arguments"), "rl-action",
+                   "an RL hole's actor outputs real numbers; choose enum values in a coded or "
+                   "imitation-learned skill" if enums else None)
         return None, (), ()
     ranges = [g for g in r.ranges if g.target.text == c.name]
     for g in r.ranges:
@@ -146,8 +153,8 @@ def _action(sink, r: A.Reinforce, sig: SkillSig, observe, manifest):
         if low is None or high is None:
             return None, (), ()
         if len(low) != len(c.params) or len(high) != len(c.params):
-            sink.error(g.span, f"{c.name} takes {len(c.params)} arguments, the range gives "
-                       f"{len(low)} and {len(high)}", "rl-range")
+            sink.error(g.span, f"{c.name} takes {_n(len(c.params), 'argument')}, the range "
+                       f"gives {len(low)} low and {len(high)} high values", "rl-range")
             return None, (), ()
         for k, (lo, hi) in enumerate(zip(low, high)):
             if not lo < hi:
@@ -203,7 +210,8 @@ def _goal(sink, r: A.Reinforce, sig: SkillSig, observe):
         if f.type != REAL:
             sink.error(n.span, f"goal '{n.text}' is an enum value: a goal is reached within a "
                        "distance", "rl-goal")
-        units.add(f.unit)
+        else:
+            units.add(f.unit)
     if len(units) > 1:
         sink.error(r.span, "the goal mixes units (" + ", ".join(sorted(u or "none" for u in
                    units)) + "): a distance over it means nothing", "rl-goal",
@@ -268,7 +276,7 @@ def _returns(sink, r: A.Reinforce, sig: SkillSig, observe, achieved) -> str:
     if rets == [(f.type, f.unit) for f in observe.returns]:
         return "observe"
     sink.error(Span(r.span.line, r.span.col, r.span.line, r.span.col), f"{sig.name} returns "
-               f"{len(rets)} values: an RL hole returns nothing, what it achieved "
-               f"({len(achieved)} values) or what {observe.name} returns "
-               f"({len(observe.returns)})", "rl-return")
+               f"{_n(len(rets), 'value')}: an RL hole returns nothing, what it achieved "
+               f"({_n(len(achieved), 'value')}) or what {observe.name} returns "
+               f"({_n(len(observe.returns), 'value')})", "rl-return")
     return "none"

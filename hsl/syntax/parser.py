@@ -379,7 +379,7 @@ def _pretty(term: str) -> str:
 
 def _expected(names) -> str:
     shown = sorted({_pretty(n) for n in names if not n.startswith("__")})
-    if len(shown) > 6:
+    if len(shown) > 7:
         # Too many to list; where any expression may come, say so.
         return ", expected an expression" if {"NAME", "NUMBER", "QUANTITY"} <= set(names) \
             else ""
