@@ -39,6 +39,9 @@ def add_parser(sub) -> None:
     p.add_argument("--batch", type=int, default=1024, help="minibatch (default 1024, HAC's)")
     p.add_argument("--updates", type=int, default=40,
                    help="gradient updates per level after each episode (default 40, HAC's)")
+    p.add_argument("--warmup", type=int, default=1024, metavar="N",
+                   help="no updates of a level before its buffer holds N transitions "
+                   "(default 1024)")
     p.add_argument("--lr", type=float, default=1e-3, help="Adam's learning rate (default 1e-3)")
     p.add_argument("--robot", metavar="DIR", help="robot folder (default: the bundled one)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -50,7 +53,7 @@ def run(args) -> int:
     from ..robot import open_robot
     for name, v in (("--episodes", args.episodes), ("--test-every", args.test_every),
                     ("--test-episodes", args.test_episodes), ("--batch", args.batch),
-                    ("--updates", args.updates)):
+                    ("--updates", args.updates), ("--warmup", args.warmup)):
         if v < 1:
             raise UsageError(f"{name} must be at least 1")
     if not args.lr > 0:
@@ -68,7 +71,7 @@ def run(args) -> int:
         raise UsageError(f"{args.program} declares no robot to train on")
     robot = open_robot(program.manifest.name, args.robot)
     say = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
-    cfg = HacConfig(batch=args.batch, updates=args.updates, lr=args.lr)
+    cfg = HacConfig(batch=args.batch, updates=args.updates, lr=args.lr, warmup=args.warmup)
     try:
         tr = Trainer(program, args.task, robot, cfg, seed=args.seed, init=tuple(args.init),
                      freeze=tuple(args.freeze), out=args.output, progress=say)

@@ -26,6 +26,7 @@ class HacConfig:
 
     batch: int = 1024
     updates: int = 40  # gradient updates per level after each training episode
+    warmup: int = 1024  # no updates before a level's buffer holds this many transitions
     noise: float = 0.1  # exploration noise, a fraction of the half-range of each argument
     random_action: float = 0.2  # probability of a uniformly random action while exploring
     test_subgoal: float = 0.2  # probability that a proposed subgoal is tested
@@ -178,7 +179,7 @@ class HacAgent:
         """The updates after one training episode, then the target networks' soft update."""
         U, c = self.U, self.config
         for name, lv in self.levels.items():
-            if lv.frozen or lv.buffer.size < min(c.batch, 256):
+            if lv.frozen or lv.buffer.size < c.warmup:
                 continue
             batch = lv.buffer.sample(lv.rng, c.batch * c.updates)
             batch = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in batch.items()}

@@ -1,0 +1,64 @@
+"""The HAC agent inside real episodes: subgoal testing, hindsight actions, frozen levels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jax")
+
+from hsl.check import check_file  # noqa: E402
+from hsl.rl.agent import HacConfig, Rollout  # noqa: E402
+from hsl.rl.body import to_norm  # noqa: E402
+from hsl.rl.trainer import Trainer  # noqa: E402
+from hsl.robot import open_robot  # noqa: E402
+
+DATA = Path(__file__).parent / "data"
+
+
+def _trainer(test_subgoal: float, **kw):
+    program = check_file(DATA / "two_levels.hsl")
+    cfg = HacConfig(batch=32, updates=1, noise=0.0, random_action=0.0,
+                    test_subgoal=test_subgoal)
+    return Trainer(program, "reach", open_robot("toy"), cfg, seed=0, **kw)
+
+
+def _buffer(tr, name):
+    b = tr.agent.levels[name].buffer
+    return {k: v[:b.size] for k, v in b.data.items()}
+
+
+def test_a_missed_tested_subgoal_is_penalised():
+    tr = _trainer(test_subgoal=1.0)
+    ctx = Rollout(test=False)
+    tr.run(ctx, seed=3)
+    top = _buffer(tr, "Top")
+    # Reach moves at most 2 x 10 cm, so Top's subgoals (near 2.5 m at first) are all missed:
+    # each of Top's 3 attempts gives an action replay transition and a penalty; then 3 hindsight
+    # goals relabel the 3 transitions (9 more).
+    assert len(top["r"]) == 3 + 3 + 9
+    pen = top["r"] == -3.0
+    assert pen.sum() == 3 and (top["done"][pen] == 1).all()
+    # The penalty keeps the proposed subgoal; the action replay uses the one reached instead.
+    spec = tr.specs["Top"]
+    replay = np.flatnonzero(~pen)[:3]
+    for k, i in zip(np.flatnonzero(pen), replay):
+        assert not np.allclose(top["a"][k], top["a"][i])
+        x_reached = top["s2"][i][0]  # Sense returns (x, goal): x is what Reach achieved
+        assert np.allclose(top["a"][i], to_norm(spec, [x_reached]), atol=1e-6)
+    # Reach: 3 invocations of 2 actions, each 2 action replays + 2 x 2 goal replays.
+    assert len(_buffer(tr, "Reach")["r"]) == 3 * (2 + 4)
+
+
+def test_untested_subgoals_are_not_penalised():
+    tr = _trainer(test_subgoal=0.0)
+    tr.run(Rollout(test=False), seed=3)
+    assert (_buffer(tr, "Top")["r"] > -3).all()
+
+
+def test_test_episodes_record_nothing():
+    tr = _trainer(test_subgoal=1.0)
+    tr.run(Rollout(test=True), seed=3)
+    assert tr.agent.levels["Top"].buffer.size == 0 == tr.agent.levels["Reach"].buffer.size

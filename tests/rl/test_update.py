@@ -1,0 +1,93 @@
+"""HAC's updates: target networks, the Q-value bound, numpy inference equal to JAX's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+jax = pytest.importorskip("jax")
+import jax.numpy as jnp  # noqa: E402
+
+from hsl.rl import nets  # noqa: E402
+from hsl.rl import update as U  # noqa: E402
+
+H = 10
+
+
+def _batch(rng, n=64, r=-1.0):
+    return {"s": rng.normal(size=(n, 3)).astype("f4"), "a": rng.uniform(-1, 1, (n, 2)).astype("f4"),
+            "r": np.full(n, r, "f4"), "s2": rng.normal(size=(n, 3)).astype("f4"),
+            "g": rng.normal(size=(n, 2)).astype("f4"), "done": np.zeros(n, "f4")}
+
+
+@pytest.fixture
+def state():
+    return U.init_state(nets.init_level(0, 3, 2, 2), U.Hyper(H))
+
+
+def _leaves(t):
+    return [np.asarray(x) for x in jax.tree_util.tree_leaves(t)]
+
+
+def test_update_moves_online_networks_and_not_targets(state):
+    new, m = U.update(state, _batch(np.random.default_rng(0)), U.Hyper(H))
+    for k in ("actor_t", "critic_t"):
+        assert all(np.array_equal(a, b) for a, b in zip(_leaves(new[k]), _leaves(state[k])))
+    for k in ("actor", "critic"):
+        assert not all(np.array_equal(a, b) for a, b in zip(_leaves(new[k]), _leaves(state[k])))
+    assert np.isfinite(float(m["critic_loss"])) and np.isfinite(float(m["actor_loss"]))
+
+
+def test_soft_update_is_tau_of_the_way(state):
+    st, _ = U.update(state, _batch(np.random.default_rng(1)), U.Hyper(H))
+    moved = U.soft_update(st, 0.05)
+    for k, on in (("actor_t", "actor"), ("critic_t", "critic")):
+        for t_new, t_old, o in zip(_leaves(moved[k]), _leaves(st[k]), _leaves(st[on])):
+            assert np.allclose(t_new, 0.95 * t_old + 0.05 * o, rtol=0, atol=1e-7)
+        assert all(np.array_equal(a, b) for a, b in zip(_leaves(moved[on]), _leaves(st[on])))
+
+
+def test_bellman_targets_stay_within_minus_h_and_zero(state):
+    rng = np.random.default_rng(2)
+    hyper = U.Hyper(H)
+    assert np.allclose(np.asarray(U.targets(state, _batch(rng, r=5.0), hyper)), 0.0)
+    assert np.allclose(np.asarray(U.targets(state, _batch(rng, r=-100.0), hyper)), -H)
+    b = _batch(rng)
+    b["done"][:] = 1.0
+    assert np.allclose(np.asarray(U.targets(state, b, hyper)), -1.0)  # finished: y = r
+
+
+def test_critic_is_bounded_and_starts_optimistic(state):
+    rng = np.random.default_rng(3)
+    b = _batch(rng, 256)
+    q = np.asarray(nets.critic(jnp, state["critic"], b["s"], b["g"], b["a"], H))
+    assert np.allclose(q, nets.Q_INIT, atol=0.01)
+    big = {k: v * 1e3 for k, v in state["critic"].items()}
+    q = np.asarray(nets.critic(jnp, big, b["s"], b["g"], b["a"], H))
+    assert (q <= 0).all() and (q >= -H).all()
+
+
+def test_numpy_inference_equals_jax(state):
+    rng = np.random.default_rng(4)
+    st = state
+    for _ in range(5):
+        st, _ = U.update(st, _batch(rng), U.Hyper(H))
+    b = _batch(rng, 100)
+    a_np = nets.actor(np, U.to_numpy(st["actor"]), b["s"], b["g"])
+    a_jx = np.asarray(nets.actor(jnp, st["actor"], b["s"], b["g"]))
+    assert np.allclose(a_np, a_jx, atol=1e-6)
+    q_np = nets.critic(np, U.to_numpy(st["critic"]), b["s"], b["g"], b["a"], H)
+    q_jx = np.asarray(nets.critic(jnp, st["critic"], b["s"], b["g"], b["a"], H))
+    assert np.allclose(q_np, q_jx, atol=1e-5)
+
+
+def test_update_many_equals_repeated_updates(state):
+    rng = np.random.default_rng(5)
+    bs = [_batch(rng) for _ in range(3)]
+    st = state
+    for b in bs:
+        st, _ = U.update(st, b, U.Hyper(H))
+    stacked = {k: np.stack([b[k] for b in bs]) for k in bs[0]}
+    many, _ = U.update_many(state, stacked, U.Hyper(H))
+    for a, b in zip(_leaves(st["actor"]), _leaves(many["actor"])):
+        assert np.allclose(a, b, atol=1e-5)
