@@ -36,6 +36,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "token": ("serve", "create, list or revoke the server's API tokens"),
     "lsp": ("lsp", "run the language server for editors (LSP on stdin/stdout)"),
     "view": ("view", "demonstrations and learning results as one offline HTML page"),
+    "train": ("train", "train goal-conditioned holes by hierarchical reinforcement learning (HAC)"),
 }
 
 
