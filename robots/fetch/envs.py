@@ -1,0 +1,284 @@
+"""The second paper's four Fetch variants as gymnasium environments on gymnasium-robotics' Fetch.
+
+Each is gymnasium-robotics' ``FetchPush-v4`` or ``FetchPickAndPlace-v4`` (the 7-DoF Fetch arm,
+its 25-value observation, 4-value action, 5 cm success threshold) with the scene edited at load
+time from the installed package's model through ``mujoco.MjSpec`` (no copied model files), and
+the cube and goal placed so that the obstacle lies between them:
+
+- ``hsl/FetchPushGate-v0``: a 2 x 8 cm barrier along x halves the table; pushing the cube onto
+  the green button lowers it into the table (it latches until reset).
+- ``hsl/FetchPushGap-v0``: a 12 cm gap cut from the near edge to a bridge at the far end.
+- ``hsl/FetchPickAndPlaceWall-v0``: a fixed 10 cm wall along x; the cube goes over it.
+- ``hsl/FetchPickAndPlaceTable-v0``: the goal is on a 12 x 12 x 10 cm block placed at random.
+
+Importing this module registers them with gymnasium (50 steps per episode, as the stock tasks),
+as gymnasium-robotics registers its own on import: ``import robots.fetch.envs`` then
+``gymnasium.make("hsl/FetchPushGate-v0")``, or ``gymnasium.make("robots.fetch.envs:hsl/FetchPushGate-v0")``.  Geometry (metres, gymnasium-robotics' world frame): the
+table top is at z = 0.4, x 1.05..1.55, y 0.40..1.10; the gripper starts at (1.36, 0.75).
+"""
+
+from __future__ import annotations
+
+import os
+
+import mujoco
+import numpy as np
+from gymnasium.utils.ezpickle import EzPickle
+from gymnasium_robotics.envs.fetch.fetch_env import MujocoFetchEnv
+
+from .compat import patch_gymnasium_robotics
+
+TABLE_X, TABLE_Y, TABLE_TOP = (1.05, 1.55), (0.40, 1.10), 0.4
+CUBE_HALF = 0.025
+MIDLINE = 0.75  # the barrier, wall and gap run along x here: the cube right of it, the goal left
+GATE_HEIGHT, GATE_DROP = 0.08, 0.09  # sunk, its top is 1 cm below the table top
+BUTTON = (1.30, 0.64, 0.04)  # centre x, y and half size of the square button
+GAP = (0.69, 0.81, 1.38)  # y from, y to, and the x where the bridge begins
+WALL_HEIGHT = 0.10
+BLOCK_HALF = (0.06, 0.06, 0.05)
+GREEN = (0.2, 0.75, 0.3, 1.0)
+OBSTACLE = (0.55, 0.45, 0.35, 1.0)
+
+
+def _box(body, name: str, pos, half, rgba=None, material: str = "", collide: bool = True):
+    g = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=half)
+    if material:
+        g.material = material
+    if rgba is not None:
+        g.rgba = rgba
+    if not collide:
+        g.contype = g.conaffinity = 0
+    return g
+
+
+class SceneFetchEnv(MujocoFetchEnv):
+    """A stock Fetch task whose model is edited at load time (``_edit``) and whose cube and
+    goal come from ``_sample_layout`` instead of gymnasium-robotics' ranges around the gripper."""
+
+    def _initialize_simulation(self):
+        # As MujocoRobotEnv's, with the model built from an edited spec.
+        spec = mujoco.MjSpec.from_file(self.fullpath)
+        self._edit(spec)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self._model_names = self._utils.MujocoModelNames(self.model)
+        self.model.vis.global_.offwidth = self.width
+        self.model.vis.global_.offheight = self.height
+        self._env_setup(initial_qpos=self.initial_qpos)
+        self.initial_time = self.data.time
+        self.initial_qpos = np.copy(self.data.qpos)
+        self.initial_qvel = np.copy(self.data.qvel)
+        mujoco.mj_forward(self.model, self.data)
+        self.landmarks = self._landmarks()
+
+    # Subclasses fill these in.
+    def _edit(self, spec: mujoco.MjSpec) -> None:
+        raise NotImplementedError
+
+    def _landmarks(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def _sample_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """(cube x, y), goal (x, y, z), drawn from ``self.np_random``."""
+        raise NotImplementedError
+
+    def _uniform(self, x, y) -> np.ndarray:
+        return np.array([self.np_random.uniform(*x), self.np_random.uniform(*y)])
+
+    def _reset_sim(self):
+        super()._reset_sim()  # the stock reset (it also draws a cube position, overwritten)
+        obj, self._next_goal = self._sample_layout()
+        q = self._utils.get_joint_qpos(self.model, self.data, "object0:joint")
+        q[:2] = obj
+        self._utils.set_joint_qpos(self.model, self.data, "object0:joint", q)
+        mujoco.mj_forward(self.model, self.data)
+        return True
+
+    def _sample_goal(self):
+        return self._next_goal.copy()
+
+
+def _stock_kwargs(push: bool) -> dict:
+    """gymnasium-robotics' FetchPush-v4 / FetchPickAndPlace-v4 settings."""
+    return dict(
+        model_path=os.path.join("fetch", "push.xml" if push else "pick_and_place.xml"),
+        has_object=True, block_gripper=push, n_substeps=20,
+        gripper_extra_height=0.0 if push else 0.2, target_in_the_air=not push,
+        target_offset=0.0, obj_range=0.15, target_range=0.15, distance_threshold=0.05,
+        initial_qpos={"robot0:slide0": 0.405, "robot0:slide1": 0.48, "robot0:slide2": 0.0,
+                      "object0:joint": [1.25, 0.53, 0.4, 1.0, 0.0, 0.0, 0.0]})
+
+
+class _Variant(SceneFetchEnv, EzPickle):
+    PUSH = True
+    EXTRA_HEIGHT: float | None = None  # the gripper's start height over the stock one's
+
+    def __init__(self, reward_type: str = "sparse", **kwargs):
+        settings = _stock_kwargs(self.PUSH)
+        if self.EXTRA_HEIGHT is not None:
+            settings["gripper_extra_height"] = self.EXTRA_HEIGHT
+        settings["target_in_the_air"] = False  # every variant's goal rests on a surface
+        SceneFetchEnv.__init__(self, reward_type=reward_type, **settings, **kwargs)
+        EzPickle.__init__(self, reward_type=reward_type, **kwargs)
+
+    def _rest(self, xy, top: float = TABLE_TOP) -> np.ndarray:
+        return np.array([xy[0], xy[1], top + CUBE_HALF])
+
+
+class FetchPushGateEnv(_Variant):
+    """Push the cube onto the green button, which sinks the barrier, then to the goal."""
+
+    gate_open = False
+
+    # The gripper starts where FetchPickAndPlace's does (z 0.535), above the barrier:
+    # FetchPush's start (resting on the table at z 0.416) is inside it.
+    EXTRA_HEIGHT = 0.2
+
+    def _edit(self, spec):
+        x0, x1 = TABLE_X
+        gate = spec.worldbody.add_body(name="gate", pos=((x0 + x1) / 2, MIDLINE,
+                                                         TABLE_TOP + GATE_HEIGHT / 2))
+        gate.gravcomp = 1.0
+        # Held up by a joint spring rather than an actuator: gymnasium-robotics' Fetch maps
+        # its action onto the model's actuators by index, so the model keeps the stock ones.
+        # Opening the gate moves the spring's rest position down.
+        gate.add_joint(name="gate", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=(0, 0, 1),
+                       range=(-GATE_DROP - 0.01, 0.0), stiffness=2000.0, damping=100.0)
+        _box(gate, "gate", (0, 0, 0), ((x1 - x0) / 2, 0.01, GATE_HEIGHT / 2), rgba=OBSTACLE)
+        spec.add_exclude(bodyname1="gate", bodyname2="table0")  # it sinks into the table
+        bx, by, bh = BUTTON
+        _box(spec.worldbody, "button", (bx, by, TABLE_TOP + 0.0005), (bh, bh, 0.0005),
+             rgba=GREEN, collide=False)
+
+    def _env_setup(self, initial_qpos):
+        # The arm swings into its start pose through where the barrier stands: let it pass.
+        g = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "gate")
+        kinds = self.model.geom_contype[g], self.model.geom_conaffinity[g]
+        self.model.geom_contype[g] = self.model.geom_conaffinity[g] = 0
+        super()._env_setup(initial_qpos)
+        self.model.geom_contype[g], self.model.geom_conaffinity[g] = kinds
+
+    def _landmarks(self):
+        return {"button": np.array(BUTTON[:2]), "gate_top": np.array([TABLE_TOP + GATE_HEIGHT])}
+
+    def _sample_layout(self):
+        b = np.array(BUTTON[:2])
+        while True:
+            obj = self._uniform((1.12, 1.48), (0.45, 0.68))
+            if np.linalg.norm(obj - b) >= 0.12:
+                break
+        return obj, self._rest(self._uniform((1.12, 1.48), (0.86, 1.02)))
+
+    def _set_gate(self, rest: float) -> None:
+        j = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, "gate")
+        self.model.qpos_spring[self.model.jnt_qposadr[j]] = rest
+
+    def _reset_sim(self):
+        self.gate_open = False
+        self._set_gate(0.0)
+        return super()._reset_sim()
+
+    def _step_callback(self):
+        super()._step_callback()
+        if self.gate_open:
+            return
+        obj = self._utils.get_site_xpos(self.model, self.data, "object0")
+        bx, by, bh = BUTTON
+        if abs(obj[0] - bx) <= bh and abs(obj[1] - by) <= bh and obj[2] < TABLE_TOP + 0.04:
+            # The gate's controller latches: once the cube is on the button it stays down.
+            self.gate_open = True
+            self._set_gate(-GATE_DROP)
+
+
+class FetchPushGapEnv(_Variant):
+    """Push the cube around a gap cut out of the table, over the bridge at its far end."""
+
+    # The gripper starts where FetchPickAndPlace's does (z 0.535): FetchPush's start rests on
+    # the table, which here is the gap.
+    EXTRA_HEIGHT = 0.2
+
+    def _edit(self, spec):
+        table = spec.body("table0")
+        top = table.first_geom()
+        material = top.material
+        spec.delete(top)
+        (x0, x1), (y0, y1) = TABLE_X, TABLE_Y
+        g0, g1, bridge_x = GAP
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2  # the table body's origin
+        h = TABLE_TOP / 2
+        for name, (ya, yb) in (("table_right", (y0, g0)), ("table_left", (g1, y1))):
+            _box(table, name, (0, (ya + yb) / 2 - cy, 0), ((x1 - x0) / 2, (yb - ya) / 2, h),
+                 material=material)
+        _box(table, "bridge", ((bridge_x + x1) / 2 - cx, (g0 + g1) / 2 - cy, 0),
+             ((x1 - bridge_x) / 2, (g1 - g0) / 2, h), material=material)
+
+    def _landmarks(self):
+        g0, g1, bridge_x = GAP
+        return {"bridge": np.array([(bridge_x + TABLE_X[1]) / 2, (g0 + g1) / 2])}
+
+    def _sample_layout(self):
+        obj = self._uniform((1.12, 1.50), (0.45, 0.62))
+        return obj, self._rest(self._uniform((1.12, 1.50), (0.88, 1.05)))
+
+
+class FetchPickAndPlaceWallEnv(_Variant):
+    """Lift the cube over a 10 cm wall to the goal beyond it."""
+
+    PUSH = False
+
+    def _edit(self, spec):
+        x0, x1 = TABLE_X
+        _box(spec.worldbody, "wall", ((x0 + x1) / 2, MIDLINE, TABLE_TOP + WALL_HEIGHT / 2),
+             ((x1 - x0) / 2, 0.01, WALL_HEIGHT / 2), rgba=OBSTACLE)
+
+    def _landmarks(self):
+        return {"wall_top": np.array([TABLE_TOP + WALL_HEIGHT])}
+
+    def _sample_layout(self):
+        obj = self._uniform((1.15, 1.45), (0.50, 0.66))
+        return obj, self._rest(self._uniform((1.15, 1.45), (0.84, 1.00)))
+
+
+class FetchPickAndPlaceTableEnv(_Variant):
+    """Place the cube on top of a raised block, placed at random on the table's left half."""
+
+    PUSH = False
+
+    def _edit(self, spec):
+        block = spec.worldbody.add_body(name="block", pos=(1.3, 0.93, TABLE_TOP + BLOCK_HALF[2]))
+        _box(block, "block", (0, 0, 0), BLOCK_HALF, rgba=OBSTACLE)
+
+    def _landmarks(self):
+        return {"block_top": np.array([TABLE_TOP + 2 * BLOCK_HALF[2]])}
+
+    def _sample_layout(self):
+        obj = self._uniform((1.15, 1.45), (0.48, 0.66))
+        b = self._uniform((1.18, 1.45), (0.86, 1.00))
+        body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "block")
+        self.model.body_pos[body][:2] = b
+        return obj, self._rest(b, TABLE_TOP + 2 * BLOCK_HALF[2])
+
+
+VARIANTS = {
+    "hsl/FetchPushGate-v0": FetchPushGateEnv,
+    "hsl/FetchPushGap-v0": FetchPushGapEnv,
+    "hsl/FetchPickAndPlaceWall-v0": FetchPickAndPlaceWallEnv,
+    "hsl/FetchPickAndPlaceTable-v0": FetchPickAndPlaceTableEnv,
+}
+MAX_EPISODE_STEPS = 50  # as gymnasium-robotics' Fetch tasks
+
+
+def register() -> None:
+    """Add the variants to gymnasium's registry (idempotent), and gymnasium-robotics' own,
+    with its joint helpers fixed for the pinned mujoco (robots/fetch/compat.py)."""
+    import gymnasium
+    import gymnasium_robotics
+    gymnasium.register_envs(gymnasium_robotics)
+    patch_gymnasium_robotics()
+    for env_id, cls in VARIANTS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=f"{cls.__module__}:{cls.__name__}",
+                               max_episode_steps=MAX_EPISODE_STEPS)
+
+
+register()
