@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
+import site
+import subprocess
+import sys
+import sysconfig
+import venv
+from pathlib import Path
+
 import pytest
 
 from hsl.check import check_source
@@ -21,3 +29,66 @@ def sketch():
     def make(body: str, path: str = "t.hsl"):
         return check_source("robot toy\n" + body, path)
     return make
+
+
+
+# ------------------------------------------------------------------- hsl installed from a wheel
+
+REPO = Path(__file__).resolve().parents[1]
+WHEEL_SOURCES = ("pyproject.toml", "setup.py", "README.md", "hsl", "robots", "programs")
+
+
+@pytest.fixture(scope="session")
+def installed_hsl(tmp_path_factory) -> Path:
+    """The ``hsl`` command of a wheel built from this checkout, installed (not editable) into a
+    fresh virtual environment.  Its dependencies are this environment's, reached through a .pth
+    file, so nothing is downloaded; this checkout's own (editable) hsl stays out of sight."""
+    root = tmp_path_factory.mktemp("wheel")
+    src = root / "src"
+    src.mkdir()
+    for name in WHEEL_SOURCES:  # a copy, so that building leaves no build/ in the checkout
+        if (REPO / name).is_dir():
+            shutil.copytree(REPO / name, src / name,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy(REPO / name, src / name)
+    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run(pip + ["wheel", "--no-deps", "--no-build-isolation", "-w", str(root / "dist"),
+                          str(src)], check=True, capture_output=True)
+    env = root / "venv"
+    venv.create(env, with_pip=False)
+    purelib = Path(sysconfig.get_path("purelib", vars={"base": env, "platbase": env}))
+    (purelib / "_deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    wheel = next((root / "dist").glob("hsl-*.whl"))
+    # --ignore-installed: the .pth makes this checkout's own hsl visible as installed
+    subprocess.run(pip + ["--python", str(env / "bin" / "python"), "install", "--no-deps",
+                          "--no-index", "--ignore-installed", str(wheel)],
+                   check=True, capture_output=True)
+    return env / "bin" / "hsl"
+
+
+def _hostile_steps(line: str) -> dict[str, str]:
+    """The audit's hostile step lines, made from one good step line of a demonstration."""
+    import json
+    step = json.loads(line)
+    mark = 0.123456789  # a placeholder replaced by number literals json.dumps cannot write
+
+    def args(first) -> str:
+        return json.dumps({**step, "args": [first] + step["args"][1:]})
+
+    return {
+        "integer 10**309 in args": args(10**309),
+        "integer of 4301 digits": args(mark).replace(str(mark), "9" * 4301),
+        "depth 1e400": json.dumps({**step, "depth": mark}).replace(str(mark), "1e400"),
+        "cnt 10**4000": json.dumps({**step, "cnt": mark}).replace(str(mark), "1" + "0" * 4000),
+        "args 1e308": args(1e308),
+        "args NaN": args(mark).replace(str(mark), "NaN"),
+        "args -Infinity": args(mark).replace(str(mark), "-Infinity"),
+        "nested 100000 deep": args(mark).replace(str(mark), "[" * 100_000 + "]" * 100_000),
+    }
+
+
+@pytest.fixture(scope="session")
+def hostile_steps():
+    """name -> function(good step line) -> hostile step line (huge numbers, deep nesting)."""
+    return lambda line: _hostile_steps(line)

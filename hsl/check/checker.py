@@ -15,9 +15,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+from ..bundled import find_sketch
 from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, HslSyntaxError, Span,
                       UsageError, did_you_mean)
-from ..robot import BUNDLED, MANIFEST, Manifest, find_robot, load_manifest
+from ..modelspec import DEFAULT, Spec
+from ..modelspec import resolve as resolve_model
+from ..robot import MANIFEST, Manifest, UnknownRobot, find_robot, known_robots, load_manifest
 from ..signature import REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
 from ..syntax.parser import decode, parse
@@ -27,8 +30,7 @@ from .body import BodyContext, check_body, show_type
 from .consts import Const, const_type, const_value, eval_const
 from .learnable import check_learnable
 from .program import Definition, Program, SkillInfo, Task
-
-FAMILIES = {"linear": None, "quadratic": None, "table": None, "poly": (1, 6)}
+from .rl import check_rl
 
 
 # ----------------------------------------------------------------------- clause checks
@@ -59,33 +61,12 @@ def _fields(sink: DiagnosticSink, params: tuple[A.Param, ...], enums, what: str)
     return out
 
 
-def _model(sink: DiagnosticSink, spec: A.ModelSpec | None, inside_timed: bool = False) -> None:
-    if spec is None:
-        return
-    if isinstance(spec, A.Choice):
-        for o in spec.options:
-            _model(sink, o, inside_timed)
-    elif isinstance(spec, A.Timed):
-        if inside_timed:
-            sink.error(spec.span, "'timed' inside 'timed' means nothing more", "bad-model")
-        if spec.cap is not None and spec.cap < 1:
-            sink.error(spec.span, "the counter cap of 'timed(N)' must be at least 1", "bad-model")
-        _model(sink, spec.inner, True)
-    else:
-        name = spec.name.text
-        if name not in FAMILIES:
-            sink.error(spec.name.span, f"unknown model family '{name}'", "bad-model",
-                       did_you_mean(name, list(FAMILIES) + ["timed"]) or
-                       "families: linear, quadratic, table, poly(N), timed X, A | B")
-        elif FAMILIES[name] is None and spec.degree is not None:
-            sink.error(spec.span, f"'{name}' takes no degree", "bad-model",
-                       f"use poly({spec.degree}) for degree {spec.degree}")
-        elif FAMILIES[name] is not None:
-            lo, hi = FAMILIES[name]
-            if spec.degree is None:
-                sink.error(spec.span, f"'{name}' needs a degree, e.g. {name}(3)", "bad-model")
-            elif not lo <= spec.degree <= hi:
-                sink.error(spec.span, f"degree of {name} must be {lo}..{hi}", "bad-model")
+def _model(sink: DiagnosticSink, model: A.ModelSpec | None) -> Spec | None:
+    """The spec of a ``model`` clause; its problems reported (the rules: hsl.modelspec)."""
+    spec, problems = resolve_model(model)
+    for p in problems:
+        sink.error(p.span, p.message, "bad-model", p.hint)
+    return spec
 
 
 def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
@@ -220,6 +201,8 @@ class _Phases:
         self.interfaces()
         for name, s in self.m.decls.items():
             self.skill(name, s)
+        check_rl(self.sink, self.m.decls, {n: i.sig for n, i in self.m.skills.items()},
+                 self.m.manifest)
         self.tasks()
         return self.m
 
@@ -249,8 +232,7 @@ class _Phases:
             if lib is None:
                 continue
             self.robot_matches(decl, lib)
-            if lib.sink.has_errors or any(d.severity == "error"
-                                          for d in self.loader.syntax.get(lib.key, ())):
+            if lib.sink.has_errors:
                 self.sink.error(decl.module[0].span.to(decl.module[-1].span),
                                 f"module {decl.module_name} ({lib.path}) has errors",
                                 "import-error", "they are listed after this file's")
@@ -364,14 +346,14 @@ class _Phases:
                 sink.error(s.name.span, f"skill {name} has {n} '{what}' clauses", "duplicate",
                            "list every callee in one 'calls' clause" if what == "calls" else None)
         callees = _callees(sink, s, m.callables, m.enums)
-        _model(sink, s.model)
+        spec = _model(sink, s.model) or DEFAULT
         used = {f.type for c in (me, *callees.values()) for f in (*c.params, *c.returns)}
         sig = SkillSig(name, me.params, me.returns,
                        tuple(sorted(callees.values(), key=lambda c: c.name)),
                        tuple(sorted((e, m.enums[e]) for e in used if e in m.enums)))
         tols = _tolerances(sink, s, me, callees, m.consts)
-        m.skills[name] = SkillInfo(sig, s, tols, m.path,
-                                   {k: c.value for k, c in m.consts.items()})
+        m.skills[name] = SkillInfo(sig, s, tols, path=m.path, spec=spec,
+                                   consts={k: c.value for k, c in m.consts.items()})
         if not s.is_hole:
             errors_before = sum(d.severity == "error" for d in sink.items)
             check_body(BodyContext(sink, m.enums, m.callables, sig, m.consts), s, s.body)
@@ -446,20 +428,23 @@ class _Loader:
             self.robots[name.text] = self._find_robot(name.text)
         manifest, folder, problem = self.robots[name.text]
         if problem == "unknown":
-            known = sorted(d.name for d in BUNDLED.iterdir()
-                           if (d / MANIFEST).is_file()) if BUNDLED.is_dir() else []
+            known = known_robots()
             sink.error(name.span, f"unknown robot '{name.text}'", "unknown-robot",
                        did_you_mean(name.text, known) or
-                       f"bundled robots: {', '.join(known) or 'none'}; or pass --robot DIR")
+                       f"known robots: {', '.join(known) or 'none'}; or pass --robot DIR")
         elif problem is not None:
             sink.error(name.span, f"robot '{name.text}' has a bad manifest: {problem}",
                        "bad-robot")
+        elif manifest is not None and manifest.name != name.text:
+            sink.error(name.span, f"the sketch is for robot '{name.text}', but the manifest in "
+                       f"{folder} is robot '{manifest.name}'", "unknown-robot",
+                       f"write 'robot {manifest.name}', or pass the folder of robot '{name.text}'")
         return manifest, folder
 
     def _find_robot(self, name: str):
         try:
             folder = find_robot(name, self.robot_dir)
-        except UsageError:
+        except UnknownRobot:
             return None, None, "unknown"
         try:
             return load_manifest(folder), folder, None
@@ -585,11 +570,12 @@ class Analysis:
 
 
 def analyze_modules(text: str, path: str = "<string>", robot_dir: str | Path | None = None,
-                    search: Sequence[str] | None = None) -> Analysis:
+                    search: Sequence[str] | None = None, *,
+                    module: A.Module | None = None) -> Analysis:
     """Parse and check a sketch and every module it imports (``search``: extra folders for
-    imports; default: ``$HSL_PATH``).  Raises HslSyntaxError when the sketch itself does not
-    parse."""
-    module = parse(text, path)
+    imports; default: ``$HSL_PATH``; ``module``: ``text`` already parsed).  Raises
+    HslSyntaxError when the sketch itself does not parse."""
+    module = parse(text, path) if module is None else module
     loader = _Loader(robot_dir, M.search_path() if search is None else search)
     root = loader.check(text, path, str(Path(path).resolve()) if Path(path).is_file() else path,
                         module)
@@ -605,10 +591,12 @@ def analyze_modules(text: str, path: str = "<string>", robot_dir: str | Path | N
     return Analysis(program, diags, by_path, dict(loader.sources))
 
 
-def analyze(text: str, path: str = "<string>",
-            robot_dir: str | Path | None = None) -> tuple[Program | None, list[Diagnostic]]:
-    """Parse and check one sketch; the program (None on errors) and every diagnostic."""
-    result = analyze_modules(text, path, robot_dir)
+def analyze(text: str, path: str = "<string>", robot_dir: str | Path | None = None, *,
+            module: A.Module | None = None) -> tuple[Program | None, list[Diagnostic]]:
+    """Parse and check one sketch; the program (None on errors) and every diagnostic.
+
+    ``module`` is ``text`` already parsed (the language server re-parses only what changed)."""
+    result = analyze_modules(text, path, robot_dir, module=module)
     return result.program, result.diagnostics
 
 
@@ -644,7 +632,8 @@ def read_source(path: str | Path) -> str:
 
 
 def check_file(path: str | Path, robot_dir: str | Path | None = None) -> Program:
-    """Read, parse and check a sketch file."""
+    """Read, parse and check a sketch file (a missing ``programs/...`` path: the bundled one)."""
+    path = find_sketch(path)
     text = read_source(path)
     try:
         return check_source(text, str(path), robot_dir)

@@ -49,6 +49,16 @@ CODES: dict[str, str] = {
     "too-deep": "loops nested deeper than the interpreter allows",
     "return-arity": "a return gives a different number of values than the skill declares",
     "missing-return": "a skill with returns may reach the end of its body without returning",
+    # holes learned by reinforcement (the `reinforce` clause)
+    "bad-reinforce": "a `reinforce` clause on a skill that is not a hole",
+    "rl-missing": "a `reinforce` clause without one of its parts (goal, achieved, ...)",
+    "rl-goal": "goal and achieved values that do not match (names, counts, units, enums)",
+    "rl-threshold": "a `within` threshold that is not a positive distance in the goal's unit",
+    "rl-budget": "a `budget` that is not a constant positive whole number of calls",
+    "rl-observe": "an `observe` callee that is not a call without arguments returning reals",
+    "rl-action": "an RL hole whose action callee cannot be chosen continuously",
+    "rl-range": "a `range` that does not fit the action callee's arguments or the robot's",
+    "rl-return": "an RL hole declared with returns other than what it achieved",
     # warnings
     "unreachable": "code after return, break or continue (warning)",
     "unused-callee": "a 'calls' entry that the coded body never calls (warning)",

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 from ..errors import Span
+from ..modelspec import DEFAULT, Spec
 from ..robot import Manifest
 from ..signature import SkillSig
 from ..syntax import ast as A
@@ -24,6 +25,7 @@ class SkillInfo:
     path: str = ""  # the file that declares it (a module's, for an imported skill)
     # The constants its body may name: value, or tuple of values, by name.
     consts: Mapping[str, object] = field(default_factory=dict)
+    spec: Spec = DEFAULT  # the `model` clause, resolved (hsl.modelspec)
 
     @property
     def name(self) -> str:

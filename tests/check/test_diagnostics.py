@@ -135,3 +135,10 @@ def test_every_code_the_checker_can_emit_is_in_the_table():
     assert emitted <= set(CODES), sorted(emitted - set(CODES))
     seen = {e[4] for p in FILES for e in expected(p)} - {""}
     assert seen <= set(CODES), sorted(seen - set(CODES))
+
+
+def test_docs_list_every_code():
+    from hsl.check.codes import CODES
+    text = (Path(__file__).resolve().parents[2] / "docs" / "language.md").read_text("utf-8")
+    for code, meaning in CODES.items():
+        assert f"| `{code}` | {meaning} |" in text, code

@@ -197,3 +197,14 @@ def test_every_fetch_sketch_imports_one_library(capsys):
         assert len(paths) == 1 and paths.pop().endswith("robots/fetch/skills.hsl"), path
     assert main(["graph", "--modules", str(sketches[0])]) == 0
     assert "skills.hsl" in capsys.readouterr().out
+
+
+def test_hsl_check_quotes_each_file_in_its_own_diagnostics(tmp_path, capsys, monkeypatch):
+    write(tmp_path, {"walk.hsl": WALK.replace("calls Move, Sense", "calls Move, Sens"),
+                     "main.hsl": MAIN})
+    monkeypatch.chdir(tmp_path)
+    assert main(["--color", "never", "check", "main.hsl"]) == 1
+    err = capsys.readouterr().err
+    assert "main.hsl:2:6: error: module walk (walk.hsl) has errors  [import-error]" in err
+    assert "walk.hsl:6:17: error: 'calls' names unknown skill or action 'Sens'" in err
+    assert "    calls Move, Sens\n" in err

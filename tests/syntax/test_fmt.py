@@ -282,3 +282,30 @@ def test_hsl_fmt_formats_every_sketch_in_a_folder(tmp_path, capsys):
 def test_the_bundled_programs_are_in_canonical_layout(capsys):
     # What users copy from should already look the way `hsl fmt` would leave it.
     assert main(["fmt", "--check", str(ROOT / "programs")]) == 0, capsys.readouterr().err
+
+
+def test_imports_are_grouped_sorted_and_keep_their_comments():
+    text = """\
+robot toy
+# the walker
+from lib.walk import Step,   STEP   # trailing
+import zeta
+
+import alpha.beta
+const   HOVER = 48  cm
+const POSE = ( 1 cm , -2 deg ,HOVER)
+"""
+    out = format_source(text)
+    assert out == """\
+robot toy
+
+import alpha.beta
+# the walker
+from lib.walk import STEP, Step  # trailing
+import zeta
+
+const HOVER = 48 cm
+const POSE = (1 cm, -2 deg, HOVER)
+"""
+    assert format_source(out) == out
+    assert A.compare(parse(out), canonical(parse(text)))
