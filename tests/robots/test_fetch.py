@@ -216,7 +216,7 @@ def test_a_reach_without_a_budget_ends_with_an_hsl_error(fetch):
     program = check_source(
         (PROGRAMS / "push.hsl").read_text().replace(
             "skill Push()\n    calls Where, Reach\n    model timed linear\n"
-            "    tolerance Reach (1 cm, 1 cm, 1 cm, 0.01, 0.01)\n    ?",
+            "    tolerance Reach (REACH_TOLERANCE)\n    ?",
             "skill Push()\n    calls Where, Reach\n{\n    Reach(1.3, 0.7, 0.5, 1, 0)\n}"),
         "zero.hsl")
     assert program.holes == ["Reach"]
