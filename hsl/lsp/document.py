@@ -22,7 +22,7 @@ from ..check import Program, analyze
 from ..errors import Diagnostic, HslError, HslSyntaxError, Span
 from ..robot import MANIFEST, Manifest, find_robot, load_manifest
 from ..syntax import ast as A
-from ..syntax.parser import parse
+from ..syntax.parser import MAX_BYTES, parse
 from .index import Index, ManifestPlace, build_index, manifest_places
 
 _DECLARATION = re.compile(r"^(robot|enum|task|skill)\b", re.M)
@@ -62,6 +62,10 @@ class Analyzer:
         self._last_module: A.Module | None = None
 
     def update(self, text: str) -> Analysis:
+        if len(text) > MAX_BYTES:  # as `hsl check` refuses such a file, so does the editor
+            d = Diagnostic(self.path, Span(0, 0, 0, 0), "error", f"the sketch has {len(text)} "
+                           f"characters; sketches are limited to {MAX_BYTES} bytes", "syntax")
+            return Analysis(text, self.path, [d], None, None, None)
         try:
             module = self._parse(text)
         except HslSyntaxError as e:

@@ -61,7 +61,8 @@ class Positions:
 
 class HslLanguageServer(LanguageServer):
     def __init__(self, robot_dir: str | None = None):
-        super().__init__("hsl", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Full)
+        # Incremental sync: the client sends only what changed; pygls keeps the whole text.
+        super().__init__("hsl", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.robot_dir = robot_dir
         self.analyzers: dict[str, Analyzer] = {}
         self.analyses: dict[str, Analysis] = {}
