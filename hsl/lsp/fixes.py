@@ -68,10 +68,10 @@ def _add_to_calls(an: Analysis, d: Diagnostic) -> Fix | None:
         first, last = decl.calls[0].span, decl.calls[-1].span
         names = [c.text for c in decl.calls] + [name]
         return Fix(title, d, ((first.to(last), ", ".join(names)),), True)
-    # No `calls` clause yet: it goes first among the clauses, on a line of its own.
-    clauses = [c.span for c in (decl.model, *decl.tolerances) if c is not None]
-    at = min(clauses, key=lambda s: (s.line, s.col)) if clauses else decl.body.span
+    # No `calls` clause yet: clauses may come in any order, so it goes just before the body.
+    at = decl.body.span
     line = an.lines[at.line - 1] if at.line <= len(an.lines) else ""
     if line[:at.col - 1].strip():  # something precedes it on its line (`skill A() {`)
-        return Fix(title, d, ((Span(at.line, at.col, at.line, at.col), f"\n    calls {name}\n"),), True)
+        here = Span(at.line, at.col, at.line, at.col)
+        return Fix(title, d, ((here, f"\n    calls {name}\n"),), True)
     return Fix(title, d, ((Span(at.line, 1, at.line, 1), f"    calls {name}\n"),), True)

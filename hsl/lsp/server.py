@@ -62,7 +62,8 @@ class Positions:
 class HslLanguageServer(LanguageServer):
     def __init__(self, robot_dir: str | None = None):
         # Incremental sync: the client sends only what changed; pygls keeps the whole text.
-        super().__init__("hsl", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
+        super().__init__("hsl", __version__,
+                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.robot_dir = robot_dir
         self.analyzers: dict[str, Analyzer] = {}
         self.analyses: dict[str, Analysis] = {}
@@ -73,8 +74,9 @@ class HslLanguageServer(LanguageServer):
             an = self.analyzers[uri] = Analyzer(to_fs_path(uri) or uri, self.robot_dir)
         result = self.analyses[uri] = an.update(text)
         pos = Positions(self, result.lines)
-        self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(
-            uri=uri, version=version, diagnostics=[to_lsp(d, uri, pos) for d in result.diagnostics]))
+        diags = [to_lsp(d, uri, pos) for d in result.diagnostics]
+        self.text_document_publish_diagnostics(
+            T.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diags))
         return result
 
     def current(self, uri: str) -> tuple[Analysis, Positions] | None:

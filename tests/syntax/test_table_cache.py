@@ -1,4 +1,4 @@
-"""The parser's LALR tables are kept between runs in the user's cache folder, never trusted blindly."""
+"""The parser's LALR tables are kept between runs in the user's cache folder, checked first."""
 
 from __future__ import annotations
 
