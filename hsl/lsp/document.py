@@ -25,7 +25,9 @@ from ..syntax import ast as A
 from ..syntax.parser import MAX_BYTES, parse
 from .index import Index, ManifestPlace, build_index, manifest_places
 
-_DECLARATION = re.compile(r"^(robot|enum|task|skill)\b", re.M)
+# Words that start a top-level declaration (a piece may hold several declarations, so a word
+# missing here only makes pieces larger).
+_DECLARATION = re.compile(r"^(robot|import|from|const|enum|task|skill)\b", re.M)
 
 
 @dataclass

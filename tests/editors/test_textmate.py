@@ -102,7 +102,8 @@ def test_members_families_and_quoted_text(tmp_path):
     f = tmp_path / "t.hsl"
     f.write_text('robot hsr\nskill A(d: Dish) -> (ok: real)\n    calls B\n'
                  '    model timed(3) poly(2) | linear\n{\n    if d == Dish.plate { return 1 }\n'
-                 '    return 0  # done\n}\n"a quoted path"\n')
+                 '    return 0  # done\n}\n"a quoted path"\nfrom fetch.skills import Reach\n'
+                 'const HOVER = 48 cm\n')
     (lines) = _tokenise([f])[str(f)]
 
     def scope_of(line, word):
@@ -115,3 +116,9 @@ def test_members_families_and_quoted_text(tmp_path):
     assert _has(scope_of(6, "plate"), "variable.other.enummember")
     assert _has(scope_of(7, "#"), "comment.line")
     assert _has(scope_of(9, "a quoted path"), "string.quoted.double")
+    # Modules and constants (what sketches that import libraries are written with).
+    assert _has(scope_of(10, "from"), "keyword.control.import")
+    assert _has(scope_of(10, "fetch.skills"), "entity.name.namespace")
+    assert _has(scope_of(10, "import"), "keyword.control.import")
+    assert _has(scope_of(11, "HOVER"), "variable.other.constant")
+    assert _has(scope_of(11, "cm"), "keyword.other.unit")
