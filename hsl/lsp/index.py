@@ -190,6 +190,9 @@ class _Builder:
     # ------------------------------------------------------------------ declarations
 
     def globals(self, module: A.Module, manifest: Manifest | None) -> None:
+        """Every name the sketch can see and where it is defined.  Names a file imports would
+        be defined here too, with their file's path (then a definition needs a path as well as
+        a span), from what the checker records as each module's definitions."""
         ix = self.ix
         if manifest is not None:
             for e, members in manifest.enums.items():
