@@ -38,8 +38,10 @@ def hover_text(an: Analysis, occ: Occurrence) -> str | None:
             f"declared on line {sym.span.line}"
     if sym.kind == TASK:
         parts = []
-        if sym.span is not None:
-            parts.append(_code(_source_lines(an, sym.span.line, sym.span.line)))
+        decl = next((d for d in an.module.tasks if d.name.text == sym.name), None) \
+            if an.module else None
+        if decl is not None:
+            parts.append(_code(_source_lines(an, decl.span.line, decl.span.line)))
         if m and sym.name in m.tasks:
             doc = m.tasks[sym.name].doc
             parts.append(f"task of robot `{m.name}`" + (f": {doc}" if doc else ""))

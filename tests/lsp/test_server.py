@@ -107,6 +107,13 @@ def test_hover_on_an_action_shows_the_manifest(client, doc):
     assert "move the arm joints to these positions" in value
 
 
+def test_hover_on_a_task_shows_its_line_and_the_robots_description(client, doc):
+    uri, text = doc
+    value = client.at("textDocument/hover", uri, *where(text, "task clear_table", offset=6))[
+        "contents"]["value"]
+    assert "task clear_table = MoveDishes(0)" in value and "all must end in the bin" in value
+
+
 def test_definition_of_a_call_is_the_skill(client, doc):
     uri, text = doc
     (loc,) = [client.at("textDocument/definition", uri, *where(text, "PickDish(d, c)"))]
