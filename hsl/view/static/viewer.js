@@ -169,11 +169,12 @@
       this.opts = Object.assign({ rowH: 20, axisH: 22, title: "" }, opts || {});
       this.wrap = el("div", { class: "flame" });
       this.canvas = el("canvas", { tabindex: "0", "aria-label": "flame chart of " + run.name });
-      this.wrap.append(this.canvas);
       if (this.opts.title) this.wrap.append(el("div", { class: "label", text: this.opts.title }));
+      this.wrap.append(this.canvas);
       parent.append(this.wrap);
       this.tip = document.getElementById("tip");
-      this.x0 = 0; this.x1 = Math.max(1, run.n);
+      this.extent = Math.max(1, this.opts.extent || run.n); // steps the x axis spans
+      this.x0 = 0; this.x1 = this.extent;
       this.selected = -1; this.marker = -1; this.match = null;
       this.peers = [];
       this.pending = false;
@@ -192,13 +193,13 @@
       this.draw(true);
     }
     setView(x0, x1, fromPeer) {
-      const n = Math.max(1, this.run.n), span = clamp(x1 - x0, Math.min(8, n), n);
+      const n = this.extent, span = clamp(x1 - x0, Math.min(8, n), n);
       x0 = clamp(x0, 0, n - span);
       this.x0 = x0; this.x1 = x0 + span;
       this.draw();
       if (!fromPeer) for (const p of this.peers) p.setView(this.x0, this.x1, true);
     }
-    fit() { this.setView(0, this.run.n); }
+    fit() { this.setView(0, this.extent); }
     zoom(f, at) {
       const x = at ?? (this.x0 + this.x1) / 2;
       this.setView(x - (x - this.x0) * f, x + (this.x1 - x) * f);
@@ -240,7 +241,7 @@
         const r = c.getBoundingClientRect();
         if (drag && !drag.moved) {
           const i = this.stepAt(e.clientX - r.left);
-          if (i >= 0 && i < this.run.n && this.opts.onSelect) this.opts.onSelect(i);
+          if (i >= 0 && i < this.extent && this.opts.onSelect) this.opts.onSelect(i);
         }
         drag = null; c.classList.remove("dragging");
       });
@@ -337,7 +338,13 @@
         g.fillStyle = colour; g.fillRect(px0, axisH, pw, this.height - axisH);
         g.fillRect(px0 - w, axisH - 4, pw + 2 * w, 4);
       };
-      line(this.marker, "rgba(220, 38, 38, .35)", 2);
+      if (this.marker >= 0 && this.marker + 1 >= x0 && this.marker <= x1) { // the divergence: red edges
+        const px0 = (this.marker - x0) * scale, pw = Math.max(2, scale);
+        g.fillStyle = "rgba(220, 38, 38, .12)"; g.fillRect(px0, axisH, pw, this.height - axisH);
+        g.fillStyle = "#dc2626";
+        g.fillRect(px0 - 1, axisH, 2, this.height - axisH); g.fillRect(px0 + pw - 1, axisH, 2, this.height - axisH);
+        g.fillRect(px0 - 3, axisH - 5, pw + 6, 5);
+      }
       line(this.selected, "rgba(37, 99, 235, .22)", 1);
     }
   }
@@ -417,7 +424,9 @@
       const f = fields[k] || ["#" + k, "", "real"];
       return el("tr", { class: "value" }, el("td", { class: "name", text: f[0] }),
         el("td", { class: "v", text: show(v, f[1]) }),
-        el("td", { class: "name", text: typeof v === "number" && f[1] ? `${fmtG(v, 6)} ${f[1]}` : "" }));
+        // the SI value too, where it is shown in another unit (m as cm, rad as degrees)
+        el("td", { class: "name", text: typeof v === "number" && f[1] && (UNITS[f[1]] || [f[1]])[0] !== f[1]
+          ? `${fmtG(v, 6)} ${f[1]}` : "" }));
     }));
   }
   function details(box, run, i) {
@@ -544,8 +553,25 @@
   }
 
   // ------------------------------------------------------------------ compare tab
+  // The same choice: the same skill chose the same operation, with the same discrete (enum)
+  // arguments.  Real arguments of a learned model never match a teacher's exactly, so they
+  // are compared row by row in the table, not here.
   function sameChoice(a, b, i) {
-    return a.skill(i) === b.skill(i) && a.op(i) === b.op(i) && a.S.depth[i] === b.S.depth[i];
+    if (a.skill(i) !== b.skill(i) || a.op(i) !== b.op(i) || a.S.depth[i] !== b.S.depth[i]) return false;
+    return !discreteDiffer(a.S.op_args[i], b.S.op_args[i]);
+  }
+  function discreteDiffer(x, y) {
+    if (x.length !== y.length) return true;
+    for (let k = 0; k < x.length; k++) if ((typeof x[k] === "string" || typeof y[k] === "string") && x[k] !== y[k]) return true;
+    return false;
+  }
+  // The first step whose inputs (skill, its discrete arguments, previous callee and what it
+  // returned) differ: where the world or an earlier choice made the runs see different things.
+  function inputsDiverge(a, b, upto) {
+    for (let i = 0; i < upto; i++)
+      if (a.skill(i) !== b.skill(i) || a.prev(i) !== b.prev(i) || discreteDiffer(a.S.args[i], b.S.args[i]) ||
+        discreteDiffer(a.S.ret[i], b.S.ret[i])) return i;
+    return -1;
   }
   // The first step where the two runs choose differently, or -1 when they never do.
   function divergence(a, b) {
@@ -601,6 +627,10 @@
       if (div < 0) banner.append(el("b", { text: "The two runs choose the same operation at every step." }));
       else banner.append(el("b", { text: `First different choice at step ${div}.` }), el("br"),
         `A: ${choiceText(a, div)}`, el("br"), `B: ${choiceText(b, div)}`);
+      const seen = div >= 0 ? inputsDiverge(a, b, Math.min(div + 1, a.n, b.n)) : -1;
+      if (seen >= 0) banner.append(el("br"), el("span", { class: "reason", id: "inputs-differ",
+        text: (seen === div ? "At that step their inputs differ too" : `Their inputs already differ at step ${seen}`) +
+          `: A's ${a.activeText(seen)} after ${a.prevText(seen)}; B's ${b.activeText(seen)} after ${b.prevText(seen)}.` }));
       const charts = el("div", { class: "card" });
       const pairBox = el("div", {});
       const da = el("div", { class: "card details" }), db = el("div", { class: "card details" });
@@ -626,8 +656,8 @@
         details(da, a, i < a.n ? i : -1); details(db, b, i < b.n ? i : -1);
         da.prepend(el("div", { class: "badge", text: "A: " + a.name })); db.prepend(el("div", { class: "badge", text: "B: " + b.name }));
       };
-      fa = new Flame(charts, a, { title: "A: " + a.name, onSelect: select });
-      fb = new Flame(charts, b, { title: "B: " + b.name, onSelect: select });
+      fa = new Flame(charts, a, { title: "A: " + a.name, onSelect: select, extent: n });
+      fb = new Flame(charts, b, { title: "B: " + b.name, onSelect: select, extent: n });
       fa.peers = [fb]; fb.peers = [fa];
       fa.marker = fb.marker = div;
       const cell = (r, i, f) => (i < r.n ? f(i) : "");
