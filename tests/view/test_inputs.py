@@ -103,7 +103,13 @@ def test_learning_outputs_are_recognised(tmp_path):
                                    "B": {"count": 2, "mode": "new"}}}]}
     (tmp_path / "curve.json").write_text(json.dumps(curve))
     (tmp_path / "other.json").write_text("[1, 2]")
+    policy = {"hsl_policy": 1, "skills": {"Step": {"validated": False, "mode": "joint",
+                                                     "report": report, "model": {}}}}
+    (tmp_path / "p.policy.json").write_text(json.dumps(policy))
     b = collect([str(tmp_path)])
+    assert [r["name"] for r in b.reports] == ["learn.json", "p.policy.json"]
+    assert b.reports[1]["skills"][0]["mode"] == "joint"
+    assert b.reports[1]["skills"][0]["validated"] is False  # the policy's word, not the report's
     assert b.reports[0]["skills"][0]["columns"][0]["tolerance"] == 0.01
     assert b.curves[0]["series"][0]["points"] == [[1, 1.0], [2, 2.0], [3, 2.0]]
     assert any("other.json" in n for n in b.notes)  # skipped in a folder, said why
