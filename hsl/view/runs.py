@@ -13,12 +13,19 @@ from ..errors import DataError
 from ..signature import SkillSig
 
 
-def check_complete(header: Header, steps: Sequence[Step], where: str) -> None:
-    """Refuse a file that lost its last lines: the header counts the steps recorded."""
+def check_steps(header: Header, steps: Sequence[Step], where: str) -> None:
+    """Refuse a file that lost its last lines (the header counts the steps recorded), and
+    call depths no call stack can have (a page would draw one row per depth)."""
     expected = header.outcome.get("steps")
     if isinstance(expected, int) and not isinstance(expected, bool) and expected != len(steps):
         raise DataError(f"{where}: truncated demonstration: its header records {expected} "
                         f"skill steps, the file holds {len(steps)}")
+    depth = -1
+    for i, s in enumerate(steps):
+        if not 0 <= s.depth <= depth + 1:
+            raise DataError(f"{where}:{i + 2}: step at call depth {s.depth} after one at "
+                            f"depth {max(depth, 0)}: a call goes one level deeper at most")
+        depth = s.depth
 
 
 def _fields(fields) -> list[list[str]]:
@@ -64,5 +71,5 @@ def run_json(name: str, header: Header, steps: Sequence[Step],
 
 def demo_run(demo: Demo, frames: dict | None = None) -> dict[str, Any]:
     where = str(demo.path) if demo.path else demo.name
-    check_complete(demo.header, demo.steps, where)
+    check_steps(demo.header, demo.steps, where)
     return run_json(demo.name, demo.header, demo.steps, frames, where)

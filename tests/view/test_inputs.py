@@ -75,6 +75,15 @@ def test_truncated_demonstrations_are_refused(reach_demo, tmp_path):
         collect([str(cut_at_line)])
 
 
+def test_impossible_call_depths_are_refused(reach_demo, tmp_path):
+    lines = reach_demo.read_text().splitlines(keepends=True)
+    deep = tmp_path / "deep.jsonl"
+    deep.write_text("".join(lines[:2]) + lines[2].replace('"depth":0', '"depth":1000000000')
+                    .replace('"depth":1', '"depth":1000000000') + "".join(lines[3:]))
+    with pytest.raises(DataError, match=r"deep.jsonl:3: step at call depth 1000000000"):
+        collect([str(deep)])
+
+
 def test_cli_reports_bad_input_as_an_error_and_writes_no_page(tmp_path, capsys):
     bad = tmp_path / "notes.json"
     bad.write_text('{"some": "thing"}')
