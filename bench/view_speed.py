@@ -77,6 +77,22 @@ function frame(now) {
 requestAnimationFrame(frame);
 """
 
+# The page's own work per update, apart from the machine's other load: one table scroll
+# (rows rewritten and laid out) and one chart repaint (a 2,000-step window, and all of it).
+WORK = """
+const T = hslTimeline, f = T.flame, out = {scroll: [], paint: [], paint_all: []};
+for (let k = 0; k < 100; k++) {
+  T.table.box.scrollTop += 2000;
+  let t = performance.now(); T.table.render(); T.table.box.offsetHeight;
+  out.scroll.push(performance.now() - t);
+  f.x0 = k * 150; f.x1 = f.x0 + 2000;
+  t = performance.now(); f.paint(); out.paint.push(performance.now() - t);
+  f.x0 = 0; f.x1 = f.extent;
+  t = performance.now(); f.paint(); out.paint_all.push(performance.now() - t);
+}
+return out;
+"""
+
 
 def make_trace(folder: Path, steps: int) -> Path:
     program = check_source(SKETCH.format(n=steps // STEPS_PER_LOOP + 1), "long.hsl")
@@ -129,6 +145,7 @@ def main() -> int:
                 ready = d.execute_script("return hslView.ready") / 1000
                 loads.append((ready, wall))
             gaps = d.execute_async_script(MEASURE)
+            work = d.execute_script(WORK)
             errors = browser.console_errors(d)
     best = min(loads)
     print(f"open (navigation start to timeline drawn): "
@@ -137,6 +154,9 @@ def main() -> int:
     for phase, xs in gaps.items():
         print(f"{phase}: {len(xs)} frames, frame time median {statistics.median(xs):.1f} ms, "
               f"p95 {pct(xs, 0.95):.1f} ms, max {max(xs):.1f} ms")
+    for what, xs in work.items():
+        print(f"work per update, {what}: median {statistics.median(xs):.1f} ms, "
+              f"p95 {pct(xs, 0.95):.1f} ms")
     if errors:
         print(f"console errors: {errors}")
     ok = max(r for r, _ in loads) <= 2.0 and not errors
