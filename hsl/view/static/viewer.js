@@ -296,7 +296,7 @@
       for (let t = Math.ceil(x0 / tick) * tick; t <= x1; t += tick) {
         const px = (t - x0) * scale;
         g.moveTo(px + 0.5, axisH - 5); g.lineTo(px + 0.5, this.height);
-        g.fillText(String(Math.round(t)), px + 3, 14);
+        if (px + 40 < W) g.fillText(String(Math.round(t)), px + 3, 14); // no label cut at the edge
       }
       g.stroke();
       g.font = "12px system-ui, sans-serif"; g.textBaseline = "middle";
