@@ -57,7 +57,8 @@ STEPS_PER_LOOP = 6  # Loop 1, Sweep 3 (Sense, Nudge, return), Nudge 2 (Move, ret
 # collect the time between frames.
 MEASURE = """
 const done = arguments[arguments.length - 1];
-const table = document.querySelector('.vtable'), canvas = document.querySelector('#timeline canvas');
+const table = document.querySelector('.vtable');
+const canvas = document.querySelector('#timeline canvas');
 const r = canvas.getBoundingClientRect();
 const gaps = {scroll: [], zoom: []};
 let last = performance.now(), k = 0;
@@ -69,7 +70,8 @@ function frame(now) {
   else if (k < 240) {
     const dy = (k % 40) < 20 ? -120 : 120;
     canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: dy, deltaX: (k % 7) * 30,
-      clientX: r.left + r.width * ((k % 10) / 10), clientY: r.top + 40, bubbles: true, cancelable: true}));
+      clientX: r.left + r.width * ((k % 10) / 10), clientY: r.top + 40, bubbles: true,
+      cancelable: true}));
   } else { done(gaps); return; }
   k++;
   requestAnimationFrame(frame);

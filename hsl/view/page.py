@@ -20,12 +20,28 @@ from ..units import DISPLAY
 FORMAT_VERSION = 1
 
 
+# The viewer's script, in order: one scope, so each part sees the ones before it.
+SCRIPTS = ("base.js", "flame.js", "table.js", "timeline.js", "compare.js", "learning.js",
+           "main.js")
+_PREAMBLE = """// hsl view: timeline, comparison and learning views of the data in this page.
+// Plain DOM, canvas and SVG; no network, no libraries.  Data is shown with textContent
+// only, never parsed as HTML, so a skill name in a file cannot inject markup.
+"use strict";
+(function () {
+"""
+
+
 def _asset(name: str) -> str:
     return resources.files("hsl.view").joinpath("static", name).read_text(encoding="utf-8")
 
 
+def script() -> str:
+    return _PREAMBLE + "".join(_asset(n) for n in SCRIPTS) + "})();\n"
+
+
 def _sha256(text: str) -> str:
-    return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode("utf-8")).digest()).decode() + "'"
+    digest = hashlib.sha256(text.encode("utf-8")).digest()
+    return "'sha256-" + base64.b64encode(digest).decode("ascii") + "'"
 
 
 def embed_json(data: Any) -> str:
@@ -36,10 +52,10 @@ def embed_json(data: Any) -> str:
 
 def render(data: dict[str, Any], title: str) -> str:
     """The HTML text of the page showing ``data`` (a Bundle's JSON plus notes)."""
-    script, style = _asset("viewer.js"), _asset("viewer.css")
+    code, style = script(), _asset("viewer.css")
     payload = {"hsl_view": FORMAT_VERSION, "hsl_version": __version__, "title": title,
                "units": {k: list(v) for k, v in DISPLAY.items()}, **data}
-    csp = (f"default-src 'none'; script-src {_sha256(script)}; style-src {_sha256(style)}; "
+    csp = (f"default-src 'none'; script-src {_sha256(code)}; style-src {_sha256(style)}; "
            "img-src data:; base-uri 'none'; form-action 'none'")
     return f"""<!doctype html>
 <html lang="en">
@@ -53,11 +69,12 @@ def render(data: dict[str, Any], title: str) -> str:
 <style>{style}</style>
 </head>
 <body>
-<header><h1>hsl view</h1><span class="title" id="page-title"></span><nav class="tabs" id="tabs"></nav></header>
+<header><h1>hsl view</h1><span class="title" id="page-title"></span>
+<nav class="tabs" id="tabs"></nav></header>
 <main id="main"><noscript>This page needs JavaScript to draw its views.</noscript></main>
 <div class="tip" id="tip" hidden></div>
 <script id="hsl-data" type="application/json">{embed_json(payload)}</script>
-<script>{script}</script>
+<script>{code}</script>
 </body>
 </html>
 """
