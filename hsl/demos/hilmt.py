@@ -28,7 +28,7 @@ from ..check.program import Program
 from ..errors import DataError, UsageError
 from ..signature import REAL, Field, SkillSig, diff_signatures
 from .format import SUFFIX, Header, Step, parse_header, save
-from .safepickle import load_pickle
+from .safepickle import describe, load_pickle
 
 AUTHORS_REPOSITORY = "BerkeleyAutomation/HIL-MT"
 AUTHORS_COMMIT = "8b0dfd0f50d506538825e8d619596114e928f58c"  # 2019-03-15, README of the data
@@ -36,6 +36,7 @@ SOURCE_KIND = "hilmt import"
 STEP_KEYS = ("name", "arg", "cnt", "ret_name", "ret_val", "sub_name", "sub_arg")
 # The authors' recorder named a teleoperated action "Record_X" and their fix.py renamed it.
 RECORD_PREFIX = "Record_"
+MAX_NAME = 128  # characters of a skill or action name (the authors' are identifiers)
 
 
 # ------------------------------------------------------------------------ the authors' records
@@ -68,30 +69,53 @@ class Trace:
 def _name(v: Any, where: str) -> str | None:
     if v is None:
         return None
-    if not isinstance(v, str) or not v:
-        raise DataError(f"{where}: a skill or action name must be text, got {v!r}")
+    if not isinstance(v, str) or not v or len(v) > MAX_NAME:
+        raise DataError(f"{where}: a skill or action name must be a short text, got "
+                        f"{describe(v)}")
     return v[len(RECORD_PREFIX):] if v.startswith(RECORD_PREFIX) else v
 
 
-def _vector(v: Any, where: str) -> tuple:
+class _Budget:
+    """What a trace may have us visit, in bytes it would take in a pickle without sharing: a
+    number at least 1, a time step 8, a skill step 16 (its seven keys and values take more).
+    Shared parts (one list referenced a million times costs a few bytes per reference) would
+    otherwise make a small file take hours to walk."""
+
+    def __init__(self, path: Path, size: int) -> None:
+        self.path, self.size, self.left = path, size, size + 1000
+
+    def spend(self, n: int) -> None:
+        self.left -= n
+        if self.left < 0:
+            raise DataError(f"{self.path}: holds more items than a pickle of {self.size} bytes "
+                            "can without sharing parts many times over; not a recorded trace")
+
+
+def _vector(v: Any, where: str, budget: _Budget | None = None) -> tuple:
     if v is None:  # the authors' "no arguments" / "no return values"
         return ()
     if not isinstance(v, (list, tuple)):
-        raise DataError(f"{where}: expected a list of numbers, got {type(v).__name__}")
+        raise DataError(f"{where}: expected a list of numbers, got {describe(v)}")
+    if budget is not None:
+        budget.spend(len(v))
     out = []
     for x in v:
         if not isinstance(x, (int, float)):  # bool is an int: the authors' success flag
-            raise DataError(f"{where}: {x!r} is not a number")
-        x = float(x)
+            raise DataError(f"{where}: {describe(x)} is not a number")
+        try:
+            x = float(x)
+        except OverflowError:
+            raise DataError(f"{where}: {describe(x)} is beyond the range of a float") from None
         if not math.isfinite(x):
             raise DataError(f"{where}: non-finite value {x}")
         out.append(x)
     return tuple(out)
 
 
-def _raw_step(s: Any, where: str) -> RawStep:
+def _raw_step(s: Any, where: str, budget: _Budget) -> RawStep:
     if not isinstance(s, dict):
         raise DataError(f"{where}: a skill step must be a mapping, got {type(s).__name__}")
+    budget.spend(16)
     missing = [k for k in STEP_KEYS if k not in s]
     if missing:
         raise DataError(f"{where}: skill step lacks {', '.join(missing)}")
@@ -100,10 +124,12 @@ def _raw_step(s: Any, where: str) -> RawStep:
         raise DataError(f"{where}: skill step without a skill name")
     cnt = s["cnt"]
     if not isinstance(cnt, int) or isinstance(cnt, bool) or cnt < 0:
-        raise DataError(f"{where}: step counter {cnt!r} is not a non-negative integer")
-    return RawStep(name, _vector(s["arg"], f"{where} arg"), cnt,
-                   _name(s["ret_name"], where), _vector(s["ret_val"], f"{where} ret_val"),
-                   _name(s["sub_name"], where), _vector(s["sub_arg"], f"{where} sub_arg"))
+        raise DataError(f"{where}: step counter {describe(cnt)} is not a non-negative "
+                        "integer")
+    return RawStep(name, _vector(s["arg"], f"{where} arg", budget), cnt,
+                   _name(s["ret_name"], where),
+                   _vector(s["ret_val"], f"{where} ret_val", budget),
+                   _name(s["sub_name"], where), _vector(s["sub_arg"], f"{where} sub_arg", budget))
 
 
 def parse_trace(obj: Any, path: Path, data: bytes) -> Trace:
@@ -114,9 +140,11 @@ def parse_trace(obj: Any, path: Path, data: bytes) -> Trace:
     steps: list[RawStep] = []
     n_actions = mismatches = 0
     stamps = []
+    budget = _Budget(path, len(data))
+    budget.spend(8 * len(obj))
     for t, ts in enumerate(obj):
         where = f"{path}: time step {t}"
-        if not isinstance(ts, dict) or not {"act_name", "act_arg", "info"} <= set(ts):
+        if not isinstance(ts, dict) or not all(k in ts for k in ("act_name", "act_arg", "info")):
             raise DataError(f"{where}: expected a mapping with act_name, act_arg and info")
         info = ts["info"]
         if isinstance(info, dict):
@@ -124,14 +152,15 @@ def parse_trace(obj: Any, path: Path, data: bytes) -> Trace:
         if not isinstance(info, list):
             raise DataError(f"{where}: 'info' must be a list of skill steps or a mapping "
                             "with 'steps'")
+        budget.spend(len(info))
         for i, s in enumerate(info):
-            steps.append(_raw_step(s, f"{where}, skill step {i}"))
+            steps.append(_raw_step(s, f"{where}, skill step {i}", budget))
         act = _name(ts["act_name"], where)
         if act is not None:
             n_actions += 1
             last = steps[-1] if steps else None
             if last is None or last.sub_name != act or \
-                    last.sub_arg != _vector(ts["act_arg"], f"{where} act_arg"):
+                    last.sub_arg != _vector(ts["act_arg"], f"{where} act_arg", budget):
                 mismatches += 1
         if isinstance(ts.get("timestamp"), (int, float)):
             stamps.append(float(ts["timestamp"]))
@@ -143,9 +172,13 @@ def parse_trace(obj: Any, path: Path, data: bytes) -> Trace:
 
 
 def read_trace(path: str | Path) -> Trace:
+    """One trace file, read and checked; DataError naming the file for anything wrong."""
     path = Path(path)
     obj, data = load_pickle(path)
-    return parse_trace(obj, path, data)
+    try:
+        return parse_trace(obj, path, data)
+    except RecursionError:  # comparing or hashing parts nested thousands deep
+        raise DataError(f"{path}: nested too deeply to be a recorded trace") from None
 
 
 # ------------------------------------------------------------------------ conversion
