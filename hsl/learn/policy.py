@@ -37,7 +37,11 @@ from .skillmodel import ChoiceModel, SkillModel, _cols
 from .state import from_state, to_state
 
 SCHEMA = 1
-MAX_BYTES = 512 * 1024 * 1024
+MAX_BYTES = 64 * 1024 * 1024  # as much as the server's client reads
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a number a policy holds")
 
 
 @dataclass(frozen=True)
@@ -130,11 +134,13 @@ class Policy:
         try:
             if path.stat().st_size > MAX_BYTES:
                 raise DataError(f"{path}: too large to be a policy file")
-            doc = json.loads(path.read_text(encoding="utf-8"))
+            doc = json.loads(path.read_text(encoding="utf-8"), parse_constant=_no_constant)
         except FileNotFoundError:
             raise DataError(f"{path}: no such policy file") from None
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
             raise DataError(f"{path}: not a policy file ({type(e).__name__})") from None
+        except ValueError as e:  # NaN or Infinity, or an integer of thousands of digits
+            raise DataError(f"{path}: not a policy file ({e})") from None
         return Policy.from_json(doc, program, str(path))
 
     @staticmethod
@@ -144,7 +150,11 @@ class Policy:
         if doc["hsl_policy"] != SCHEMA:
             raise DataError(f"{where}: policy format {doc['hsl_policy']!r} is not supported "
                             f"(this hsl reads version {SCHEMA}); learn it again")
-        if doc.get("digest") != digest(doc):
+        computed = digest(doc)
+        if not computed:  # nothing non-finite is ever saved, so nothing to compare with
+            raise DataError(f"{where}: holds numbers a policy cannot (NaN or infinite); "
+                            "refusing to load it")
+        if doc.get("digest") != computed:
             raise DataError(f"{where}: the file was modified after it was written (content "
                             "digest mismatch); refusing to load it")
         skills, learner = doc.get("skills"), doc.get("learner")
@@ -173,8 +183,11 @@ class Policy:
                     raise ValueError("report must be an object")
                 entries[name] = Entry(sig, lay, model, bool(d.get("validated")),
                                       d.get("mode"), rep)
-            except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+            except (KeyError, TypeError, ValueError, IndexError, AttributeError,
+                    OverflowError) as e:
                 raise DataError(f"{where}: skill {name}: malformed model ({e})") from None
+            except RecursionError:
+                raise DataError(f"{where}: skill {name}: model nested too deeply") from None
         return Policy(str(doc.get("program", "")), learner, entries)
 
 
@@ -254,7 +267,7 @@ def model_from_state(d: Any, layout: Layout, learner: str):
 
 
 def _est(d, n_features: int, labels, what: str, n_out: int | None = None):
-    est = from_state(d)
+    est = from_state(d, n_features)
     if est.n_features_in_ != n_features:
         raise ValueError(f"{what}: expects {est.n_features_in_} features, the skill has "
                          f"{n_features}")

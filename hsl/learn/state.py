@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+from math import comb
+
 import numpy as np
 
+from .spec import MAX_DEGREE  # the language's own bound on poly(N)
 from .estimators import PolyClassifier, PolyRegressor, TableClassifier, TableRegressor, Timed
 
 _CLASSES = {c.__name__: c for c in (PolyClassifier, PolyRegressor, TableClassifier,
                                     TableRegressor, Timed)}
 SOLVERS = ("lbfgs", "newton-cg", "liblinear")  # the only strings a policy's parameters may hold
+# Bounds checked before anything is built from a policy file, so that no parameter can make
+# loading slow or large: a polynomial's expansion grows as C(features + degree, degree).
+MAX_FEATURES = 10_000
+MAX_TERMS = 200_000
 _FITTED = {
     "PolyClassifier": ("classes_", "coef_", "intercept_", "mean_", "scale_"),
     "PolyRegressor": ("coef_", "intercept_", "mean_", "scale_", "n_outputs_"),
@@ -50,14 +57,17 @@ def _unfitted(est) -> dict:
 def _array(v, kind: str) -> np.ndarray:
     if not isinstance(v, dict) or not isinstance(v.get("array"), list):
         raise ValueError("expected an array")
-    if kind == "f":
-        a = np.asarray(v["array"], dtype=float)
-        if not np.all(np.isfinite(a)):
-            raise ValueError("non-finite numbers")
-        return a
-    if kind in "iu":
-        return np.asarray(v["array"], dtype=np.int64)
-    return np.asarray(v["array"])  # labels of a user's own classifier (strings)
+    try:
+        if kind == "f":
+            a = np.asarray(v["array"], dtype=float)
+            if not np.all(np.isfinite(a)):
+                raise ValueError("non-finite numbers")
+            return a
+        if kind in "iu":
+            return np.asarray(v["array"], dtype=np.int64)
+        return np.asarray(v["array"])  # labels of a user's own classifier (strings)
+    except (OverflowError, TypeError):  # an integer beyond 64 bits, a number beyond float
+        raise ValueError("a number out of range in an array") from None
 
 
 def _build(d: dict):
@@ -66,7 +76,14 @@ def _build(d: dict):
     cls = _CLASSES[d["type"]]
     params = dict(d.get("params") or {})
     if cls is Timed:
-        params["estimator"] = _build(params.get("estimator"))
+        inner = params.get("estimator")
+        if isinstance(inner, dict) and inner.get("type") == "Timed":
+            raise ValueError("Timed: the inner estimator cannot be timed itself")
+        params["estimator"] = _build(inner)
+    if "degree" in params:
+        deg = params["degree"]
+        if not isinstance(deg, int) or isinstance(deg, bool) or not 1 <= deg <= MAX_DEGREE:
+            raise ValueError(f"{cls.__name__}: degree must be 1 to {MAX_DEGREE}")
     allowed = set(cls().get_params(deep=False))
     if set(params) - allowed:
         raise ValueError(f"{cls.__name__}: unknown parameters {sorted(set(params) - allowed)}")
@@ -78,16 +95,25 @@ def _build(d: dict):
     return cls(**params)
 
 
-def from_state(d: dict):
-    """Rebuild a fitted estimator from :func:`to_state` output; ValueError when malformed."""
+def from_state(d: dict, n_features: int | None = None):
+    """Rebuild a fitted estimator from :func:`to_state` output; ValueError when malformed.
+
+    With ``n_features``, one that sees another number of features is refused before anything
+    of it is built."""
     est = _build(d)
     name = type(est).__name__
     fitted = d.get("fitted")
     if not isinstance(fitted, dict):
         raise ValueError(f"{name}: no fitted state")
     n_in = fitted.get("n_features_in_")
-    if not isinstance(n_in, int) or isinstance(n_in, bool) or n_in < 1:
+    if not isinstance(n_in, int) or isinstance(n_in, bool) or not 1 <= n_in <= MAX_FEATURES:
         raise ValueError(f"{name}: bad n_features_in_")
+    if n_features is not None and n_in != n_features:
+        raise ValueError(f"{name}: expects {n_in} features, the skill has {n_features}")
+    degree = getattr(est, "degree", None)
+    if degree is not None and comb(n_in + degree, degree) > MAX_TERMS:
+        raise ValueError(f"{name}: degree {degree} of {n_in} features expands to more than "
+                         f"{MAX_TERMS} terms")
     est.n_features_in_ = n_in
     for a in _FITTED[name]:
         if a not in fitted:
@@ -102,7 +128,7 @@ def from_state(d: dict):
         subs = d.get("estimators")
         if not isinstance(subs, list) or not subs:
             raise ValueError("Timed: no estimators")
-        est.estimators_ = [from_state(s) for s in subs]
+        est.estimators_ = [from_state(s, n_in) for s in subs]
         est.keys_ = np.asarray(est.keys_, np.int64)
         if est.keys_.shape != (len(subs),) or np.any(np.diff(est.keys_) <= 0):
             raise ValueError("Timed: keys do not match the estimators")
