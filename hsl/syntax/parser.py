@@ -14,7 +14,11 @@ from ..units import SUFFIXES, to_si
 from . import ast as A
 
 MAX_NESTING = 100  # expression and block nesting; far beyond what a person writes
-MAX_BYTES = 16 * 1024 * 1024
+# Parsing costs several microseconds per token (the lexer and LALR parser are Python): a file
+# of one- and two-character tokens checks in up to about 2 s of CPU per 128 KiB, so the limit
+# keeps every sketch within that (bench/check_scaling.py).  The largest real sketch is a few
+# KiB; the server allows the same.
+MAX_BYTES = 128 * 1024
 
 
 @functools.cache
@@ -357,59 +361,49 @@ _CLOSERS = {v: k for k, v in _OPENERS.items()}
 _CONTEXT_WORDS = {"skill", "enum", "if", "elif", "else", "while"}
 
 
+# What _bracket_problem looks at: comments, words, brackets and line ends; one regex match
+# each, so the scan is linear in the text however long a single token is.
+_BRACKET_SCAN = re.compile(r"#[^\n]*|\w+|[(){}\[\]\n]")
+
+
 def _bracket_problem(text: str, unclosed: bool = True) -> tuple[Span, str, str | None] | None:
     """Unbalanced brackets, described the way a person would ("missing '}' to close...").
 
     With ``unclosed`` False only a closer that closes nothing or the wrong thing is reported,
     not brackets still open at the end of the text."""
     stack: list[tuple[str, int, int, str]] = []
-    line, col = 1, 1
+    line, line_start = 1, 0
     context, context_pos = "", (1, 1)
-    word = ""
-    word_start = (1, 1)
     skill_name_next = False
-    i, n = 0, len(text)
-    while i < n:
-        ch = text[i]
-        if ch == "#":
-            j = text.find("\n", i)
-            j = n if j < 0 else j
-            col += j - i
-            i = j
+    for m in _BRACKET_SCAN.finditer(text):
+        tok, col = m.group(), m.start() - line_start + 1
+        first = tok[0]
+        if first == "#":
             continue
-        if ch.isalnum() or ch == "_":
-            if not word:
-                word_start = (line, col)
-            word += ch
-        else:
-            if word:
-                if skill_name_next:
-                    context = f"{context} {word}"
-                    skill_name_next = False
-                if word in _CONTEXT_WORDS:
-                    context, context_pos = word, word_start
-                    skill_name_next = word in ("skill", "enum")
-                word = ""
-            if ch in _OPENERS:
-                what = context if ch == "{" and context else ""
-                pos = context_pos if what else (line, col)
-                stack.append((ch, pos[0], pos[1], what or f"'{ch}'"))
-                if ch == "{":
-                    context = ""
-            elif ch in _CLOSERS:
-                if not stack:
-                    return (Span.point(line, col), f"unmatched '{ch}'",
-                            "nothing is open here for it to close")
-                opener, l0, c0, what = stack.pop()
-                if opener != _CLOSERS[ch]:
-                    return (Span.point(line, col),
-                            f"missing '{_OPENERS[opener]}' to close {what} opened at {l0}:{c0}",
-                            f"close it before this '{ch}'")
-        if ch == "\n":
-            line, col = line + 1, 1
-        else:
-            col += 1
-        i += 1
+        if first == "\n":
+            line, line_start = line + 1, m.end()
+        elif first in _OPENERS:
+            what = context if first == "{" and context else ""
+            pos = context_pos if what else (line, col)
+            stack.append((first, pos[0], pos[1], what or f"'{first}'"))
+            if first == "{":
+                context = ""
+        elif first in _CLOSERS:
+            if not stack:
+                return (Span.point(line, col), f"unmatched '{first}'",
+                        "nothing is open here for it to close")
+            opener, l0, c0, what = stack.pop()
+            if opener != _CLOSERS[first]:
+                return (Span.point(line, col),
+                        f"missing '{_OPENERS[opener]}' to close {what} opened at {l0}:{c0}",
+                        f"close it before this '{first}'")
+        else:  # a word
+            if skill_name_next:
+                context = f"{context} {tok}"
+                skill_name_next = False
+            if tok in _CONTEXT_WORDS:
+                context, context_pos = tok, (line, col)
+                skill_name_next = tok in ("skill", "enum")
     if stack and unclosed:
         opener, l0, c0, what = stack[-1]
         close = _OPENERS[opener]
