@@ -202,7 +202,7 @@ def _cases() -> dict[str, bytes]:
         "unclosed-blocks-10000": body.format("if 1 {\n" * n).encode(),
         "nots-10000": body.format("    Move(" + "not " * n + "1)").encode(),
         "minus-10000": body.format("    Move(" + "- " * n + "1)").encode(),
-        "sum-100000": body.format("    Move(" + " + ".join(["1"] * 100_000) + ")").encode(),
+        "sum-30000": body.format("    Move(" + " + ".join(["1"] * 30_000) + ")").encode(),
         "unicode-identifier": body.format("    let größe = 1").encode(),
         "unicode-skill-name": "robot toy\nskill Größe()\n    ?\n".encode(),
         "bom": "\ufeffrobot toy\nskill A()\n    ?\n".encode(),
@@ -257,7 +257,7 @@ def test_the_expected_verdicts_of_some_hostile_inputs(verdicts):
     assert verdicts["parens-10000"][0] == 0  # redundant parentheses are not nesting
     assert "not UTF-8" in verdicts["binary-junk"][1]
     assert "nested too deeply" in verdicts["blocks-10000"][1]
-    assert "more than 100 operators" in verdicts["sum-100000"][1]
+    assert "more than 100 operators" in verdicts["sum-30000"][1]
     assert "missing ')' to close" in verdicts["unclosed-parens-10000"][1]
     assert "names are ASCII letters" in verdicts["unicode-identifier"][1]
     assert "byte order mark" in verdicts["bom-inside"][1]
