@@ -27,6 +27,10 @@ def add_parser(sub) -> None:
     p.add_argument("--train-workers", type=int, default=1, metavar="N",
                    help="training runs at once, each a process (default 1; 0 disables "
                    "training)")
+    p.add_argument("--header-timeout", type=float, default=10.0, metavar="S",
+                   help="seconds a client has for a request's headers (default 10)")
+    p.add_argument("--body-timeout", type=float, default=30.0, metavar="S",
+                   help="seconds a request body may stall without a byte (default 30)")
     p.add_argument("--log-level", default="info",
                    choices=["critical", "error", "warning", "info", "debug"])
     p.set_defaults(func=run_serve)
@@ -75,7 +79,11 @@ def run_serve(args) -> int:
     db.init(args.db)
     print(f"hsl serve: database {os.path.abspath(args.db)}; listening on "
           f"http://{args.host}:{args.port}", flush=True)
-    serve(args.db, args.host, args.port, Limits(max_body=int(args.max_upload * 1024 * 1024)),
+    if args.header_timeout <= 0 or args.body_timeout <= 0:
+        raise UsageError("--header-timeout and --body-timeout must be positive")
+    serve(args.db, args.host, args.port, Limits(max_body=int(args.max_upload * 1024 * 1024),
+                                                header_timeout=args.header_timeout,
+                                                body_timeout=args.body_timeout),
           args.train_workers, args.log_level)
     return 0
 

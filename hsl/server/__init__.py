@@ -38,9 +38,13 @@ def serve(db_path, host: str = "127.0.0.1", port: int = 8765, limits: Limits | N
           train_workers: int = 1, log_level: str = "info") -> None:
     """Run the server in the foreground until interrupted."""
     import uvicorn
+
+    from .protocol import protocol
+    limits = limits or Limits()
     with exclusive(db_path):
-        app = create_app(db_path, limits or Limits(), train=train_workers > 0,
+        app = create_app(db_path, limits, train=train_workers > 0,
                          train_workers=max(train_workers, 1))
         uvicorn.run(app, host=host, port=port, log_level=log_level, access_log=False,
                     limit_concurrency=512, timeout_keep_alive=15,
-                    h11_max_incomplete_event_size=64 * 1024)
+                    h11_max_incomplete_event_size=64 * 1024,
+                    http=protocol(limits.header_timeout, limits.max_pending))

@@ -80,7 +80,7 @@ def create_app(db_path: str | FsPath, limits: Limits | None = None, train: bool 
     app.state.write_lock = write_lock
     _handlers(app)
     _routes(app)
-    app.add_middleware(LimitBody, limit=limits.max_body)
+    app.add_middleware(LimitBody, limit=limits.max_body, idle=limits.body_timeout)
     app.add_middleware(Authenticate, db_path=db_path)  # outermost: refuse strangers first
     return app
 

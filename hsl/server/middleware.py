@@ -12,10 +12,13 @@ PUBLIC = ("/v1/health", "/openapi.json", "/docs", "/docs/oauth2-redirect", "/red
 
 
 async def _refuse(send, status: int, code: str, message: str, headers=()) -> None:
+    # Closing: the client may still be sending a body nobody will read (uvicorn would keep
+    # the connection open, taking whatever arrives, for as long as it keeps coming).
     body = json.dumps({"error": code, "message": message, "diagnostics": []}).encode()
     await send({"type": "http.response.start", "status": status,
                 "headers": [(b"content-type", b"application/json"),
-                            (b"content-length", str(len(body)).encode()), *headers]})
+                            (b"content-length", str(len(body)).encode()),
+                            (b"connection", b"close"), *headers]})
     await send({"type": "http.response.body", "body": body})
 
 
@@ -54,15 +57,16 @@ class Authenticate:
 
 
 class LimitBody:
-    """Refuse bodies over ``limit`` bytes with 413, whether announced or streamed.
+    """Refuse bodies over ``limit`` bytes with 413, whether announced or streamed, and bodies
+    that stall (no byte for ``idle`` seconds) with 408.
 
     A body up to ``drain`` bytes is read to its end (and dropped) before the refusal, so that
     a simple client, which sends all of it before reading the answer, sees the 413 and not a
     reset connection (which it would take for a network failure and retry).
     """
 
-    def __init__(self, app, limit: int, drain: int = 64 * 1024 * 1024):
-        self.app, self.limit, self.drain = app, limit, max(drain, limit)
+    def __init__(self, app, limit: int, drain: int = 64 * 1024 * 1024, idle: float = 30.0):
+        self.app, self.limit, self.drain, self.idle = app, limit, max(drain, limit), idle
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
@@ -77,7 +81,10 @@ class LimitBody:
                     return await _refuse(send, 413, "too_large", self._message())
         chunks, size, more = [], 0, True
         while more:
-            msg = await receive()
+            msg = await self._next(receive)
+            if msg is None:
+                return await _refuse(send, 408, "timeout", f"no byte of the request body "
+                                     f"came for {self.idle:g} s")
             if msg["type"] == "http.disconnect":
                 return
             chunk = msg.get("body", b"")
@@ -100,6 +107,12 @@ class LimitBody:
             return await receive()
 
         return await self.app(scope, replay, send)
+
+    async def _next(self, receive):
+        """The next message of the request, or None when none came for ``idle`` seconds."""
+        with anyio.move_on_after(self.idle):
+            return await receive()
+        return None
 
     def _message(self) -> str:
         return f"the request body is larger than the server's limit of {self.limit} bytes"

@@ -33,6 +33,9 @@ class Limits:
     max_demos: int = 100_000  # per task
     max_links: int = 64  # per task
     max_page: int = 1000  # demonstrations listed per request
+    header_timeout: float = 10.0  # seconds for a request's headers
+    body_timeout: float = 30.0  # seconds without a byte of a request body
+    max_pending: int = 32  # connections of one client address still sending headers
 
 
 def not_found(what: str) -> Refused:
