@@ -163,7 +163,9 @@ def test_read_scope_cannot_write(api, registered, reach_text, toy_demos):
     for method, path, body in (("PUT", "/v1/tasks/x", {"sketch": reach_text}),
                                ("POST", "/v1/tasks/reach/demos", {"content": toy_demos(4)}),
                                ("POST", "/v1/tasks/reach/train", None),
-                               ("PUT", "/v1/tasks/reach/related/x", None)):
+                               ("PUT", "/v1/tasks/reach/related/x", None),
+                               ("DELETE", "/v1/tasks/reach/related/x", None),
+                               ("DELETE", "/v1/tasks/reach/demos/1", None)):
         status, out, _ = raw(api, method, path, reader, body)
         assert status == 403 and out["error"] == "forbidden", path
 
@@ -184,6 +186,20 @@ def test_other_projects_see_nothing(api, writer, registered, reach_text, toy_dem
     # Its own task of the same name is a different task.
     assert raw(api, "PUT", "/v1/tasks/reach", stranger, {"sketch": reach_text})[0] == 201
     assert raw(api, "GET", "/v1/tasks/reach", stranger)[1]["demos"] == 0
+    # Another project's task cannot be related, and is refused like one that does not exist.
+    assert raw(api, "PUT", "/v1/tasks/mine", stranger, {"sketch": reach_text,
+                                                        "program_task": "reach"})[0] == 201
+    assert raw(api, "PUT", "/v1/tasks/registered_elsewhere", writer,
+               {"sketch": reach_text, "program_task": "reach"})[0] == 201
+    status, out, _ = raw(api, "PUT", "/v1/tasks/mine/related/registered_elsewhere", stranger)
+    ghost = raw(api, "PUT", "/v1/tasks/mine/related/ghost", stranger)[1]
+    assert status == 422 and out["message"] == ghost["message"].replace("ghost",
+                                                                        "registered_elsewhere")
+    status, _, _ = raw(api, "PUT", "/v1/tasks/mine", stranger,
+                       {"sketch": reach_text, "program_task": "reach",
+                        "related": ["registered_elsewhere"]})
+    assert status == 422
+    assert raw(api, "GET", "/v1/tasks/mine/related", stranger)[1]["links"] == []
 
 
 def test_related_tasks_and_sketch_changes(api, writer, registered, reach_text, toy_demos):
