@@ -82,6 +82,8 @@ class LimitBody:
         chunks, size, more = [], 0, True
         while more:
             msg = await self._next(receive)
+            if msg is None and size > self.limit:  # stalled while draining: say why
+                return await _refuse(send, 413, "too_large", self._message())
             if msg is None:
                 return await _refuse(send, 408, "timeout", f"no byte of the request body "
                                      f"came for {self.idle:g} s")
