@@ -115,3 +115,13 @@ def raw(server: Server, method: str, path: str, token: str | None = None, body=N
         return status, json.loads(payload), h
     except ValueError:
         return status, payload, h
+
+
+def server_fixture(*extra: str):
+    """A module-scoped fixture: a real server started with these options, stopped after."""
+    @pytest.fixture(scope="module")
+    def fixture(tmp_path_factory):
+        s = start_server(tmp_path_factory.mktemp("server"), *extra)
+        yield s
+        s.stop()
+    return fixture

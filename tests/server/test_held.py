@@ -6,17 +6,12 @@ from __future__ import annotations
 import socket
 
 import pytest
-from live_server import raw, start_server
+from live_server import raw, server_fixture
 
 from hsl.server import auth, db
 
 
-@pytest.fixture(scope="module")
-def api(tmp_path_factory):
-    s = start_server(tmp_path_factory.mktemp("held"), "--train-workers", "0",
-                     "--max-upload", "0.05", "--body-timeout", "2")
-    yield s
-    s.stop()
+api = server_fixture("--train-workers", "0", "--max-upload", "0.05", "--body-timeout", "2")
 
 
 def _bad_credentials(api) -> dict[str, dict]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from live_server import raw, start_server
+from live_server import raw, server_fixture
 
 from hsl.server.client import ServerError
 
@@ -13,11 +13,7 @@ KINDS = ["integer 10**309 in args", "integer of 4301 digits", "depth 1e400", "cn
          "args 1e308", "args NaN", "args -Infinity", "nested 100000 deep"]
 
 
-@pytest.fixture(scope="module")
-def api(tmp_path_factory):
-    s = start_server(tmp_path_factory.mktemp("hostile"), "--train-workers", "0")
-    yield s
-    s.stop()
+api = server_fixture("--train-workers", "0")
 
 
 @pytest.fixture(scope="module")

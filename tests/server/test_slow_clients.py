@@ -8,26 +8,15 @@ import socket
 import time
 
 import pytest
-from live_server import raw, start_server
+from live_server import raw, server_fixture
 
 HALF_OPEN = 520  # more than uvicorn's concurrency limit (512)
 
 
-@pytest.fixture(scope="module")
-def patient(tmp_path_factory):
-    # Long timeouts: what keeps others served here is the per-client bound alone.
-    s = start_server(tmp_path_factory.mktemp("patient"), "--train-workers", "0",
-                     "--header-timeout", "120", "--body-timeout", "120")
-    yield s
-    s.stop()
-
-
-@pytest.fixture(scope="module")
-def strict(tmp_path_factory):
-    s = start_server(tmp_path_factory.mktemp("strict"), "--train-workers", "0",
-                     "--header-timeout", "1", "--body-timeout", "1")
-    yield s
-    s.stop()
+# Long timeouts: what keeps others served there is the per-client bound alone.
+patient = server_fixture("--train-workers", "0", "--header-timeout", "120",
+                         "--body-timeout", "120")
+strict = server_fixture("--train-workers", "0", "--header-timeout", "1", "--body-timeout", "1")
 
 
 def _connect(server, source: str = "127.0.0.1") -> socket.socket:
