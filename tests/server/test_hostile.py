@@ -60,3 +60,38 @@ def test_the_owner_removes_a_demonstration_and_numbers_are_not_reused(api, write
     with pytest.raises(ServerError) as e:
         c.remove("reach", 10**6)
     assert e.value.status == 404
+
+
+def test_a_bug_answers_the_documented_body_not_plain_text(tmp_path):
+    import anyio
+
+    from hsl.server import auth, create_app, db
+    db.init(tmp_path / "s.db")
+    con = db.connect(tmp_path / "s.db")
+    token = auth.create(con, "lab", "read")[0]
+    con.close()
+    app = create_app(tmp_path / "s.db", train=False)
+
+    @app.get("/v1/boom")
+    def boom():
+        raise RuntimeError("a bug")
+
+    sent = []
+
+    async def receive():
+        return {"type": "http.request", "body": b"", "more_body": False}
+
+    async def send(message):
+        sent.append(message)
+
+    scope = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1",
+             "method": "GET", "path": "/v1/boom", "raw_path": b"/v1/boom", "root_path": "",
+             "scheme": "http", "query_string": b"", "server": ("127.0.0.1", 1),
+             "client": ("127.0.0.1", 2),
+             "headers": [(b"authorization", f"Bearer {token}".encode())]}
+    with pytest.raises(RuntimeError):  # re-raised after answering, for the server's log
+        anyio.run(app, scope, receive, send)
+    assert sent[0]["status"] == 500
+    assert (b"content-type", b"application/json") in sent[0]["headers"]
+    assert json.loads(sent[1]["body"]) == {"error": "internal", "message": "internal server "
+                                           "error", "diagnostics": []}
