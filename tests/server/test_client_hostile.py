@@ -172,4 +172,5 @@ def test_run_policy_url_against_an_endless_answer_stays_small(fakes):
     rc, mb = proc.stdout.split()
     assert rc == "1" and "larger than" in proc.stderr, proc.stderr
     # 64 MB read and refused, of the 300 MB sent; the interpreter and hsl take about 100 MB.
+    print(f"peak {mb} MB")
     assert int(mb) < 300, mb
