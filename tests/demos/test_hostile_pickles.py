@@ -99,7 +99,11 @@ def test_each_hostile_pickle_fails_within_the_time_and_memory_bounds(folder):
             "    except DataError as e:\n"
             "        what = e.message\n"
             "    out[p.name] = [time.perf_counter() - t, what]\n"
+            # VmHWM: the program's own peak (ru_maxrss would count the forked test process)
             "rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024\n"
+            "for line in open('/proc/self/status'):\n"
+            "    if line.startswith('VmHWM:'):\n"
+            "        rss = int(line.split()[1]) // 1024\n"
             "print(json.dumps({'files': out, 'mb': rss}))\n")
     proc = subprocess.run([sys.executable, "-c", code, str(folder)], capture_output=True,
                           text=True, timeout=600, cwd=ROOT)

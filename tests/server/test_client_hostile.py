@@ -18,6 +18,11 @@ from hsl.server.client import Client, ServerError, split_task_url
 ROOT = Path(__file__).resolve().parents[2]
 REACH = str(ROOT / "programs" / "examples" / "reach.hsl")
 TOKEN = "hsl_" + "S" * 43
+PEAK = ("def peak_mb():\n"
+        "    for line in open('/proc/self/status'):\n"
+        "        if line.startswith('VmHWM:'):\n"
+        "            return int(line.split()[1]) // 1024\n"
+        "    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024\n")
 
 
 class Fake:
@@ -162,10 +167,13 @@ def test_answers_are_read_up_to_a_bound(fakes):
 
 def test_run_policy_url_against_an_endless_answer_stays_small(fakes):
     server = fakes(_endless)
+    # The peak of the program's own memory (VmHWM): ru_maxrss would include the memory of
+    # the test process it was forked from.
     code = ("import resource, sys\n"
+            + PEAK +
             "from hsl.cli.main import main\n"
             f"rc = main(['run', {REACH!r}, 'reach', '--policy', sys.argv[1]])\n"
-            "print(rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)\n")
+            "print(rc, peak_mb())\n")
     proc = subprocess.run([sys.executable, "-c", code, f"{server.url}/v1/tasks/reach/policy"],
                           capture_output=True, text=True, timeout=120, cwd=ROOT,
                           env={"HSL_TOKEN": TOKEN, "PATH": "/usr/bin:/bin"})
