@@ -46,8 +46,7 @@ def check_rl(sink: DiagnosticSink, decls: dict[str, A.SkillDecl], sigs: dict[str
                        f"{child.skill}, with {child.observe}", "rl-observe",
                        "two levels of one hierarchy share their state: observe with the same "
                        "callee")
-        elif any(k != "arg" for k, _ in child.goal) or len(child.goal) != len(child.low) \
-                or len(child.state_args):
+        elif any(k != "arg" for k, _ in child.goal) or len(child.state_args):
             sink.error(r.span, f"{child.skill} is learned by reinforcement and {name}'s policy "
                        f"chooses its arguments: they must all be its goal", "rl-action",
                        f"list every argument of {child.skill} in its 'goal (...)'")

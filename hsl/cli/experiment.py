@@ -13,7 +13,8 @@ from ..errors import UsageError, did_you_mean
 def add_parser(sub) -> None:
     from ..experiments.suite import EXPERIMENTS
     p = sub.add_parser("experiment", help="reproduce the papers' experiments in simulation",
-                       description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all), "
+                       description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all; "
+                       "or hrl alone: the second paper's transfer with hsl train), "
                        "write raw results as JSON, plots as PNG and the report docs/results.md.")
     p.add_argument("names", nargs="*", default=["all"], metavar="NAME")
     p.add_argument("--quick", action="store_true", help="small sizes: a smoke test of minutes")
@@ -24,6 +25,11 @@ def add_parser(sub) -> None:
                    help="where results/*.json, img/*.png and results.md go (default docs)")
     p.add_argument("--report-only", action="store_true",
                    help="regenerate the report from existing JSON results")
+    p.add_argument("--scale", choices=["paper", "scaled"], default="paper",
+                   help="hrl: the paper's protocol (5 seeds) or a stated smaller one")
+    p.add_argument("--seeds", type=int, metavar="N", help="hrl: seeds per scenario")
+    p.add_argument("--robot", metavar="DIR", help="hrl: the environment (a robot folder with "
+                   "the fetch actions and tasks; default: the bundled fetch)")
     p.set_defaults(func=run)
 
 
@@ -31,6 +37,9 @@ def run(args) -> int:
     from ..experiments.notes import NOTES
     from ..experiments.report import write_report
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
+    if args.names == ["hrl"]:  # hours of RL training: never part of "all"
+        from ..experiments.hrl import run_cli
+        return run_cli(args)
     names = list(EXPERIMENTS) if args.names in ([], ["all"]) else args.names
     for n in names:
         if n not in EXPERIMENTS:

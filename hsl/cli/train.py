@@ -31,6 +31,8 @@ def add_parser(sub) -> None:
                    help="start skills from this policy, matched by name and signature "
                    "(repeatable): RL holes continue training (transfer), other holes are "
                    "filled by their learned models")
+    p.add_argument("--init-skill", action="append", default=[], metavar="SKILL",
+                   help="take only this skill from the --init policies (repeatable)")
     p.add_argument("--freeze", action="append", default=[], metavar="SKILL",
                    help="keep this RL skill (from --init) fixed")
     p.add_argument("--resume", action="store_true",
@@ -74,6 +76,7 @@ def run(args) -> int:
     cfg = HacConfig(batch=args.batch, updates=args.updates, lr=args.lr, warmup=args.warmup)
     try:
         tr = Trainer(program, args.task, robot, cfg, seed=args.seed, init=tuple(args.init),
+                     init_skills=tuple(args.init_skill),
                      freeze=tuple(args.freeze), out=args.output, progress=say)
         if args.resume:
             tr.resume()

@@ -15,7 +15,7 @@ from .body import HacActivation, to_action, to_norm
 from .buffer import ReplayBuffer
 from .hindsight import (Pending, action_replay, goal_replay, hindsight_action, penalty,
                         reached, replay_indices)
-from .nets import init_level
+from .nets import init_level, measure_norm, normalize
 from .policyio import HacModel
 from .spec import HacSpec
 
@@ -45,6 +45,7 @@ class Level:
     spec: HacSpec
     state: dict  # the training pytree (hsl.rl.update.init_state)
     actor_np: dict  # numpy copy of the online actor, for acting
+    norm: tuple | None  # input statistics (hsl.rl.nets.normalize), fixed at the first update
     buffer: ReplayBuffer
     rng: np.random.Generator
     frozen: bool = False
@@ -73,7 +74,7 @@ class TrainActivation(HacActivation):
     """An RL hole that explores, records HAC's transitions, and tests subgoals."""
 
     def __init__(self, agent: "HacAgent", level: Level, ctx: Rollout, args: tuple):
-        super().__init__(level.spec, level.actor_np, args)
+        super().__init__(level.spec, level.actor_np, args, level.norm)
         self.agent, self.level, self.ctx = agent, level, ctx
         self.tested = ctx.tested.pop(level.spec.skill, False)
         self.child_tested = False
@@ -156,15 +157,17 @@ class HacAgent:
         depth = _depths(specs)
         for k, (name, spec) in enumerate(sorted(specs.items())):
             params = init_level(seed * 1000 + k, spec.state_dim, spec.goal_dim, spec.action_dim)
+            norm = None
             if init and name in init:
                 params = {"actor": init[name].actor, "critic": init[name].critic}
+                norm = init[name].norm
             hyper = self.hyper(spec)
             # Transitions per invocation: about 4.5 per action (action + goal replay + tests),
             # an invocation per call of the level above.
             per_ep = int(4.5 * spec.budget) * _calls_per_episode(specs, name, depth)
             cap = max(10_000, min(per_ep * config.episodes_stored, 2_000_000))
             self.levels[name] = Level(
-                spec, U.init_state(params, hyper), U.to_numpy(params["actor"]),
+                spec, U.init_state(params, hyper), U.to_numpy(params["actor"]), norm,
                 ReplayBuffer(cap, spec.state_dim, spec.action_dim, spec.goal_dim),
                 np.random.default_rng([seed, k]), frozen=name in frozen)
 
@@ -181,7 +184,13 @@ class HacAgent:
         for name, lv in self.levels.items():
             if lv.frozen or lv.buffer.size < c.warmup:
                 continue
-            batch = lv.buffer.sample(lv.rng, c.batch * c.updates)
+            if lv.norm is None:
+                b = lv.buffer.data
+                lv.norm = measure_norm(b["s"][:lv.buffer.size], b["g"][:lv.buffer.size])
+            raw = lv.buffer.sample(lv.rng, c.batch * c.updates)
+            s, g = normalize(lv.norm, raw["s"], raw["g"])
+            s2, _ = normalize(lv.norm, raw["s2"], raw["g"])
+            batch = {**raw, "s": s, "g": g, "s2": s2}
             batch = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in batch.items()}
             st, metrics = U.update_many(lv.state, batch, self.hyper(lv.spec))
             st = U.soft_update(st, c.tau)
@@ -195,7 +204,8 @@ class HacAgent:
 
     def model(self, name: str, trained: dict) -> HacModel:
         lv = self.levels[name]
-        return HacModel(lv.spec, lv.actor_np, self.U.to_numpy(lv.state["critic"]), trained)
+        return HacModel(lv.spec, lv.actor_np, self.U.to_numpy(lv.state["critic"]), trained,
+                        lv.norm)
 
 
 def _depths(specs: dict[str, HacSpec]) -> dict[str, int]:

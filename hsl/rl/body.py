@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .hindsight import reached
-from .nets import actor
+from .nets import actor, normalize
 from .spec import HacSpec
 
 
@@ -35,8 +35,8 @@ def to_norm(spec: HacSpec, a) -> np.ndarray:
 class HacActivation:
     """One invocation of an RL hole, acting greedily with its actor."""
 
-    def __init__(self, spec: HacSpec, params: dict, args: tuple):
-        self.spec, self.params, self.args = spec, params, tuple(args)
+    def __init__(self, spec: HacSpec, params: dict, args: tuple, norm=None):
+        self.spec, self.params, self.args, self.norm = spec, params, tuple(args), norm
         self.goal = None
         if all(k == "arg" for k, _ in spec.goal):
             self.goal = np.asarray([args[i] for _, i in spec.goal], np.float32)
@@ -67,7 +67,8 @@ class HacActivation:
         return (spec.action, to_action(spec, self.action))
 
     def choose(self, state, goal) -> np.ndarray:
-        return actor(np, self.params, state[None], goal[None])[0]
+        s, g = normalize(self.norm, state[None], goal[None])
+        return actor(np, self.params, s, g)[0]
 
     def after(self, state, achieved) -> None:
         """Called with the state an action led to (training records transitions here)."""
@@ -85,6 +86,7 @@ class HacActivation:
 class HacBody:
     spec: HacSpec
     params: dict
+    norm: tuple | None = None
 
     def start(self, args: tuple) -> HacActivation:
-        return HacActivation(self.spec, self.params, args)
+        return HacActivation(self.spec, self.params, args, self.norm)

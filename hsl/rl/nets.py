@@ -57,6 +57,30 @@ def critic(xp, p, s, g, a, budget: int):
     return -float(budget) / (1.0 + xp.exp(-(z + q_offset(budget))))
 
 
+CLIP = 5.0  # normalised inputs are clipped to this many standard deviations
+
+
+def normalize(norm, s, g):
+    """States and goals scaled by the level's input statistics (None: as they are).
+
+    The statistics are measured once, on the transitions gathered before the first update,
+    and then fixed; Fetch positions near 1 m whose informative differences are centimetres
+    are otherwise hard for a small network to tell apart."""
+    if norm is None:
+        return s, g
+    mean, std = norm
+    x = np.concatenate([np.asarray(s, np.float32), np.asarray(g, np.float32)], axis=-1)
+    z = np.clip((x - mean) / std, -CLIP, CLIP).astype(np.float32)
+    k = np.shape(s)[-1]
+    return z[..., :k], z[..., k:]
+
+
+def measure_norm(s, g, floor: float = 1e-2):
+    """(mean, std) of [state, goal] rows; std at least ``floor`` (near-constant inputs)."""
+    x = np.concatenate([s, g], axis=-1).astype(np.float64)
+    return (x.mean(0).astype(np.float32), np.maximum(x.std(0), floor).astype(np.float32))
+
+
 def init_level(seed: int, state_dim: int, goal_dim: int, action_dim: int) -> dict:
     rng = np.random.default_rng(seed)
     return {"actor": init_mlp(rng, (state_dim + goal_dim, *HIDDEN, action_dim)),

@@ -25,14 +25,18 @@ class HacModel:
     actor: dict
     critic: dict
     trained: dict = field(default_factory=dict)  # episodes, updates, test success, ...
+    norm: tuple | None = None  # (mean, std) of the [state, goal] inputs
 
     def as_body(self) -> HacBody:
-        return HacBody(self.spec, self.actor)
+        return HacBody(self.spec, self.actor, self.norm)
 
     def to_state(self) -> dict:
         return {"kind": "hac", "spec": self.spec.to_json(),
                 "actor": _arrays_out(self.actor), "critic": _arrays_out(self.critic),
-                "trained": dict(self.trained)}
+                "trained": dict(self.trained),
+                "norm": None if self.norm is None else
+                {"mean": np.asarray(self.norm[0], np.float32).tolist(),
+                 "std": np.asarray(self.norm[1], np.float32).tolist()}}
 
 
 def _arrays_out(p: Mapping[str, np.ndarray]) -> dict:
@@ -77,4 +81,17 @@ def hac_from_state(d: Mapping, sig) -> HacModel:
     trained = d.get("trained") or {}
     if not isinstance(trained, dict):
         raise ValueError("'trained' must be an object")
-    return HacModel(spec, actor, critic, trained)
+    return HacModel(spec, actor, critic, trained, _norm_in(d.get("norm"), s + g))
+
+
+def _norm_in(d: Any, n: int):
+    if d is None:
+        return None
+    if not isinstance(d, dict):
+        raise ValueError("'norm' must be an object")
+    mean, std = np.asarray(d["mean"], np.float32), np.asarray(d["std"], np.float32)
+    if mean.shape != (n,) or std.shape != (n,) or not (np.isfinite(mean).all() and
+                                                        np.isfinite(std).all() and
+                                                        (std > 0).all()):
+        raise ValueError(f"'norm' needs {n} finite means and positive deviations")
+    return mean, std

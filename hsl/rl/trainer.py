@@ -44,8 +44,9 @@ class TrainResult:
     stopped: str = "done"  # done | until | interrupted
 
 
-def load_init(paths, program) -> tuple[dict[str, HacModel], dict[str, Entry]]:
-    """Skills from other policies, matched by name and signature: (RL holes, other skills)."""
+def load_init(paths, program, only=()) -> tuple[dict[str, HacModel], dict[str, Entry]]:
+    """Skills from other policies, matched by name and signature: (RL holes, other skills);
+    with ``only``, just those skills (the paper transfers the action level alone)."""
     hac, other = {}, {}
     for path in paths:
         path = Path(path)
@@ -63,7 +64,7 @@ def load_init(paths, program) -> tuple[dict[str, HacModel], dict[str, Entry]]:
         sigs = program.signatures
         keep, differ = {}, []
         for name, d in doc["skills"].items():
-            if name not in sigs:
+            if name not in sigs or (only and name not in only):
                 continue
             if not isinstance(d, dict) or d.get("signature_hash") != sigs[name].hash:
                 differ.append(name)
@@ -92,6 +93,7 @@ class Trainer:
     config: object  # hsl.rl.agent.HacConfig
     seed: int = 0
     init: tuple = ()
+    init_skills: tuple = ()  # take only these skills from ``init``
     freeze: tuple = ()
     out: Path | None = None
     progress: object = None  # callable(str)
@@ -111,7 +113,7 @@ class Trainer:
             if f not in self.specs:
                 raise UsageError(f"--freeze {f}: not a hole learned by reinforcement here "
                                  f"({', '.join(sorted(self.specs))})")
-        init_hac, self.fixed = load_init(self.init, self.program)
+        init_hac, self.fixed = load_init(self.init, self.program, self.init_skills)
         for f in self.freeze:
             if f not in init_hac:
                 raise UsageError(f"--freeze {f}: no --init policy has {f}; a frozen skill "
@@ -158,7 +160,9 @@ class Trainer:
                 "subgoal": {k: (v[1] / v[0] if v[0] else 0.0) for k, v in stats.items()}}
 
     def train(self, episodes: int, test_every: int, test_episodes: int,
-              until: float | None = None) -> TrainResult:
+              until: float | None = None, until_skill: str | None = None) -> TrainResult:
+        """Train to ``episodes`` in all; with ``until``, stop once the test success rate (of
+        the task, or how often ``until_skill`` reached its goal) reaches it."""
         from .agent import Rollout, TrainingError
         res = TrainResult(self.episode, self.history)
         t0 = time.perf_counter()
@@ -174,7 +178,9 @@ class Trainer:
                     self.history.append(row)
                     self.checkpoint()
                     self._say(row)
-                    if until is not None and row["success"] >= until:
+                    rate = row["success"] if until_skill is None else \
+                        row["subgoal"].get(until_skill, 0.0)
+                    if until is not None and rate >= until:
                         res.stopped = "until"
                         break
         except KeyboardInterrupt:
@@ -230,6 +236,8 @@ class Trainer:
                 arrays[f"L{k}_state_{i}"] = x
             for key, x in lv.buffer.state().items():
                 arrays[f"L{k}_buf_{key}"] = np.asarray(x)
+            if lv.norm is not None:
+                arrays[f"L{k}_norm_mean"], arrays[f"L{k}_norm_std"] = lv.norm
             meta["levels"][name] = {"index": k, "hash": self.program.signatures[name].hash,
                                     "rng": lv.rng.bit_generator.state, "updates": lv.updates,
                                     "invocations": lv.invocations, "reached": lv.reached}
@@ -264,6 +272,8 @@ class Trainer:
                 lv.buffer.load({key: z[f"L{k}_buf_{key}"] for key in
                                 ("size", "next", "s", "a", "r", "s2", "g", "done")})
                 lv.rng.bit_generator.state = m["rng"]
+                if f"L{k}_norm_mean" in z.files:
+                    lv.norm = (z[f"L{k}_norm_mean"], z[f"L{k}_norm_std"])
                 lv.updates, lv.invocations, lv.reached = m["updates"], m["invocations"], \
                     m["reached"]
                 from .update import to_numpy

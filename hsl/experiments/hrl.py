@@ -1,0 +1,326 @@
+"""`hsl experiment hrl`: the second paper's transfer experiment with HAC (hsl train).
+
+Protocol (paper §III-IV): pretrain both levels on the base task (push, pick_and_place) until
+90% test success; transfer the action level (Reach) to each variant and resume training, and
+train the variant from scratch; every ``test_every`` training episodes, ``test_episodes``
+held-out test runs give the success rate; several seeds per scenario.  ``--scale paper`` is
+that protocol (5 seeds, the paper's episode counts); ``--scale scaled`` a stated smaller one;
+``--quick`` pretrains push's action level only, for CI.  The environment is a robot name (or
+``--robot DIR``) whose manifest has the fetch actions (Move, Observe) and tasks.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+PROGRAMS = Path(__file__).resolve().parent.parent.parent / "programs" / "rl"
+SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetch_push.hsl"),
+             ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
+             ("pick_and_place_table", "pick_and_place", "fetch_pick.hsl"))
+BASE_PROGRAM = {"push": "fetch_push.hsl", "pick_and_place": "fetch_pick.hsl"}
+LOW = "Reach"  # the action level: what is transferred
+# The paper's Fig. 5-6 figures (episodes; None where the paper gives no number).
+PAPER = {"pretrain": {"push": 2200, "pick_and_place": 5500},
+         "to50": {"push_gate": {"transfer": 3300, "scratch": 4900},
+                  "push_gap": {"transfer": None, "scratch": None},
+                  "pick_and_place_wall": {"transfer": None, "scratch": None},
+                  "pick_and_place_table": {"transfer": None, "scratch": None}},
+         "notes": {"push_gap": "no lasting gain from transfer; both learn to skip the cube over "
+                   "the gap", "pick_and_place_wall": "scratch barely progresses in 5,000; "
+                   "transferred improves at once", "pick_and_place_table": "scratch barely "
+                   "progresses in 5,000; transferred improves at once"}}
+
+
+@dataclass(frozen=True)
+class HrlSize:
+    seeds: int
+    pretrain: int  # at most this many pretraining episodes
+    until: float  # pretraining stops at this test success rate ...
+    criterion: str  # ... of the task ("task") or of the action level reaching its subgoals
+    episodes: int  # training episodes per variant run
+    test_every: int
+    test_episodes: int
+    batch: int
+    updates: int
+    warmup: int
+    variants: tuple
+
+
+ALL = tuple(s[0] for s in SCENARIOS)
+SIZES = {
+    "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
+    "scaled": HrlSize(2, 600, 0.9, LOW, 600, 50, 20, 256, 20, 256, ALL),
+    "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
+}
+
+
+def _job(j: dict) -> dict:
+    """One training run (a worker process): pretraining, scratch or transfer."""
+    from ..check import check_file
+    from ..rl.agent import HacConfig
+    from ..rl.trainer import Trainer
+    from ..robot import open_robot
+    program = check_file(PROGRAMS / j["program"], j["robot_dir"])
+    robot = open_robot(program.manifest.name, j["robot_dir"])
+    cfg = HacConfig(batch=j["batch"], updates=j["updates"], warmup=j["warmup"])
+    t0 = time.perf_counter()
+    try:
+        tr = Trainer(program, j["task"], robot, cfg, seed=j["seed"], init=tuple(j["init"]),
+                     init_skills=(LOW,) if j["init"] else (), out=Path(j["out"]))
+        res = tr.train(j["episodes"], j["test_every"], j["test_episodes"], j.get("until"),
+                       j.get("until_skill"))
+    finally:
+        robot.close()
+    return {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": j["out"],
+            "episodes": res.episodes, "history": res.history,
+            "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def _parallel(jobs: list[dict], n: int, log) -> list[dict]:
+    if n <= 1 or len(jobs) <= 1:
+        out = []
+        for j in jobs:
+            out.append(_job(j))
+            log(_line(out[-1]))
+        return out
+    from joblib import Parallel, delayed
+    out = Parallel(n_jobs=n)(delayed(_job)(j) for j in jobs)
+    for r in out:
+        log(_line(r))
+    return out
+
+
+def _line(r: dict) -> str:
+    last = r["history"][-1] if r["history"] else {"success": 0, "subgoal": {}}
+    return (f"{r['kind']} {r['task']} seed {r['seed']}: {r['episodes']} episodes, test success "
+            f"{100 * last['success']:.0f}%, {LOW} {100 * last['subgoal'].get(LOW, 0):.0f}% "
+            f"({r['seconds']} s)")
+
+
+def episodes_to(history: list[dict], rate: float = 0.5, shift: int = 0) -> int | None:
+    """Training episodes until the test success rate first reaches ``rate``."""
+    for row in history:
+        if row["success"] >= rate:
+            return row["episode"] + shift
+    return None
+
+
+def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    common = {"robot_dir": robot_dir, "batch": size.batch, "updates": size.updates,
+              "warmup": size.warmup, "test_every": size.test_every,
+              "test_episodes": size.test_episodes}
+    bases = sorted({b for v, b, _ in SCENARIOS if v in size.variants}) or ["push"]
+    pre = [{**common, "kind": "pretrain", "program": BASE_PROGRAM[b], "task": b, "seed": s,
+            "episodes": size.pretrain, "init": [], "until": size.until,
+            "until_skill": None if size.criterion == "task" else size.criterion,
+            "out": str(out / f"pretrain_{b}_{s}.policy.json")}
+           for b in bases for s in range(size.seeds)]
+    pretrained = _parallel(pre, jobs, log)
+    runs = []
+    for v, b, prog in SCENARIOS:
+        if v not in size.variants:
+            continue
+        for s in range(size.seeds):
+            for kind in ("scratch", "transfer"):
+                init = [str(out / f"pretrain_{b}_{s}.policy.json")] if kind == "transfer" else []
+                runs.append({**common, "kind": kind, "program": prog, "task": v, "seed": s,
+                             "episodes": size.episodes, "init": init,
+                             "out": str(out / f"{kind}_{v}_{s}.policy.json")})
+    trained = _parallel(runs, jobs, log)
+    res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "runs": trained,
+           "scenarios": _summary(size, pretrained, trained)}
+    if "push_gap" in size.variants:
+        res["push_gap"] = _gap_study(out, size, robot_dir)
+    return res
+
+
+def _summary(size, pretrained, trained) -> dict:
+    pre = {(r["task"], r["seed"]): r["episodes"] for r in pretrained}
+    out = {}
+    for v, b, _ in SCENARIOS:
+        if v not in size.variants:
+            continue
+        row = {"base": b, "pretrain_episodes": [pre[(b, s)] for s in range(size.seeds)]}
+        for kind in ("scratch", "transfer"):
+            rs = [r for r in trained if r["task"] == v and r["kind"] == kind]
+            row[kind] = [episodes_to(r["history"]) for r in rs]
+            row[kind + "_final"] = [r["history"][-1]["success"] if r["history"] else 0.0
+                                    for r in rs]
+        row["transfer_with_pretraining"] = [None if t is None else t + p for t, p in
+                                            zip(row["transfer"], row["pretrain_episodes"])]
+        out[v] = row
+    return out
+
+
+def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
+    """Push-Gap: how the transferred agents' cubes end (on the goal, in the gap, elsewhere),
+    and the subgoal level's critic over the table top for one initial state (Fig. 8)."""
+    from ..check import check_file
+    from ..interp.machine import run_episode
+    from ..learn.policy import Policy
+    from ..rl.nets import critic
+    from ..rl.body import to_norm
+    from ..rl.trainer import TEST_SEED
+    from ..robot import open_robot
+    program = check_file(PROGRAMS / "fetch_push.hsl", robot_dir)
+    robot = open_robot(program.manifest.name, robot_dir)
+    ends = {"success": 0, "fell": 0, "other": 0}
+    try:
+        pol = Policy.load(out / "transfer_push_gap_0.policy.json", program)
+        for i in range(episodes):
+            ep = run_episode(program, "push_gap", robot, seed=TEST_SEED + i, policy=pol,
+                             trace=False)
+            z = robot.act("Observe", ())[5]
+            ends["success" if ep.success else ("fell" if z < 0.38 else "other")] += 1
+        robot.reset("push_gap", TEST_SEED)
+        obs = np.asarray(robot.act("Observe", ()), np.float32)
+    finally:
+        robot.close()
+    top = pol.entries["Top"].model
+    xs, ys = np.linspace(1.05, 1.6, 56), np.linspace(0.4, 1.1, 71)
+    grid = np.array([[x, y, float(obs[5])] for y in ys for x in xs])
+    a = np.stack([to_norm(top.spec, g) for g in grid])
+    s = np.repeat(obs[None], len(a), 0)
+    g = np.repeat(obs[[25, 26, 27]][None], len(a), 0)
+    q = critic(np, top.critic, s, g, a, top.spec.budget).reshape(len(ys), len(xs))
+    return {"episodes": episodes, "ends": ends, "q": np.round(q, 4).tolist(),
+            "x": xs.tolist(), "y": ys.tolist(), "cube": obs[3:5].tolist(),
+            "goal": obs[25:27].tolist()}
+
+
+# ----------------------------------------------------------------------------- report
+
+def plots(res: dict, img: Path) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    img.mkdir(parents=True, exist_ok=True)
+    names = []
+    for v, row in res["scenarios"].items():
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        shift = int(np.mean(row["pretrain_episodes"]))
+        for kind, colour, dx, label in (("scratch", "tab:blue", 0, "from scratch"),
+                                        ("transfer", "tab:orange", 0, "transferred"),
+                                        ("transfer", "tab:green", shift,
+                                         "transferred, shifted by pretraining")):
+            hs = [r["history"] for r in res["runs"] if r["task"] == v and r["kind"] == kind]
+            if not hs or not hs[0]:
+                continue
+            n = min(len(h) for h in hs)
+            x = np.array([h["episode"] for h in hs[0][:n]]) + dx
+            y = np.array([[h["success"] for h in hist[:n]] for hist in hs])
+            ax.plot(x, y.mean(0), color=colour, label=label)
+            ax.fill_between(x, y.min(0), y.max(0), color=colour, alpha=0.2)
+        ax.set(xlabel="training episodes", ylabel="test success rate", ylim=(-0.02, 1.02),
+               title=v)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        name = f"hrl_{v}.png"
+        fig.savefig(img / name, dpi=90)
+        plt.close(fig)
+        names.append(name)
+    gap = res.get("push_gap")
+    if gap:
+        fig, ax = plt.subplots(figsize=(5, 5))
+        ext = (gap["x"][0], gap["x"][-1], gap["y"][0], gap["y"][-1])
+        im = ax.imshow(np.array(gap["q"]), origin="lower", extent=ext, aspect="auto")
+        ax.plot(*gap["cube"], "ws", label="cube")
+        ax.plot(*gap["goal"], "r*", markersize=12, label="goal")
+        ax.set(xlabel="subgoal x (m)", ylabel="subgoal y (m)",
+               title="Push-Gap: Top's Q over the table (initial state)")
+        fig.colorbar(im, ax=ax)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(img / "hrl_push_gap_q.png", dpi=90)
+        plt.close(fig)
+        names.append("hrl_push_gap_q.png")
+    return names
+
+
+def _cell(vals) -> str:
+    got = [v for v in vals if v is not None]
+    if not got:
+        return f"not reached (0/{len(vals)} seeds)"
+    return f"{np.mean(got):.0f} ({len(got)}/{len(vals)} seeds)"
+
+
+def markdown(res: dict, command: str) -> str:
+    size = res["size"]
+    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining at most "
+             f"{size['pretrain']} episodes, stopped at {100 * size['until']:.0f}% test success "
+             f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
+             f"{size['episodes']} training episodes per variant run; a test of "
+             f"{size['test_episodes']} held-out episodes every {size['test_every']}; minibatch "
+             f"{size['batch']}, {size['updates']} updates per episode.", "",
+             "Episodes to 50% test success (mean over the seeds that got there):", "",
+             "| scenario | pretraining episodes | transferred | transferred + pretraining | "
+             "from scratch | final success (transferred / scratch) | paper (transferred / "
+             "scratch) |", "|---|---|---|---|---|---|---|"]
+    for v, row in res["scenarios"].items():
+        p = res["paper"]["to50"][v]
+        paper = (f"{p['transfer']} / {p['scratch']}" if p["transfer"] else
+                 res["paper"]["notes"].get(v, ""))
+        fin = (f"{100 * np.mean(row['transfer_final']):.0f}% / "
+               f"{100 * np.mean(row['scratch_final']):.0f}%")
+        lines.append(f"| {v} | {', '.join(map(str, row['pretrain_episodes']))} | "
+                     f"{_cell(row['transfer'])} | {_cell(row['transfer_with_pretraining'])} | "
+                     f"{_cell(row['scratch'])} | {fin} | {paper} |")
+    lines.append("")
+    for r in res["pretrain"]:
+        last = r["history"][-1] if r["history"] else {"success": 0, "subgoal": {}}
+        lines.append(f"- pretraining {r['task']} seed {r['seed']}: {r['episodes']} episodes, "
+                     f"test success {100 * last['success']:.0f}%, {LOW} reached "
+                     f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its subgoals "
+                     f"({r['seconds']} s)")
+    gap = res.get("push_gap")
+    if gap:
+        e = gap["ends"]
+        lines += ["", f"Push-Gap, transferred agent (seed 0), {gap['episodes']} held-out "
+                  f"episodes: {e['success']} on the goal, {e['fell']} with the cube in the "
+                  f"gap, {e['other']} elsewhere; the subgoal level's critic for the first "
+                  "test episode's initial state: ![](img/hrl_push_gap_q.png)"]
+    lines += [""] + [f"![](img/{n})" for n in res.get("plots", []) if "_q" not in n]
+    return "\n".join(lines)
+
+
+def run_cli(args) -> int:
+    """Entry point from ``hsl experiment hrl``."""
+    from .report import write_report
+    from .notes import NOTES
+    scale = "quick" if args.quick else args.scale
+    size = SIZES[scale]
+    if args.seeds:
+        from dataclasses import replace
+        size = replace(size, seeds=args.seeds)
+    docs = Path(args.docs)
+    out = Path(args.out) / f"hrl_{scale}"
+    cmd = "hsl experiment hrl" + (" --quick" if args.quick else f" --scale {scale}") + \
+        (f" --seeds {args.seeds}" if args.seeds else "") + f" --jobs {args.jobs}"
+    print(f"experiment hrl ({scale}) ...", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    res = run(size, out, args.jobs, lambda s: print(f"  {s}", file=sys.stderr, flush=True),
+              getattr(args, "robot", None))
+    res["plots"] = plots(res, docs / "img") if res["scenarios"] else []
+    res.update({"experiment": "hrl", "command": cmd, "size_name": scale,
+                "title": "5. Hierarchical RL (HAC): transferring the action level",
+                "seconds": round(time.perf_counter() - t0, 1)})
+    res["markdown"] = markdown(res, cmd)
+    if args.quick:
+        last = res["pretrain"][0]["history"][-1]
+        print(f"hrl --quick: push's {LOW} reached {100 * last['subgoal'].get(LOW, 0):.0f}% of "
+              f"its test subgoals after {res['pretrain'][0]['episodes']} episodes "
+              f"({res['seconds']} s)")
+        return 0
+    results = docs / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    (results / "hrl.json").write_text(json.dumps(res, indent=1, sort_keys=True))
+    path = write_report(results, docs, "hsl experiment all", NOTES)
+    print(f"wrote {path}")
+    return 0
