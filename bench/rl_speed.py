@@ -1,0 +1,89 @@
+"""Speed of hsl train (HAC): environment steps and gradient updates per second, and where the
+wall time goes (physics, learning, the rest: interpreter, actors, hindsight transitions).
+
+    python bench/rl_speed.py [--program programs/rl/fetch_push.hsl] [--task push]
+                             [--episodes 100] [--batch 1024] [--updates 40]
+
+Training episodes only (no tests).  "Physics" is the time inside the robot's actions (for
+fetch: MuJoCo stepping and reading the observation), "learning" the time in the agent's
+updates after each episode (sampling, normalising, the compiled JAX updates).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from hsl.check import check_file  # noqa: E402
+from hsl.rl.agent import HacConfig, Rollout  # noqa: E402
+from hsl.rl.trainer import Trainer  # noqa: E402
+from hsl.robot import open_robot  # noqa: E402
+
+
+class _Timed:
+    """Wraps a callable, adding up its wall time and calls."""
+
+    def __init__(self, fn):
+        self.fn, self.seconds, self.calls = fn, 0.0, 0
+
+    def __call__(self, *a, **k):
+        t = time.perf_counter()
+        try:
+            return self.fn(*a, **k)
+        finally:
+            self.seconds += time.perf_counter() - t
+            self.calls += 1
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--program", default=str(ROOT / "programs/rl/fetch_push.hsl"))
+    ap.add_argument("--task", default="push")
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--batch", type=int, default=1024)
+    ap.add_argument("--updates", type=int, default=40)
+    ap.add_argument("--warmup", type=int, default=1024)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    program = check_file(a.program)
+    robot = open_robot(program.manifest.name)
+    tr = Trainer(program, a.task, robot, HacConfig(batch=a.batch, updates=a.updates,
+                                                   warmup=a.warmup), seed=a.seed)
+    act = robot.act = _Timed(robot.act)
+    learn = tr.agent.learn = _Timed(tr.agent.learn)
+    # Compile the updates before timing (the first call of each level traces and compiles).
+    while any(lv.buffer.size < a.warmup for lv in tr.agent.levels.values()):
+        tr.run(Rollout(test=False), 10_000_000 + act.calls)
+    tr.agent.learn.fn()
+    act.seconds = act.calls = 0
+    updates0 = sum(lv.updates for lv in tr.agent.levels.values())
+    t0 = time.perf_counter()
+    steps = 0
+    for ep in range(a.episodes):
+        e = tr.run(Rollout(test=False), a.seed * 1_000_003 + ep)
+        steps += e.n_actions
+        learn()
+    wall = time.perf_counter() - t0
+    updates = sum(lv.updates for lv in tr.agent.levels.values()) - updates0
+    moves = steps  # robot actions that change the world (Observe costs no time step)
+    print(f"{a.program} {a.task}: {a.episodes} training episodes, minibatch {a.batch}, "
+          f"{a.updates} updates per level and episode, {len(tr.agent.levels)} levels")
+    print(f"  wall {wall:.1f} s; environment steps {moves} ({moves / wall:.0f}/s overall, "
+          f"{moves / max(act.seconds, 1e-9):.0f}/s inside the robot's actions incl. Observe)")
+    print(f"  gradient updates {updates} ({updates / wall:.0f}/s overall, "
+          f"{updates / max(learn.seconds, 1e-9):.0f}/s while learning)")
+    rest = wall - act.seconds - learn.seconds
+    print(f"  share of wall time: physics {100 * act.seconds / wall:.0f}%, learning "
+          f"{100 * learn.seconds / wall:.0f}%, rest (interpreter, actors, transitions) "
+          f"{100 * rest / wall:.0f}%")
+    robot.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
