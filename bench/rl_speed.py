@@ -30,6 +30,7 @@ class _Timed:
 
     def __init__(self, fn):
         self.fn, self.seconds, self.calls = fn, 0.0, 0
+        self.names: dict = {}  # robot actions: calls per action name
 
     def __call__(self, *a, **k):
         t = time.perf_counter()
@@ -38,6 +39,8 @@ class _Timed:
         finally:
             self.seconds += time.perf_counter() - t
             self.calls += 1
+            if a and isinstance(a[0], str):
+                self.names[a[0]] = self.names.get(a[0], 0) + 1
 
 
 def main() -> int:
@@ -60,21 +63,23 @@ def main() -> int:
     while any(lv.buffer.size < a.warmup for lv in tr.agent.levels.values()):
         tr.run(Rollout(test=False), 10_000_000 + act.calls)
     tr.agent.learn.fn()
-    act.seconds = act.calls = 0
+    act.seconds, act.calls, act.names = 0.0, 0, {}
     updates0 = sum(lv.updates for lv in tr.agent.levels.values())
     t0 = time.perf_counter()
-    steps = 0
     for ep in range(a.episodes):
-        e = tr.run(Rollout(test=False), a.seed * 1_000_003 + ep)
-        steps += e.n_actions
+        tr.run(Rollout(test=False), a.seed * 1_000_003 + ep)
         learn()
     wall = time.perf_counter() - t0
     updates = sum(lv.updates for lv in tr.agent.levels.values()) - updates0
-    moves = steps  # robot actions that change the world (Observe costs no time step)
+    # Environment steps: the action callees' calls (for fetch, Move); the observe callees
+    # (Observe) read the state without advancing the world.
+    observe = {s.observe for s in tr.specs.values()}
+    moves = sum(n for name, n in act.names.items() if name not in observe)
     print(f"{a.program} {a.task}: {a.episodes} training episodes, minibatch {a.batch}, "
           f"{a.updates} updates per level and episode, {len(tr.agent.levels)} levels")
     print(f"  wall {wall:.1f} s; environment steps {moves} ({moves / wall:.0f}/s overall, "
-          f"{moves / max(act.seconds, 1e-9):.0f}/s inside the robot's actions incl. Observe)")
+          f"{moves / max(act.seconds, 1e-9):.0f}/s inside the robot's actions, "
+          f"which include {act.calls - moves} observations)")
     print(f"  gradient updates {updates} ({updates / wall:.0f}/s overall, "
           f"{updates / max(learn.seconds, 1e-9):.0f}/s while learning)")
     rest = wall - act.seconds - learn.seconds

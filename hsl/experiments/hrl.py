@@ -55,7 +55,7 @@ class HrlSize:
 ALL = tuple(s[0] for s in SCENARIOS)
 SIZES = {
     "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(2, 600, 0.9, LOW, 600, 50, 20, 256, 20, 256, ALL),
+    "scaled": HrlSize(2, 400, 0.9, LOW, 400, 50, 20, 256, 20, 256, ALL),
     "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
@@ -69,16 +69,22 @@ def _job(j: dict) -> dict:
     program = check_file(PROGRAMS / j["program"], j["robot_dir"])
     robot = open_robot(program.manifest.name, j["robot_dir"])
     cfg = HacConfig(batch=j["batch"], updates=j["updates"], warmup=j["warmup"])
+    from ..rl.trainer import TrainFailed
     t0 = time.perf_counter()
+    error = None
     try:
         tr = Trainer(program, j["task"], robot, cfg, seed=j["seed"], init=tuple(j["init"]),
                      init_skills=(LOW,) if j["init"] else (), out=Path(j["out"]))
-        res = tr.train(j["episodes"], j["test_every"], j["test_episodes"], j.get("until"),
-                       j.get("until_skill"))
+        try:
+            res = tr.train(j["episodes"], j["test_every"], j["test_episodes"], j.get("until"),
+                           j.get("until_skill"))
+            episodes, history = res.episodes, res.history
+        except TrainFailed as e:  # one diverged run is a result, not the end of the study
+            episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
     return {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": j["out"],
-            "episodes": res.episodes, "history": res.history,
+            "episodes": episodes, "history": history, "error": error,
             "seconds": round(time.perf_counter() - t0, 1)}
 
 
@@ -100,7 +106,7 @@ def _line(r: dict) -> str:
     last = r["history"][-1] if r["history"] else {"success": 0, "subgoal": {}}
     return (f"{r['kind']} {r['task']} seed {r['seed']}: {r['episodes']} episodes, test success "
             f"{100 * last['success']:.0f}%, {LOW} {100 * last['subgoal'].get(LOW, 0):.0f}% "
-            f"({r['seconds']} s)")
+            f"({r['seconds']} s)" + (f"; {r['error']}" if r.get("error") else ""))
 
 
 def episodes_to(history: list[dict], rate: float = 0.5, shift: int = 0) -> int | None:

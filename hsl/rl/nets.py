@@ -54,7 +54,9 @@ def q_offset(budget: int) -> float:
 def critic(xp, p, s, g, a, budget: int):
     """Q(s, g, a) in [-budget, 0] (one value per row)."""
     z = mlp(xp, p, xp.concatenate([s, g, a], axis=-1))[..., 0]
-    return -float(budget) / (1.0 + xp.exp(-(z + q_offset(budget))))
+    # sigmoid as 0.5 (1 + tanh(x / 2)): 1 / (1 + exp(-x)) overflows for large negative x,
+    # and its gradient is then inf / inf = NaN.
+    return -float(budget) * 0.5 * (1.0 + xp.tanh(0.5 * (z + q_offset(budget))))
 
 
 CLIP = 5.0  # normalised inputs are clipped to this many standard deviations
