@@ -1,0 +1,54 @@
+"""`hsl experiment hrl`: --quick end to end (CI), and the summary of a study."""
+
+from __future__ import annotations
+
+import pytest
+
+from hsl.experiments import hrl
+
+
+def test_episodes_to_fifty_percent():
+    hist = [{"episode": 100, "success": 0.2}, {"episode": 200, "success": 0.5},
+            {"episode": 300, "success": 0.9}]
+    assert hrl.episodes_to(hist) == 200
+    assert hrl.episodes_to(hist, shift=2200) == 2400
+    assert hrl.episodes_to(hist[:1]) is None
+
+
+def test_summary_and_table_compare_transfer_with_scratch():
+    size = hrl.SIZES["scaled"]
+    pre = [{"task": "push", "seed": s, "episodes": 300, "history": [], "seconds": 1.0}
+           for s in range(2)]
+
+    def run(kind, s, ok_at):
+        h = [{"episode": e, "success": 1.0 if ok_at and e >= ok_at else 0.0, "subgoal": {}}
+             for e in (50, 100, 150)]
+        return {"kind": kind, "task": "push_gate", "seed": s, "history": h}
+
+    runs = [run("scratch", 0, None), run("scratch", 1, 150), run("transfer", 0, 50),
+            run("transfer", 1, 100)]
+    from dataclasses import replace
+    size = replace(size, variants=("push_gate",))
+    summ = hrl._summary(size, pre, runs)["push_gate"]
+    assert summ["scratch"] == [None, 150] and summ["transfer"] == [50, 100]
+    assert summ["transfer_with_pretraining"] == [350, 400]
+    md = hrl.markdown({"size": size.__dict__, "paper": hrl.PAPER, "pretrain": pre,
+                       "scenarios": {"push_gate": summ}, "plots": []}, "hsl experiment hrl")
+    row = next(line for line in md.splitlines() if line.startswith("| push_gate"))
+    assert "75 (2/2 seeds)" in row and "150 (1/2 seeds)" in row and "3300 / 4900" in row
+
+
+@pytest.mark.slow
+def test_quick_trains_the_push_action_level(tmp_path, capsys):
+    pytest.importorskip("jax")
+    from hsl.cli.main import main
+    assert main(["experiment", "hrl", "--quick", "--jobs", "1", "--out", str(tmp_path),
+                 "--docs", str(tmp_path / "docs")]) == 0
+    out = capsys.readouterr().out
+    assert "push's Reach reached" in out
+    import json
+    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.policy.json").read_text())
+    rep = doc["skills"]["Reach"]["report"]
+    # trained by HAC: the action level has been updated, and its test rate is recorded
+    assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
+    assert rep["episodes"] == hrl.SIZES["quick"].pretrain or rep["reached"] >= 0.9
