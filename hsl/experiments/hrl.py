@@ -55,7 +55,7 @@ class HrlSize:
 ALL = tuple(s[0] for s in SCENARIOS)
 SIZES = {
     "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(2, 400, 0.9, LOW, 400, 50, 20, 256, 20, 256, ALL),
+    "scaled": HrlSize(2, 300, 0.9, LOW, 300, 50, 10, 256, 20, 256, ALL),
     "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
