@@ -174,3 +174,11 @@ def _only(src, skill, dst):
     doc["skills"] = {skill: doc["skills"][skill]}
     doc["digest"] = digest(doc)
     dst.write_text(json.dumps(doc))
+
+
+def test_train_without_the_rl_extra_says_how_to_get_it(tmp_path):
+    code = ("import sys; sys.modules['jax'] = None; sys.modules['optax'] = None\n"
+            "from hsl.cli.main import main\n"
+            f"sys.exit(main(['train', {str(TOY)!r}, 'reach', '-o', {str(tmp_path / 'p.json')!r}]))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 2 and "pip install 'hsl[rl]'" in p.stderr, p.stderr
