@@ -55,7 +55,7 @@ class HrlSize:
 ALL = tuple(s[0] for s in SCENARIOS)
 SIZES = {
     "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(2, 300, 0.9, LOW, 300, 50, 10, 256, 20, 256, ALL),
+    "scaled": HrlSize(1, 150, 0.9, LOW, 150, 25, 10, 256, 20, 256, ALL),
     "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
@@ -86,6 +86,27 @@ def _job(j: dict) -> dict:
     return {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": j["out"],
             "episodes": episodes, "history": history, "error": error,
             "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def _reuse(j: dict) -> dict | None:
+    """A pretraining run already in ``out`` (its checkpoint) that got as far as this one
+    would: it is not repeated."""
+    path = Path(j["out"] + ".train.npz")
+    if not path.exists():
+        return None
+    try:
+        meta = json.loads(str(np.load(path, allow_pickle=False)["meta"]))
+    except (OSError, ValueError, KeyError):
+        return None
+    hist = meta.get("history") or []
+    last = hist[-1] if hist else {"success": 0.0, "subgoal": {}}
+    rate = last["success"] if j["until_skill"] is None else last["subgoal"].get(j["until_skill"], 0)
+    if meta.get("task") != j["task"] or meta.get("seed") != j["seed"] or not (
+            meta.get("episode", 0) >= j["episodes"] or rate >= j["until"]):
+        return None
+    return {"kind": "pretrain", "task": j["task"], "seed": j["seed"], "init": [],
+            "policy": j["out"], "episodes": meta["episode"], "history": hist, "error": None,
+            "seconds": None, "reused": True}
 
 
 def _parallel(jobs: list[dict], n: int, log) -> list[dict]:
@@ -128,7 +149,10 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
             "until_skill": None if size.criterion == "task" else size.criterion,
             "out": str(out / f"pretrain_{b}_{s}.policy.json")}
            for b in bases for s in range(size.seeds)]
-    pretrained = _parallel(pre, jobs, log)
+    done = {id(j): _reuse(j) for j in pre}
+    pretrained = _parallel([j for j in pre if done[id(j)] is None], jobs, log)
+    pretrained += [r for r in done.values() if r is not None]
+    pretrained.sort(key=lambda r: (r["task"], r["seed"]))
     runs = []
     for v, b, prog in SCENARIOS:
         if v not in size.variants:
@@ -284,7 +308,8 @@ def markdown(res: dict, command: str) -> str:
         lines.append(f"- pretraining {r['task']} seed {r['seed']}: {r['episodes']} episodes, "
                      f"test success {100 * last['success']:.0f}%, {LOW} reached "
                      f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its subgoals "
-                     f"({r['seconds']} s)")
+                     + ("(reused from an earlier run in the same folder)" if r.get("reused")
+                        else f"({r['seconds']} s)"))
     gap = res.get("push_gap")
     if gap:
         e = gap["ends"]
