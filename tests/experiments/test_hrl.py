@@ -28,7 +28,7 @@ def test_summary_and_table_compare_transfer_with_scratch():
     runs = [run("scratch", 0, None), run("scratch", 1, 150), run("transfer", 0, 50),
             run("transfer", 1, 100)]
     from dataclasses import replace
-    size = replace(size, variants=("push_gate",))
+    size = replace(size, seeds=2, variants=("push_gate",))
     summ = hrl._summary(size, pre, runs)["push_gate"]
     assert summ["scratch"] == [None, 150] and summ["transfer"] == [50, 100]
     assert summ["transfer_with_pretraining"] == [350, 400]
