@@ -195,7 +195,7 @@ def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
     from ..check import check_file
     from ..interp.machine import run_episode
     from ..learn.policy import Policy
-    from ..rl.nets import critic
+    from ..rl.nets import critic, normalize
     from ..rl.body import to_norm
     from ..rl.trainer import TEST_SEED
     from ..robot import open_robot
@@ -207,22 +207,28 @@ def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
         for i in range(episodes):
             ep = run_episode(program, "push_gap", robot, seed=TEST_SEED + i, policy=pol,
                              trace=False)
-            z = robot.act("Observe", ())[5]
+            top_spec = pol.entries["Top"].model.spec
+            z = robot.act(top_spec.observe, ())[top_spec.achieved[2]]  # the cube's height
             ends["success" if ep.success else ("fell" if z < 0.38 else "other")] += 1
         robot.reset("push_gap", TEST_SEED)
         obs = np.asarray(robot.act("Observe", ()), np.float32)
     finally:
         robot.close()
     top = pol.entries["Top"].model
-    xs, ys = np.linspace(1.05, 1.6, 56), np.linspace(0.4, 1.1, 71)
-    grid = np.array([[x, y, float(obs[5])] for y in ys for x in xs])
-    a = np.stack([to_norm(top.spec, g) for g in grid])
-    s = np.repeat(obs[None], len(a), 0)
-    g = np.repeat(obs[[25, 26, 27]][None], len(a), 0)
-    q = critic(np, top.critic, s, g, a, top.spec.budget).reshape(len(ys), len(xs))
+    spec = top.spec  # the subgoal level: its goal and achieved values index the observation
+    cube = obs[list(spec.achieved)]
+    goal = obs[[i for _, i in spec.goal]]
+    xs = np.linspace(spec.low[0], spec.high[0], 56)
+    ys = np.linspace(spec.low[1], spec.high[1], 71)
+    # Subgoals over the table top at the cube's height (the other dimensions at their middle)
+    rest = [(lo + hi) / 2 for lo, hi in zip(spec.low[3:], spec.high[3:])]
+    grid = np.array([[x, y, float(cube[2]), *rest] for y in ys for x in xs])
+    a = np.stack([to_norm(spec, g) for g in grid])
+    s, g = normalize(top.norm, np.repeat(obs[None], len(a), 0), np.repeat(goal[None], len(a), 0))
+    q = critic(np, top.critic, s, g, a, spec.budget).reshape(len(ys), len(xs))
     return {"episodes": episodes, "ends": ends, "q": np.round(q, 4).tolist(),
-            "x": xs.tolist(), "y": ys.tolist(), "cube": obs[3:5].tolist(),
-            "goal": obs[25:27].tolist()}
+            "x": xs.tolist(), "y": ys.tolist(), "cube": cube[:2].tolist(),
+            "goal": goal[:2].tolist()}
 
 
 # ----------------------------------------------------------------------------- report
