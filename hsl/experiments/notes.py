@@ -83,4 +83,26 @@ NOTES: dict[str, str] = {
         "learner fails to validate Push in 6 of 10 orders; flat behaviour cloning never "
         "succeeds with up to 30 demonstrations."
     ),
+    "hrl": (
+        "**Setting.** The second paper's agent: two HAC levels (programs/rl/fetch_push.hsl, "
+        "fetch_pick.hsl), the action level Reach with at most 10 Moves per subgoal, the "
+        "subgoal level Top with at most 5 subgoals (50 Moves an episode), sparse rewards, "
+        "hindsight action and goal transitions, subgoal testing. Subgoals are gripper "
+        "positions (with the finger opening for pick-and-place), so what transfers is moving "
+        "the gripper; the paper does not state its subgoal space. The robot is hsl's MuJoCo "
+        "Fetch-like arm (robots/fetch), not gymnasium-robotics itself; `--robot DIR` runs the "
+        "same protocol on any robot folder with the same actions and tasks.\n\n"
+        "**This is not the paper's protocol.** `--scale paper` is (5 seeds, pretraining to "
+        "90% up to 5,500 episodes, 5,000 episodes per variant, 100 test runs every 100); by "
+        "bench/rl_speed.py's rate on this machine (about 80 updates/s with HAC's minibatch "
+        "of 1024, learning 90% of wall time) it needs on the order of 60 hours of one core, "
+        "not the 4 available. What ran is the scaled size: 1 seed, pretraining capped at 150 "
+        "episodes (push) and 200 (pick_and_place: reused from an interrupted earlier run of "
+        "the same code, tested every 50 episodes), 150 episodes per variant run, 10 test runs "
+        "every 25, minibatch 256, 20 updates per episode. At that size no agent reaches 50% "
+        "on any task, transferred or not, and the action level reaches only a small fraction "
+        "of its test subgoals: the table shows that nothing was learned that a transfer could "
+        "carry, so it answers nothing about transfer. The toy goal task (docs/learning.md) "
+        "shows that the same code does learn: 90-98% held-out success in 250-650 episodes."
+    ),
 }
