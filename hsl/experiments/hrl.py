@@ -164,7 +164,7 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
                              "episodes": size.episodes, "init": init,
                              "out": str(out / f"{kind}_{v}_{s}.policy.json")})
     trained = _parallel(runs, jobs, log)
-    res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "runs": trained,
+    res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,  # not "runs": the report reads those
            "scenarios": _summary(size, pretrained, trained)}
     if "push_gap" in size.variants:
         res["push_gap"] = _gap_study(out, size, robot_dir)
@@ -246,7 +246,7 @@ def plots(res: dict, img: Path) -> list[str]:
                                         ("transfer", "tab:orange", 0, "transferred"),
                                         ("transfer", "tab:green", shift,
                                          "transferred, shifted by pretraining")):
-            hs = [r["history"] for r in res["runs"] if r["task"] == v and r["kind"] == kind]
+            hs = [r["history"] for r in res["training"] if r["task"] == v and r["kind"] == kind]
             if not hs or not hs[0]:
                 continue
             n = min(len(h) for h in hs)
