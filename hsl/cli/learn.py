@@ -46,9 +46,9 @@ def add_common(p) -> None:
     p.add_argument("--mode", choices=["auto", "past", "new", "joint"], default="auto",
                    help="data per skill: auto (default) takes the first of past, new, joint "
                    "that validates")
-    p.add_argument("--learner", choices=["hsl", "hilmt"], default="hsl",
-                   help="hilmt: the authors' method (folds by step, raw features, argument "
-                   "models split by the predicted operation), for comparison")
+    from ..learners import LEARNERS
+    p.add_argument("--learner", choices=list(LEARNERS), default="hsl",
+                   help="; ".join(f"{lr.name}: {lr.doc}" for lr in LEARNERS.values()))
     p.add_argument("--skills", metavar="A,B", help="learn only these skills")
     p.add_argument("--folds", type=int, default=20, metavar="K",
                    help="cross-validation folds (default 20; fewer demonstrations: one each)")

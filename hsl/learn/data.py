@@ -13,7 +13,7 @@ from ..errors import DataError, UsageError
 from ..signature import describe_change
 from . import metrics
 from .features import Layout, SkillData, encode_steps, make_layout
-from .skillmodel import LEARNERS
+from .. import learners
 from ..modelspec import Spec
 
 
@@ -42,9 +42,7 @@ class Problem:
 
 
 def encoding(learner: str) -> str:
-    if learner not in LEARNERS:
-        raise UsageError(f"unknown learner '{learner}' (one of {', '.join(LEARNERS)})")
-    return "index" if learner == "hilmt" else "onehot"
+    return learners.get(learner).encoding
 
 
 def problems(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),

@@ -12,7 +12,7 @@ from ..errors import UsageError
 from . import metrics
 from .data import Problem, problems
 from .policy import Entry, Policy
-from .skillmodel import LEARNERS
+from .. import learners
 from .validate import MODES, ModeResult, choose, evaluate, final_fits, modes_for
 
 
@@ -84,8 +84,7 @@ class LearnResult:
 def check_options(mode: str, learner: str, folds: int, jobs: int) -> None:
     if mode not in MODES:
         raise UsageError(f"unknown mode '{mode}' (one of {', '.join(MODES)})")
-    if learner not in LEARNERS:
-        raise UsageError(f"unknown learner '{learner}' (one of {', '.join(LEARNERS)})")
+    learners.get(learner)
     if folds < 2:
         raise UsageError(f"folds must be at least 2, got {folds}")
     if jobs == 0 or jobs < -1:

@@ -25,11 +25,12 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import __version__
+from .. import modelspec as S
 from ..check.program import Program
 from ..demos.format import write_atomic
 from ..errors import DataError
 from ..signature import SkillSig, diff_signatures
-from .. import modelspec as S
+from .. import learners
 from .data import encoding
 from .estimators import Timed
 from .features import Layout, decode, encode_input, make_layout
@@ -237,7 +238,7 @@ def model_from_state(d: Any, layout: Layout, learner: str):
         what = f"the outputs of {layout.op_name(k)}"
         if o is None:
             m.outputs_.append(None)
-        elif learner == "hilmt":
+        elif learners.get(learner).shared_outputs:
             m.outputs_.append({"all": _est(o.get("all"), n, None, what, len(real) + len(enum))})
         else:
             reg = o.get("real")

@@ -19,17 +19,12 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 
+from .. import learners
 from . import estimators, metrics
-from .estimators import C_HILMT, PolyClassifier, PolyRegressor, Timed
+from .estimators import Timed
 from .features import Layout, SkillData
 from ..modelspec import ChoiceSpec, FamilySpec, Spec, TimedSpec
 
-LEARNERS = ("hsl", "hilmt")
-# The authors' scikit-learn (0.19, 2018) solved least squares with scipy's lstsq at its default
-# singular-value cut-off, machine precision.  scikit-learn 1.9 passes its `tol` (1e-6) instead,
-# which on raw pixel features drops real directions of the fit (LEARNING_NOTES.md); the
-# baseline reproduces the authors' method, not that later change.
-AUTHORS_CUTOFF = float(np.finfo(float).eps)
 
 
 def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
@@ -39,15 +34,9 @@ def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
     if not isinstance(spec, FamilySpec):
         raise TypeError(f"no single estimator for {spec.text}")
     fam = spec.family
-    if fam.degree == 0:  # a family without a degree (table)
-        return getattr(estimators, fam.classifier if kind == "clf" else fam.regressor)()
-    if learner == "hilmt":
-        if kind == "clf":
-            return PolyClassifier(spec.degree, C=C_HILMT, scale=False, max_iter=100,
-                                  solver="liblinear")
-        return PolyRegressor(spec.degree, scale=False, cutoff=AUTHORS_CUTOFF,
-                             bias_column=spec.degree > 1, taper=1.0)
-    return getattr(estimators, fam.classifier if kind == "clf" else fam.regressor)(spec.degree)
+    if fam.kind == "poly":  # the learner sets the polynomial estimators' options
+        return learners.get(learner).poly(kind, spec.degree)
+    return getattr(estimators, fam.classifier if kind == "clf" else fam.regressor)()
 
 
 def _cols(layout: Layout, k: int) -> tuple[list[int], list[int]]:
@@ -84,25 +73,26 @@ class SkillModel(BaseEstimator):
         lay, spec = self.layout, self.spec
         if data.n == 0:
             raise ValueError("no training steps")
+        shared = learners.get(self.learner).shared_outputs
         self.chooser_ = component(spec, "clf", lay, self.learner)._fit(data.X, data.op)
-        chosen = self.chooser_._predict(data.X) if self.learner == "hilmt" else data.op
+        chosen = self.chooser_._predict(data.X) if shared else data.op
         self.outputs_ = []
         for k in range(len(lay.ops)):
             rows = chosen == k
             real, enum = _cols(lay, k)
             if not rows.any() or not (real or enum):
                 self.outputs_.append(None)
-            elif self.learner == "hilmt":
+            elif shared:
                 y = _shared_targets(lay, data, k)[rows]
                 self.outputs_.append({"all": component(spec, "reg", lay, self.learner)
                                       ._fit(data.X[rows], y)})
             else:
                 X = data.X[rows]
                 self.outputs_.append({
-                    "real": component(spec, "reg", lay)._fit(X, data.Y[rows][:, real])
-                    if real else None,
-                    "enum": [component(spec, "clf", lay)._fit(X, data.Y[rows, j].astype(int))
-                             for j in enum]})
+                    "real": component(spec, "reg", lay, self.learner)._fit(
+                        X, data.Y[rows][:, real]) if real else None,
+                    "enum": [component(spec, "clf", lay, self.learner)._fit(
+                        X, data.Y[rows, j].astype(int)) for j in enum]})
         return self
 
     def predict_ops(self, X: np.ndarray) -> np.ndarray:
@@ -172,8 +162,7 @@ class ChoiceModel(BaseEstimator):
         self.seed = seed
 
     def fit(self, data: SkillData):
-        by = "step" if self.learner == "hilmt" else "demo"
-        split = metrics.splits(data, self.folds, by, self.seed)
+        split = metrics.splits(data, self.folds, learners.get(self.learner).fold_by, self.seed)
         self.scores_ = []
         self.chosen_ = 0
         if split:
@@ -207,8 +196,7 @@ class ChoiceModel(BaseEstimator):
 
 def make_model(spec: Spec, layout: Layout, learner: str = "hsl", tol=None, folds: int = 20,
                seed: int = 0):
-    if learner not in LEARNERS:
-        raise ValueError(f"unknown learner {learner!r} (one of {', '.join(LEARNERS)})")
+    learners.get(learner)  # refuse an unknown one before any fitting
     if isinstance(spec, ChoiceSpec):
         if tol is None:
             tol = np.full(len(layout.out_cols), 1e-6)

@@ -22,6 +22,7 @@ import sklearn
 from joblib import Parallel, delayed
 from threadpoolctl import threadpool_limits
 
+from .. import learners
 from . import metrics
 from .data import Problem
 from .features import SkillData
@@ -52,7 +53,7 @@ def modes_for(mode: str) -> tuple[str, ...]:
 
 
 def fold_by(learner: str) -> str:
-    return "step" if learner == "hilmt" else "demo"
+    return learners.get(learner).fold_by
 
 
 def train_data(p: Problem, mode: str) -> SkillData:
