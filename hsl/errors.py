@@ -140,9 +140,12 @@ class StackEntry:
     args: tuple
     path: str
     line: int
+    units: tuple[str, ...] = ()  # SI unit per argument: shown as `hsl trace show` does
 
     def render(self) -> str:
-        args = ", ".join(_fmt_value(a) for a in self.args)
+        from .units import show
+        units = tuple(self.units) + ("",) * (len(self.args) - len(self.units))
+        args = ", ".join(show(a, u) if u else _fmt_value(a) for a, u in zip(self.args, units))
         where = f"{self.path}:{self.line}" if self.line else self.path
         return f"  {where}: in {self.skill}({args})"
 
@@ -156,10 +159,14 @@ def _fmt_value(v) -> str:
 class HslRuntimeError(HslError):
     """Running a program failed; carries the hsl call stack, not Python's."""
 
-    def __init__(self, message: str, stack: Sequence[StackEntry] = (), hint: str | None = None):
+    def __init__(self, message: str, stack: Sequence[StackEntry] = (), hint: str | None = None,
+                 option: str | None = None):
         super().__init__(message)
         self.stack = list(stack)
         self.hint = hint
+        # The run option (hsl.interp.RunOptions field) that would change the outcome; the
+        # command line turns it into its flag, the interpreter names no flags itself.
+        self.option = option
 
     def render(self, sources: dict[str, str] | None = None, color: bool = False) -> str:
         out = []

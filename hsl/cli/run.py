@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..check import check_file
 from ..demos.record import save_episode
-from ..errors import UsageError
+from ..errors import HslRuntimeError, UsageError
 from ..interp import run_episode
 from ..interp.codegen import compile_program
 from ..robot import find_robot, load_adapter, load_manifest
@@ -43,6 +43,19 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object per episode")
     p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
     p.set_defaults(func=run)
+
+
+# The interpreter names the run option that would change an outcome; here it becomes a flag.
+FLAGS = {"teacher": "--teacher NAME or --policy FILE", "max_steps": "--max-steps N",
+         "max_depth": "--max-depth N", "learned_all": "--learned all"}
+
+
+def with_flag(e: HslRuntimeError) -> HslRuntimeError:
+    """``e`` with the command-line flag of its run option added to its hint."""
+    flag = FLAGS.get(e.option or "")
+    if flag and e.hint and flag not in e.hint:
+        e.hint = f"{e.hint} ({flag})"
+    return e
 
 
 def _options(pairs: list[str]) -> dict:
@@ -125,8 +138,10 @@ def run(args) -> int:
             if not args.quiet:
                 bar.write(line)
             if ep.error is not None:
-                print(ep.error.render(), file=sys.stderr)
+                print(with_flag(ep.error).render(), file=sys.stderr)
             bar.update(note=f"{successes} ok")
+    except HslRuntimeError as e:  # raised before an episode ran (e.g. no model of a skill)
+        raise with_flag(e) from None
     except KeyboardInterrupt:
         bar.close()
         kept = f"; the {i} finished before it are saved in {args.trace}" if args.trace else ""
@@ -137,5 +152,7 @@ def run(args) -> int:
         bar.close()
         robot.close()
     total = successes + failures
-    print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)")
+    # With --json, stdout holds only the JSON lines; the summary goes with the messages.
+    print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)",
+          file=sys.stderr if args.json else sys.stdout)
     return 0 if failures == 0 else 1

@@ -64,10 +64,10 @@ class Bodies:
         if self.has_policy and self.has_teacher:
             return f"neither the policy nor the teacher knows {name}"
         if self.has_policy:
-            return f"the policy has no model of {name}: learn it, or add --teacher oracle"
+            return f"the policy has no model of {name}: learn it, or give a teacher too"
         if self.has_teacher:
-            return f"the teacher cannot demonstrate {name}; run with --policy FILE"
-        return "run with --teacher oracle or --policy FILE"
+            return f"the teacher cannot demonstrate {name}; give a policy that has it"
+        return "holes need a teacher or a policy"
 
 
 def choose_bodies(program: Program, *, teacher=None, policy=None, learned_all: bool = False,
@@ -81,8 +81,9 @@ def choose_bodies(program: Program, *, teacher=None, policy=None, learned_all: b
             body = policy.body(name)
             kind = "learned"
             if body is None and learned_all:
-                raise HslRuntimeError(f"--learned all: the policy has no model of {name}",
-                                      hint="learn every skill, or drop --learned all")
+                raise HslRuntimeError(f"every skill is to be learned, but the policy has no "
+                                      f"model of {name}", hint="learn every skill, or learn "
+                                      "only the holes", option="learned_all")
         if body is None and not info.is_hole:
             body, kind = CodedBody(compiled[name]), "coded"
         if body is None and teacher is not None:

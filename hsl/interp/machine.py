@@ -7,14 +7,20 @@ program is bounded by ``max_depth``, never by Python's recursion limit.
 from __future__ import annotations
 
 import math
+import re
+import sys
+import sysconfig
 import time
-from dataclasses import dataclass, field
+import traceback
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Mapping
 
-from ..check.program import Program, SkillInfo
+from ..check.program import Program
 from ..demos.format import Step
-from ..errors import HslError, HslRuntimeError, StackEntry
-from ..robot import ActionError, Body, Robot
-from .bodies import Bodies, CodedActivation, choose_bodies
+from ..errors import HslError, HslRuntimeError, StackEntry, UsageError, did_you_mean
+from ..robot import ActionError, Robot
+from .bodies import Bodies, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
 RANGE_SLACK = 1e-9  # relative: values this close outside an action's range are clipped
@@ -65,7 +71,7 @@ class _Frame:
 def _entry(program: Program, f: _Frame) -> StackEntry:
     line = f.act.line() if f.coded else f.info.decl.span.line
     label = f.skill if f.coded else f"{f.skill} [{f.kind}]"
-    return StackEntry(label, f.args, program.path, line)
+    return StackEntry(label, f.args, program.path, line, tuple(p.unit for p in f.info.sig.params))
 
 
 def _check_values(values, fields, what: str) -> tuple:
@@ -95,110 +101,180 @@ def _check_enums(values, fields, enums, what: str) -> None:
             raise HslRuntimeError(f"{what}: '{f.name}' must be a member of {f.type}, got {v!r}")
 
 
-def run_episode(program: Program, task: str, robot: Robot, *, seed: int | None = 0,
-                teacher=None, policy=None, learned_all: bool = False, trace: bool = True,
-                max_steps: int | None = None, max_depth: int | None = None,
-                bodies: Bodies | None = None, teacher_options: dict | None = None,
-                compiled=None) -> Episode:
+@dataclass(frozen=True)
+class RunOptions:
+    """How :func:`run_episode` runs: who fills the holes, and the episode's limits."""
+
+    seed: int | None = 0
+    teacher: Any = None  # a Teacher, or the name of one of the robot's teachers
+    teacher_options: Mapping[str, Any] | None = None  # for a teacher given by name
+    policy: Any = None  # a hsl.learn.Policy: learned bodies for holes
+    learned_all: bool = False  # every skill from the policy, coded ones included
+    trace: bool = True  # record every skill step
+    max_steps: int | None = None  # skill-step budget (None: the robot's task's)
+    max_depth: int | None = None  # call-depth limit (None: DEFAULT_MAX_DEPTH)
+    bodies: Bodies | None = None  # chosen beforehand (then teacher/policy are not consulted)
+    compiled: Any = None  # compile_program(program), shared by many episodes
+
+
+def run_episode(program: Program, task: str, robot: Robot, options: RunOptions | None = None,
+                /, **fields) -> Episode:
     """Run ``task`` of ``program`` once on ``robot``; errors end the episode, never raise
-    (except usage errors such as an unknown task, raised before anything runs)."""
+    (except usage errors such as an unknown task, raised before anything runs).  ``fields``
+    are :class:`RunOptions` fields, overriding ``options``."""
+    opts = replace(options or RunOptions(), **fields)
     if task not in program.tasks:
-        from ..errors import UsageError, did_you_mean
         hint = did_you_mean(task, program.tasks)
         raise UsageError(f"{program.path} has no task '{task}'"
                          + (f"; {hint}" if hint else
                             f" (tasks: {', '.join(program.tasks) or 'none'})"))
-    spec = program.tasks[task]
-    manifest = robot.manifest
-    if max_steps is None:
-        t = manifest.tasks.get(task) if manifest else None
-        max_steps = t.max_steps if t else 100_000
-    max_depth = DEFAULT_MAX_DEPTH if max_depth is None else max_depth
     t0 = time.perf_counter()
-    robot.reset(task, seed)
-    if isinstance(teacher, str):
-        teacher = robot.teacher(teacher, seed=seed, **(teacher_options or {}))
-    if bodies is None:
-        bodies = choose_bodies(program, teacher=teacher, policy=policy, learned_all=learned_all,
-                               compiled=compiled)
-    actions = manifest.actions
-    enums = program.enums
-    skills = program.skills
-    steps: list[Step] = []
-    record = steps.append
-    n_steps = n_actions = 0
-    stack: list[_Frame] = []
-    returned: tuple = ()
-    error: HslRuntimeError | None = None
-
-    # Per skill, everything a push needs, looked up once per episode.
-    table = {}
-    for name, info in skills.items():
-        body = bodies.get(name)
-        kind = bodies.kind(name)
-        table[name] = (info, body, kind == "coded", {c.name: c for c in info.sig.calls}, kind)
-
-    def push(name: str, args: tuple) -> None:
-        info, body, coded, calls, kind = table[name]
-        if body is None:
-            raise HslRuntimeError(f"{name} has no body", hint=bodies.missing_hint(name))
-        if len(stack) >= max_depth:
-            raise HslRuntimeError(f"call depth limit of {max_depth} reached calling {name}",
-                                  hint="deep recursion? raise it with --max-depth")
-        stack.append(_Frame(name, info, args, body.start(args), coded, calls, kind))
-
-    try:
-        push(spec.root, spec.args)
-        while stack:
-            f = stack[-1]
-            if f.coded:
-                op = f.act.send(f.ret if f.cnt else None)
-                name, a = op
-                pre = None
-            else:
-                op = f.act.step(f.cnt, f.prev, f.ret)
-                name, a, pre = _split(op, f)
-            n_steps += 1
-            if trace:
-                record(Step(f.skill, f.args, f.cnt, f.prev, f.ret, name, a, len(stack) - 1))
-            if n_steps > max_steps:
-                raise HslRuntimeError(f"step budget of {max_steps} skill steps used up",
-                                      hint="a loop that never ends? raise it with --max-steps")
-            if name is None:
-                stack.pop()
-                if stack:
-                    p = stack[-1]
-                    p.prev, p.ret = f.skill, a
-                    p.cnt += 1
-                else:
-                    returned = a
-            elif name in actions:
-                spec_a = actions[name]
-                if not f.coded:
-                    _callee_ok(f, name)
-                ret = _act(robot, spec_a, a, pre, enums)
-                n_actions += 1
-                f.prev, f.ret = name, ret
-                f.cnt += 1
-            else:
-                if not f.coded:
-                    _callee_ok(f, name)
-                push(name, a)
-        success = bool(robot.success())
-    except HslRuntimeError as e:
-        e.stack = [_entry(program, fr) for fr in stack] + e.stack
-        error, success = e, False
-    except ZeroDivisionError:
-        error, success = _python_error(program, stack, "division by zero"), False
-    except OverflowError:
-        error, success = _python_error(program, stack, "arithmetic overflow"), False
-    except (ArithmeticError, TypeError, ValueError) as e:
-        error, success = _python_error(program, stack, f"{type(e).__name__}: {e}"), False
-    if error is not None and trace and steps and steps[-1].op is not None:
-        pass  # the failing step stays recorded: it shows what was attempted
-    return Episode(task, seed, success, steps, n_steps, n_actions,
+    name = robot.manifest.name if robot.manifest else "robot"
+    user_code(f"robot {name}: reset({task!r})", robot.reset, task, opts.seed)
+    teacher = _teacher(robot, opts) if isinstance(opts.teacher, str) else opts.teacher
+    bodies = opts.bodies or choose_bodies(program, teacher=teacher, policy=opts.policy,
+                                          learned_all=opts.learned_all, compiled=opts.compiled)
+    m = _Machine(program, robot, bodies, opts, _budget(opts, robot, task))
+    success = m.run(program.tasks[task])
+    return Episode(task, opts.seed, success, m.steps, m.n_steps, m.n_actions,
                    time.perf_counter() - t0, float(getattr(robot, "sim_time", 0.0)),
-                   returned, error, {k: bodies.kind(k) for k in program.skills})
+                   m.returned, m.error, {k: bodies.kind(k) for k in program.skills})
+
+
+def _teacher(robot: Robot, opts: RunOptions):
+    """The robot's teacher called ``opts.teacher``: a name its manifest lists, with options
+    its constructor takes (else a usage error, before anything runs)."""
+    m, kind = robot.manifest, opts.teacher
+    if kind not in m.teachers:
+        hint = did_you_mean(kind, m.teachers)
+        raise UsageError(f"robot {m.name} has no teacher '{kind}'" + (
+            f"; {hint}" if hint else f" (teachers: {', '.join(m.teachers) or 'none'})"))
+    try:
+        return user_code(f"robot {m.name}: teacher({kind!r})", robot.teacher, kind,
+                         seed=opts.seed, **(opts.teacher_options or {}))
+    except HslRuntimeError as e:
+        bad = re.search(r"unexpected keyword argument '(\w+)'", e.message)
+        if bad:  # a misspelled option, not a defect of the teacher
+            raise UsageError(f"the {kind} teacher of robot {m.name} has no option "
+                             f"'{bad.group(1)}'") from None
+        raise
+
+
+def _budget(opts: RunOptions, robot: Robot, task: str) -> int:
+    if opts.max_steps is not None:
+        return opts.max_steps
+    t = robot.manifest.tasks.get(task) if robot.manifest else None
+    return t.max_steps if t else 100_000
+
+
+def user_code(what: str, fn, *args, **kwargs):
+    """Call a robot's or teacher's own code: its exceptions are the author's error, reported
+    with where in their file it was raised, not as a failure of hsl."""
+    try:
+        return fn(*args, **kwargs)
+    except (HslError, KeyboardInterrupt, MemoryError):
+        raise
+    except Exception as e:  # noqa: BLE001 - anything a user's module raises
+        raise HslRuntimeError(f"{what} raised {type(e).__name__}: {e}{_where(e)}",
+                              hint="the error is in that code, not in the sketch") from None
+
+
+def _where(e: BaseException) -> str:
+    """The innermost line of the author's own code (not of a library it called)."""
+    libs = {sysconfig.get_path(k) for k in ("stdlib", "purelib", "platlib")}
+    tb = traceback.extract_tb(e.__traceback__)[1:]  # [0] is user_code itself
+    own = [t for t in tb if not any(t.filename.startswith(p) for p in libs if p)] or tb
+    return f" at {Path(own[-1].filename).name}:{own[-1].lineno}" if own else ""
+
+
+class _Machine:
+    """The explicit call stack of one episode."""
+
+    def __init__(self, program: Program, robot: Robot, bodies: Bodies, opts: RunOptions,
+                 max_steps: int):
+        self.program, self.robot, self.bodies, self.opts = program, robot, bodies, opts
+        self.max_steps = max_steps
+        self.max_depth = DEFAULT_MAX_DEPTH if opts.max_depth is None else opts.max_depth
+        self.robot_name = robot.manifest.name if robot.manifest else "robot"
+        self.steps: list[Step] = []
+        self.n_steps = self.n_actions = 0
+        self.stack: list[_Frame] = []
+        self.returned: tuple = ()
+        self.error: HslRuntimeError | None = None
+        # Per skill, everything a push needs, looked up once per episode.
+        self.table = {}
+        for name, info in program.skills.items():
+            kind = bodies.kind(name)
+            self.table[name] = (info, bodies.get(name), kind == "coded",
+                                {c.name: c for c in info.sig.calls}, kind)
+
+    def run(self, spec) -> bool:
+        """Run the task's root skill to its end; True on success, else ``self.error`` is set."""
+        stack = self.stack
+        try:
+            self.push(spec.root, spec.args)
+            while stack:
+                self.step(stack[-1])
+            return bool(user_code(f"robot {self.robot_name}: success()", self.robot.success))
+        except HslRuntimeError as e:
+            e.stack = [_entry(self.program, fr) for fr in stack] + e.stack
+            self.error = e
+        except ZeroDivisionError:
+            self.error = _python_error(self.program, stack, "division by zero")
+        except OverflowError:
+            self.error = _python_error(self.program, stack, "arithmetic overflow")
+        except (ArithmeticError, TypeError, ValueError) as e:
+            self.error = _python_error(self.program, stack, f"{type(e).__name__}: {e}")
+        return False  # the failing step stays recorded: it shows what was attempted
+
+    def push(self, name: str, args: tuple) -> None:
+        info, body, coded, calls, kind = self.table[name]
+        if body is None:
+            raise HslRuntimeError(f"{name} has no body", hint=self.bodies.missing_hint(name),
+                                  option="teacher")
+        if len(self.stack) >= self.max_depth:
+            raise HslRuntimeError(f"call depth limit of {self.max_depth} reached calling {name}",
+                                  hint="deep recursion? or raise the limit", option="max_depth")
+        act = body.start(args) if kind != "teacher" else \
+            user_code(f"robot {self.robot_name}: the teacher's {name}", body.start, args)
+        self.stack.append(_Frame(name, info, args, act, coded, calls, kind))
+
+    def step(self, f: _Frame) -> None:
+        """One skill step of the innermost frame."""
+        if f.coded:
+            name, a = f.act.send(f.ret if f.cnt else None)
+            pre = None
+        else:
+            op = f.act.step(f.cnt, f.prev, f.ret) if f.kind != "teacher" else user_code(
+                f"robot {self.robot_name}: the teacher's {f.skill} step {f.cnt}", f.act.step,
+                f.cnt, f.prev, f.ret)
+            name, a, pre = _split(op, f)
+        self.n_steps += 1
+        if self.opts.trace:
+            self.steps.append(Step(f.skill, f.args, f.cnt, f.prev, f.ret, name, a,
+                                   len(self.stack) - 1))
+        if self.n_steps > self.max_steps:
+            raise HslRuntimeError(f"step budget of {self.max_steps} skill steps used up",
+                                  hint="a loop that never ends? or raise the budget",
+                                  option="max_steps")
+        if name is None:
+            self.stack.pop()
+            if self.stack:
+                p = self.stack[-1]
+                p.prev, p.ret = f.skill, a
+                p.cnt += 1
+            else:
+                self.returned = a
+            return
+        if not f.coded:
+            _callee_ok(f, name)
+        spec = self.robot.manifest.actions.get(name)
+        if spec is None:
+            self.push(name, a)
+            return
+        f.prev, f.ret = name, _act(self.robot, spec, a, pre, self.program.enums)
+        self.n_actions += 1
+        f.cnt += 1
 
 
 def _split(op, f: _Frame):
@@ -252,7 +328,8 @@ def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
         ret = pre
     else:
         try:
-            ret = robot.act(spec.name, a)
+            ret = user_code(f"robot {robot.manifest.name}: act({spec.name!r})", robot.act,
+                            spec.name, a)
         except ActionError as e:
             raise HslRuntimeError(f"{spec.name}: {e}") from None
     fields = tuple(s.field() for s in spec.returns)
@@ -262,7 +339,6 @@ def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
 
 def _python_error(program: Program, stack: list[_Frame], message: str) -> HslRuntimeError:
     """An arithmetic error inside generated code, reported at its hsl line."""
-    import sys
     tb = sys.exc_info()[2]
     line = 0
     top = stack[-1] if stack else None
@@ -274,5 +350,5 @@ def _python_error(program: Program, stack: list[_Frame], message: str) -> HslRun
     entries = [_entry(program, fr) for fr in stack]
     if entries and line:
         last = entries[-1]
-        entries[-1] = StackEntry(last.skill, last.args, last.path, line)
+        entries[-1] = StackEntry(last.skill, last.args, last.path, line, last.units)
     return HslRuntimeError(message, entries)

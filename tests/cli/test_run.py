@@ -22,14 +22,17 @@ def test_run_traces_episodes_and_summarises(tmp_path, capsys):
 def test_run_json_lines(capsys):
     assert main(["run", "programs/examples/reach.hsl", "reach", "--teacher", "oracle",
                  "--json", "--episodes", "2"]) == 0
-    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
+    out = capsys.readouterr()
+    lines = [json.loads(x) for x in out.out.splitlines()]  # stdout is JSON only
     assert [x["seed"] for x in lines] == [0, 1] and all(x["success"] for x in lines)
+    assert "2/2 episodes succeeded" in out.err
 
 
 def test_run_without_teacher_fails_with_hsl_stack_not_python(capsys):
     assert main(["run", "programs/examples/reach.hsl", "reach"]) == 1
     err = capsys.readouterr().err
     assert "error: Step has no body" in err and "in Reach(10)" in err
+    assert "(--teacher NAME or --policy FILE)" in err  # the command line adds its flags
     assert "Traceback" not in err
 
 

@@ -110,7 +110,10 @@ def test_depth_limit_is_a_clear_error(sketch, toy):
     assert not ep.success
     assert "call depth limit of 50" in ep.error.message
     assert len(ep.error.stack) == 50
-    assert "--max-depth" in ep.error.render()
+    # the interpreter names the run option; only the command line names its flag
+    assert ep.error.option == "max_depth" and "--max-depth" not in ep.error.render()
+    from hsl.cli.run import with_flag
+    assert "(--max-depth N)" in with_flag(ep.error).render()
 
 
 def test_step_budget_ends_an_endless_loop(sketch, toy):
@@ -150,7 +153,7 @@ def test_hole_without_body_says_how_to_fill_it(sketch, toy):
     prog = sketch("task reach = A()\nskill A() calls Step { Step() }\nskill Step() ?")
     ep = run_episode(prog, "reach", toy)
     assert ep.error.message == "Step has no body"
-    assert "--teacher oracle or --policy FILE" in ep.error.render()
+    assert "holes need a teacher or a policy" in ep.error.render()
 
 
 class _Scripted:
