@@ -28,7 +28,6 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from ..experiments.notes import NOTES
     from ..experiments.report import write_report
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
     names = list(EXPERIMENTS) if args.names in ([], ["all"]) else args.names
@@ -48,21 +47,15 @@ def run(args) -> int:
         for n in names:
             print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
             t0 = time.perf_counter()
-            res = EXPERIMENTS[n](ctx)
-            res.update({"experiment": n, "title": TITLES.get(n, n),
+            res = EXPERIMENTS[n].run(ctx)
+            res.update({"experiment": n, "title": EXPERIMENTS[n].title,
                         "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
                         "size": size_json(size), "size_name": "quick" if args.quick else "full",
                         "seconds": round(time.perf_counter() - t0, 1)})
             (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
             print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
-    path = write_report(results, docs, "hsl experiment all", NOTES)
+    path = write_report(results, docs, "hsl experiment all",
+                        {n: e.notes for n, e in EXPERIMENTS.items()})
     print(f"wrote {path}")
     return 0
 
-
-TITLES = {
-    "clear_table": "1. Clear Table",
-    "set_table": "2. Set Table after Clear Table (HIL-MT Table III)",
-    "pyramid": "3. Pyramids",
-    "fetch": "4. Fetch: reusing low-level skills on harder variants",
-}

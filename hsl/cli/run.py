@@ -58,6 +58,18 @@ def with_flag(e: HslRuntimeError) -> HslRuntimeError:
     return e
 
 
+def _line(args, i: int, seed: int, ep, saved) -> str:
+    """What ``hsl run`` prints for one episode: a JSON object with --json, else a sentence."""
+    if args.json:
+        return json.dumps({"episode": i, "seed": seed, **ep.outcome,
+                           "trace": str(saved) if saved else None})
+    status = "success" if ep.success else ("ERROR" if ep.error else "failure")
+    line = (f"episode {i + 1}/{args.episodes} seed {seed}: {status} "
+            f"({ep.n_steps} steps, {ep.n_actions} actions, "
+            f"{ep.sim_time:.1f} s simulated in {ep.wall_time:.2f} s)")
+    return line + (f" -> {saved}" if saved else "")
+
+
 def _options(pairs: list[str]) -> dict:
     out = {}
     for pair in pairs:
@@ -125,18 +137,8 @@ def run(args) -> int:
                                      {"command": "hsl run"})
             successes += ep.success
             failures += not ep.success
-            if args.json:
-                line = json.dumps({"episode": i, "seed": seed, **ep.outcome,
-                                   "trace": str(saved) if saved else None})
-            else:
-                status = "success" if ep.success else ("ERROR" if ep.error else "failure")
-                line = (f"episode {i + 1}/{args.episodes} seed {seed}: {status} "
-                        f"({ep.n_steps} steps, {ep.n_actions} actions, "
-                        f"{ep.sim_time:.1f} s simulated in {ep.wall_time:.2f} s)")
-                if saved:
-                    line += f" -> {saved}"
             if not args.quiet:
-                bar.write(line)
+                bar.write(_line(args, i, seed, ep, saved))
             if ep.error is not None:
                 print(with_flag(ep.error).render(), file=sys.stderr)
             bar.update(note=f"{successes} ok")

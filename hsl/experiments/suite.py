@@ -1,4 +1,7 @@
-"""The experiments of issue 6, each a function from a size preset to a JSON-ready result."""
+"""The papers' experiments rerun in simulation: each one :class:`Experiment` record (name,
+report title, commentary, and a function from a size preset to a JSON-ready result).
+
+Adding an experiment is one entry in :data:`EXPERIMENTS`."""
 
 from __future__ import annotations
 
@@ -10,6 +13,7 @@ from typing import Callable
 from ..bundled import sketch
 from ..check import check_file
 from ..learn import learn
+from . import notes
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
 from .protocol import EVAL_SEED, run_study, success_vs_demos
@@ -163,9 +167,22 @@ def _fetch_transfer(ctx: Context, variant: str, base: str) -> dict:
             "seconds": round(time.perf_counter() - t0, 1)}
 
 
-EXPERIMENTS: dict[str, Callable[[Context], dict]] = {
-    "clear_table": clear_table, "set_table": set_table, "pyramid": pyramid, "fetch": fetch,
-}
+@dataclass(frozen=True)
+class Experiment:
+    name: str  # `hsl experiment NAME`, and the name of its results/NAME.json
+    title: str  # the report's section heading
+    run: Callable[[Context], dict]
+    notes: str = ""  # commentary the report prints under the title (Markdown)
+
+
+EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
+    Experiment("clear_table", "1. Clear Table", clear_table, notes.CLEAR_TABLE),
+    Experiment("set_table", "2. Set Table after Clear Table (HIL-MT Table III)", set_table,
+               notes.SET_TABLE),
+    Experiment("pyramid", "3. Pyramids", pyramid, notes.PYRAMID),
+    Experiment("fetch", "4. Fetch: reusing low-level skills on harder variants", fetch,
+               notes.FETCH),
+)}
 
 
 def size_json(size: Size) -> dict:
