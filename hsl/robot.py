@@ -11,14 +11,17 @@ import importlib.util
 import math
 import os
 import sys
-from dataclasses import dataclass, field
+import sysconfig
+import traceback
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
 
 import yaml
 
 from . import bundled
-from .errors import DataError, UsageError
+from .errors import DataError, HslError, HslRuntimeError, UsageError
+from .schema import check_manifest
 from .signature import Field
 from .units import SUFFIXES
 
@@ -67,7 +70,6 @@ class Manifest:
     tasks: Mapping[str, TaskSpec]
     teachers: tuple[str, ...] = ()
     doc: str = ""
-    extra: Mapping[str, Any] = field(default_factory=dict)
 
 
 def _fail(path: Path, msg: str) -> DataError:
@@ -93,11 +95,13 @@ def _arg(path: Path, where: str, d: Any, enums: Mapping[str, tuple]) -> ArgSpec:
 
 
 def load_manifest(folder: str | Path) -> Manifest:
-    """Read and validate ``folder/robot.yaml``; units given in the file are converted to SI."""
+    """Read and validate ``folder/robot.yaml`` (keys and types: hsl.schema); units given in
+    the file are converted to SI."""
     folder = Path(folder)
     path = folder / MANIFEST
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        raw = yaml.safe_load(text)
     except FileNotFoundError:
         raise UsageError(f"{folder}: not a robot folder (no {MANIFEST})") from None
     except (yaml.YAMLError, UnicodeDecodeError) as e:
@@ -106,29 +110,25 @@ def load_manifest(folder: str | Path) -> Manifest:
         raise _fail(path, "the manifest must be a mapping")
     if raw.get("hsl_robot") != MANIFEST_VERSION:
         raise _fail(path, f"'hsl_robot: {MANIFEST_VERSION}' (the format version) is missing")
+    check_manifest(raw, text, path)
     enums = {}
-    for name, members in dict(raw.get("enums") or {}).items():
-        if not isinstance(members, list) or not members:
+    for name, members in (raw.get("enums") or {}).items():
+        if not members:
             raise _fail(path, f"enum {name}: needs a list of members")
         enums[str(name)] = tuple(str(m) for m in members)
     actions = {}
-    for name, spec in dict(raw.get("actions") or {}).items():
+    for name, spec in (raw.get("actions") or {}).items():
         spec = spec or {}
-        where = f"action {name}"
-        args = tuple(_arg(path, where, a, enums) for a in spec.get("args") or ())
-        rets = tuple(_arg(path, where, a, enums) for a in spec.get("returns") or ())
+        args, rets = (tuple(_arg(path, f"action {name}", a, enums) for a in spec.get(k) or ())
+                      for k in ("args", "returns"))
         actions[str(name)] = ActionSpec(str(name), args, rets, str(spec.get("doc", "")))
-    tasks = {}
-    for name, spec in dict(raw.get("tasks") or {}).items():
-        spec = spec or {}
-        tasks[str(name)] = TaskSpec(str(name), str(spec.get("doc", "")),
-                                    int(spec.get("max_steps", 100_000)))
-    known = {"hsl_robot", "name", "adapter", "enums", "actions", "tasks", "teachers", "doc"}
+    tasks = {str(name): TaskSpec(str(name), str((spec or {}).get("doc", "")),
+                                 int((spec or {}).get("max_steps", 100_000)))
+             for name, spec in (raw.get("tasks") or {}).items()}
     return Manifest(
-        name=str(raw.get("name", folder.name)), path=folder,
-        adapter=str(raw.get("adapter", "")), actions=actions, enums=enums, tasks=tasks,
-        teachers=tuple(raw.get("teachers") or ()), doc=str(raw.get("doc", "")),
-        extra={k: v for k, v in raw.items() if k not in known})
+        name=str(raw.get("name") or folder.name), path=folder,
+        adapter=str(raw.get("adapter") or ""), actions=actions, enums=enums, tasks=tasks,
+        teachers=tuple(raw.get("teachers") or ()), doc=str(raw.get("doc", "")))
 
 
 def search_path(env: Mapping[str, str] | None = None) -> list[Path]:
@@ -251,17 +251,38 @@ def load_adapter(manifest: Manifest):
         assert spec and spec.loader
         mod = importlib.util.module_from_spec(spec)
         sys.modules[modname] = mod
-        spec.loader.exec_module(mod)
+        user_code(f"robot {manifest.name}: loading {file}", spec.loader.exec_module, mod)
     try:
         return getattr(mod, cls)
     except AttributeError:
         raise DataError(f"{src}: error: no class {cls}") from None
 
 
+def user_code(what: str, fn, *args, **kwargs):
+    """Call a robot's or teacher's own code: its exceptions are the author's error, reported
+    with where in their file it was raised, not as a failure of hsl."""
+    try:
+        return fn(*args, **kwargs)
+    except (HslError, KeyboardInterrupt, MemoryError):
+        raise
+    except Exception as e:  # noqa: BLE001 - anything a user's module raises
+        raise HslRuntimeError(f"{what} raised {type(e).__name__}: {e}{_where(e)}",
+                              hint="the error is in that code, not in the sketch") from None
+
+
+def _where(e: BaseException) -> str:
+    """The innermost line of the author's own code (not of a library it called)."""
+    libs = {sysconfig.get_path(k) for k in ("stdlib", "purelib", "platlib")}
+    tb = traceback.extract_tb(e.__traceback__)[1:]  # [0] is user_code itself
+    own = [t for t in tb if not any(t.filename.startswith(p) for p in libs if p)] or tb
+    return f" at {Path(own[-1].filename).name}:{own[-1].lineno}" if own else ""
+
+
 def open_robot(name: str, robot_dir: str | Path | None = None, **options) -> Robot:
     """Find, load and construct a robot: ``Class(manifest, **options)``."""
     manifest = load_manifest(find_robot(name, robot_dir))
-    return load_adapter(manifest)(manifest, **options)
+    return user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
+                     manifest, **options)
 
 
 def action_fields(spec: ActionSpec) -> tuple[Sequence[Field], Sequence[Field]]:

@@ -11,7 +11,7 @@ from ..demos.record import save_episode
 from ..errors import HslRuntimeError, UsageError
 from ..interp import run_episode
 from ..interp.codegen import compile_program
-from ..robot import find_robot, load_adapter, load_manifest
+from ..robot import find_robot, load_adapter, load_manifest, user_code
 from .progress import Progress
 
 
@@ -111,7 +111,8 @@ def run(args) -> int:
     if args.learned == "all" and policy is None:
         raise UsageError("--learned all needs --policy")
     options = _options(args.teacher_option)
-    robot = load_adapter(manifest)(manifest)
+    robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
+                      manifest)
     compiled = compile_program(program)
     recorder = None
     if args.render:

@@ -13,10 +13,11 @@ def add_parser(sub) -> None:
     p = sub.add_parser("scene", help="write a PNG of a task's initial scene",
                        description="Render the initial state of TASK on ROBOT (a bundled "
                        "robot's name, or a sketch file whose robot is used) headless.")
-    p.add_argument("robot", metavar="ROBOT|PROGRAM")
+    p.add_argument("target", metavar="ROBOT|PROGRAM")
     p.add_argument("task", metavar="TASK")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--robot-dir", metavar="DIR", help="a robot folder of your own")
+    p.add_argument("--robot", dest="robot_dir", metavar="DIR",
+                   help="a robot folder of your own (as for every command)")
     p.add_argument("--camera", help="camera name (default: the robot's overview camera)")
     p.add_argument("--size", default="640x480", metavar="WxH")
     p.add_argument("-o", "--output", default="scene.png", metavar="FILE.png")
@@ -25,7 +26,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     ensure_headless_gl()
-    name = args.robot
+    name = args.target
     if name.endswith(".hsl"):
         from ..check import check_file
         program = check_file(name, args.robot_dir)

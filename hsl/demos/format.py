@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, NamedTuple
 
 from ..errors import DataError
+from ..schema import check_header
 from ..signature import SkillSig, diff_signatures, program_hash
 
 FORMAT_VERSION = 1
@@ -163,6 +164,7 @@ def parse_header(obj: Any, where: str) -> Header:
     if obj["hsl_demo"] != FORMAT_VERSION:
         raise DataError(f"{where}: demonstration format {obj['hsl_demo']} is not supported "
                         f"(this hsl reads version {FORMAT_VERSION})")
+    check_header(obj, where)
     try:
         sigs = {k: SkillSig.from_json(v) for k, v in dict(obj["signatures"]).items()}
         return Header(program=str(obj["program"]), signatures=sigs, robot=str(obj["robot"]),

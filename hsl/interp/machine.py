@@ -9,17 +9,14 @@ from __future__ import annotations
 import math
 import re
 import sys
-import sysconfig
 import time
-import traceback
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any, Mapping
 
 from ..check.program import Program
 from ..demos.format import Step
-from ..errors import HslError, HslRuntimeError, StackEntry, UsageError, did_you_mean
-from ..robot import ActionError, Robot
+from ..errors import HslRuntimeError, StackEntry, UsageError, did_you_mean
+from ..robot import ActionError, Robot, user_code
 from .bodies import Bodies, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
@@ -165,26 +162,6 @@ def _budget(opts: RunOptions, robot: Robot, task: str) -> int:
         return opts.max_steps
     t = robot.manifest.tasks.get(task) if robot.manifest else None
     return t.max_steps if t else 100_000
-
-
-def user_code(what: str, fn, *args, **kwargs):
-    """Call a robot's or teacher's own code: its exceptions are the author's error, reported
-    with where in their file it was raised, not as a failure of hsl."""
-    try:
-        return fn(*args, **kwargs)
-    except (HslError, KeyboardInterrupt, MemoryError):
-        raise
-    except Exception as e:  # noqa: BLE001 - anything a user's module raises
-        raise HslRuntimeError(f"{what} raised {type(e).__name__}: {e}{_where(e)}",
-                              hint="the error is in that code, not in the sketch") from None
-
-
-def _where(e: BaseException) -> str:
-    """The innermost line of the author's own code (not of a library it called)."""
-    libs = {sysconfig.get_path(k) for k in ("stdlib", "purelib", "platlib")}
-    tb = traceback.extract_tb(e.__traceback__)[1:]  # [0] is user_code itself
-    own = [t for t in tb if not any(t.filename.startswith(p) for p in libs if p)] or tb
-    return f" at {Path(own[-1].filename).name}:{own[-1].lineno}" if own else ""
 
 
 class _Machine:

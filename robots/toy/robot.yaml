@@ -21,6 +21,6 @@ actions:
   Noop:
     doc: does nothing (benchmarks)
 tasks:
-  reach: {doc: end within 1 cm of the goal (seeded, 0..5 m), max_steps: 10000}
+  reach: {doc: "end within 1 cm of the goal (seeded, 0..5 m)", max_steps: 10000}
   count: {doc: no success test beyond running to the end, max_steps: 10000000}
 teachers: [oracle]

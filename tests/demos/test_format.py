@@ -102,3 +102,15 @@ def test_non_finite_values_are_never_written(tmp_path):
     with pytest.raises(ValueError):
         F.save(tmp_path, h, [F.Step("A", (float("inf"),), 0, None, (), None, (), 0)])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_misspelled_header_key_is_refused_with_file_and_line(tmp_path):
+    import hsl
+    program = hsl.load_program("programs/examples/reach.hsl")
+    ep = hsl.run_episode(program, "reach", hsl.open_robot("toy"), teacher="oracle")
+    path = hsl.save_episode(tmp_path, program, ep, "oracle")
+    first, rest = path.read_text().split("\n", 1)
+    path.write_text(first.replace('"teacher"', '"teachr"') + "\n" + rest)
+    with pytest.raises(DataError, match=r":1: error: header: unknown key 'teachr'; did you "
+                                        r"mean 'teacher'\?"):
+        hsl.load_demos(tmp_path, program)
