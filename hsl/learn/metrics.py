@@ -119,6 +119,23 @@ def describe_failure(layout: Layout, s: Scores, tol: np.ndarray) -> str:
     return ", ".join(parts) or "no held-out steps"
 
 
+def noise_floor(layout: Layout, own: Scores, tol: np.ndarray) -> str | None:
+    """When even a fit on all the data misses its own training steps by more than the
+    tolerance, the demonstrations themselves vary more than that (the teacher's noise, or a
+    family too simple for the skill): more of them will not lower the held-out error."""
+    if own.op_errors or own.wrong.any():
+        return None
+    j = worst_column(layout, own, tol)
+    if j is None or own.rmse[j] <= tol[j]:
+        return None
+    unit = layout.out_cols[j].field.unit
+    return (f"fitted on all of them it still misses its own data by RMSE "
+            f"{show(float(own.rmse[j]), unit)} ({column_name(layout, j)}): the demonstrations "
+            f"vary more than the tolerance (the teacher's own noise, or a model family too "
+            f"simple for the skill), so more of them will not help; loosen the tolerance, "
+            f"reduce the teacher's noise or give the skill a richer model")
+
+
 def splits(data: SkillData, folds: int, by: str = "demo", seed: int = 0) -> list:
     """k-fold splits, k = min(folds, demonstrations) (or steps when folding by step)."""
     if by == "demo":

@@ -138,13 +138,18 @@ def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
     return out
 
 
-def result(p: Problem, mode: str, s: Scores) -> ModeResult:
+def result(p: Problem, mode: str, s: Scores, own: Scores | None = None) -> ModeResult:
+    """``s``: held-out scores; ``own``: scores of a fit on all the data, on that data itself,
+    which tell the teacher's noise (more data will not help) from too few demonstrations."""
     n_new, n_past = p.new.n_groups, p.past.n_groups
     if metrics.validated(s, p.tol):
         return ModeResult(mode, True, "", s, n_new, n_past)
     why = metrics.describe_failure(p.layout, s, p.tol)
+    noise = metrics.noise_floor(p.layout, own, p.tol) if own is not None else None
     if mode == "past":
         why = f"past data ({_plural(n_past)}) do not fit the new ones: {why}"
+    elif noise:
+        why = f"{_plural(n_new)}, {why}; {noise}"
     else:
         why = f"{_plural(n_new)}, {why}: needs more demonstrations"
         lone = metrics.lone_values(p.layout, p.new, p.name)
@@ -178,10 +183,23 @@ def evaluate(probs: dict[str, Problem], modes: Sequence[str] = ORDER, *, learner
         pooled: dict[str, Scores] = {}
         for s, sc in zip(owners, scores):
             pooled[s] = pooled[s] + sc if s in pooled else sc
+        own = _own_scores(probs, [s for s, sc in pooled.items()
+                                  if m != "past" and not metrics.validated(sc, probs[s].tol)],
+                          m, learner, folds, seed, jobs)
         for s, sc in pooled.items():
-            tried[s].append(result(probs[s], m, sc))
+            tried[s].append(result(probs[s], m, sc, own.get(s)))
         pending = [s for s in pending if not (tried[s] and tried[s][-1].validated)]
     return tried
+
+
+def _own_scores(probs: dict[str, Problem], names: list[str], mode: str, learner: str,
+                folds: int, seed: int, jobs: int) -> dict[str, Scores]:
+    """Per skill, a fit on all its data of ``mode`` scored on that same data."""
+    work = []
+    for s in names:
+        p, data = probs[s], train_data(probs[s], mode)
+        work.append((_fold, (p.spec, p.layout, learner, p.tol, folds, seed, data, data)))
+    return dict(zip(names, run_jobs(work, jobs)))
 
 
 def _ticker(progress, mode):

@@ -58,7 +58,8 @@ def test_learn_exits_1_with_the_reason_and_writes_nothing(tmp_path, capsys):
     assert main(["learn", str(sketch), "--demos", str(demos), "-o", str(out), "-q"]) == 1
     err = capsys.readouterr().err
     assert "error: Drive: 4 demonstrations, RMSE" in err
-    assert "needs more demonstrations" in err and not out.exists()
+    # a linear fit of this skill misses even its training data: more data would not help
+    assert "more of them will not help" in err and "richer model" in err and not out.exists()
     assert main(["learn", str(sketch), "--demos", str(demos), "-o", str(out), "-q",
                  "--force"]) == 1
     assert out.exists()

@@ -41,13 +41,14 @@ def test_quadratic_rule_validates_and_reports():
     assert dx.name == "Move.dx" and dx.tolerance == 0.01 and dx.rmse < 1e-9 and dx.unit == "m"
 
 
-def test_linear_family_on_a_quadratic_rule_needs_more_and_says_by_how_much():
+def test_linear_family_on_a_quadratic_rule_says_by_how_much_and_that_more_will_not_help():
     prog = drive_program("linear")
     res = learn(prog, drive_demos(prog, 6))
     r = res.reports["Drive"]
     assert not r.validated and not res.ok and res.failed_holes == ["Drive"]
     assert r.reason.startswith("6 demonstrations, RMSE ")
-    assert "cm > 1cm (Move.dx): needs more demonstrations" in r.reason
+    assert "cm > 1cm (Move.dx); fitted on all of them it still misses" in r.reason
+    assert "richer model" in r.reason and "needs more demonstrations" not in r.reason
 
 
 def test_one_demonstration_cannot_be_cross_validated():
