@@ -74,7 +74,7 @@ def start(dbp: Path, port: int, train_workers: int, log) -> subprocess.Popen:
                 return proc
         except OSError:
             if proc.poll() is not None:
-                raise SystemExit("server exited at start")
+                raise SystemExit("server exited at start") from None
             time.sleep(0.05)
     proc.kill()
     raise SystemExit("server did not start")

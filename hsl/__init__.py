@@ -35,7 +35,8 @@ _API = {
     "Policy": ("hsl.learn.policy", "Policy"),
     "HslError": ("hsl.errors", "HslError"),
 }
-__all__ = ["__version__", *_API]
+__all__ = ["__version__", "load_program", "open_robot", "run_episode", "RunOptions", "Episode",
+           "save_episode", "load_demos", "learn_skills", "Policy", "HslError"]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ imports on use
     from .api import load_demos, save_episode

@@ -44,6 +44,12 @@ SKETCH = "robot plane\ntask draw = Draw()\nskill Draw() calls Mark model linear 
          "    let x = Mark(2 cm)\n}\n"
 
 
+def test_the_documented_names_are_the_public_surface():
+    assert set(hsl.__all__) == {"__version__", *hsl._API}
+    for name in hsl._API:
+        assert getattr(hsl, name) is not None
+
+
 def test_import_hsl_is_cheap():
     code = "import sys, hsl; print(sorted(m for m in ('sklearn', 'mujoco', 'numpy') " \
            "if m in sys.modules))"

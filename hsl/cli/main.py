@@ -28,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="colour diagnostics (default: when writing to a terminal)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     seen = set()
-    for name, modname in COMMANDS.items():
+    for modname in COMMANDS.values():
         try:
             mod = importlib.import_module(f"hsl.cli.{modname}")
         except ModuleNotFoundError as e:
