@@ -1,4 +1,4 @@
-"""The HIL-MT paper's protocol (Table III) on the authors' own real-robot demonstrations (issue 7).
+"""The HIL-MT paper's protocol (Table III) on the authors' own real-robot demonstrations.
 
     python bench/hilmt_real.py DATA_DIR                       # DATA_DIR: the authors' data/
     python bench/hilmt_real.py DATA_DIR --orders 20 --hilmt-orders 3

@@ -1,4 +1,4 @@
-"""Skill steps per second of the call-stack machine on a no-op robot (issue 3's benchmark).
+"""Skill steps per second of the call-stack machine on a no-op robot.
 
 Runs, in one process: a long loop and a deep recursion in hsl (tracing off and on), the same
 work as plain Python function calls, and py_trees ticking an equivalent tree.

@@ -1,6 +1,6 @@
 """Benchmark: `hsl learn` over 40 Clear Table demonstrations, every skill, 20 folds.
 
-Target (issue 5): under 20 s on 2 cores.  Until simulated hsr demonstrations exist this uses
+Target: under 20 s on 2 cores.  Until simulated hsr demonstrations exist this uses
 the HIL-MT authors' real traces, imported with `hsl import hilmt`:
 
     hsl import hilmt PATH/TO/HIL-MT/data/dishes/ClearTable -o demos/clear

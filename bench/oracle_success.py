@@ -1,4 +1,4 @@
-"""Success rates of the bundled sketches with the oracle teacher (issue 4's table).
+"""Success rates of the bundled sketches with the oracle teacher.
 
     python bench/oracle_success.py                      # every hsr task, 100 seeds each
     python bench/oracle_success.py --episodes 10 --tasks clear_table,pyramid5

@@ -1,4 +1,4 @@
-"""Success of the fetch oracle on every fetch task through hsl's interpreter: the table for issue 4.
+"""Success of the fetch oracle on every fetch task through hsl's interpreter.
 
     python bench/oracle_success_fetch.py [--episodes 100] [--seed 0] [--tasks push,...]
         [--subgoal-error 0.005] [--move-error 0.002]

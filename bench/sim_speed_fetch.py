@@ -4,7 +4,7 @@
 
 The episodes run through hsl.interp.run_episode with the oracle, as `hsl run` does.  Wall
 time is split three ways: MuJoCo's mj_step, the rest of the adapter (reset, observation,
-control, gate), and hsl's interpreter plus the teacher.  Target for issue 4: at least 30x real time.
+control, gate), and hsl's interpreter plus the teacher.  Target: at least 30x real time.
 """
 
 from __future__ import annotations

@@ -1,1 +1,1 @@
-"""Reproducing the papers' experiments in simulation (issue 6): record, learn, evaluate, report."""
+"""Reproducing the papers' experiments in simulation: record, learn, evaluate, report."""

@@ -37,7 +37,8 @@ from sklearn.utils.validation import _check_sample_weight, check_is_fitted, vali
 # real traces, fetch Reach), the exact collinearities of one-hot expansions (x*x == x) near
 # 1e-16, and near-collinear sensor channels (a rotation and its velocity) in between, where
 # fitting them turned held-out predictions into 1e8-sized nonsense.  On raw features the same
-# cut-off drops real directions (LEARNING_NOTES); the authors' baseline keeps that flaw.
+# cut-off drops real directions (measured on pixel coordinates, as the authors' perception
+# gives them); the authors' baseline keeps that flaw.
 CUTOFF = 1e-6
 # A feature whose spread over the training rows is below FLAT (SI units; relative to its
 # magnitude when above 1) is left unscaled, so that the cut-off drops it: its variation is

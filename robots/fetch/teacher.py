@@ -1,6 +1,6 @@
 """The fetch oracle: demonstrates every fetch sketch's holes from the true sim state, with human-sized, seeded error.
 
-Its decisions are built to be what issue 5's model families can learn from the skill-step
+Its decisions are built to be what hsl's model families can learn from the skill-step
 inputs alone (own arguments, step counter, previous callee, its returns):
 
 * ``Reach(x, y, z, grip, moves)``: ``moves`` Steps towards (x, y, z) (the coded Step moves

@@ -91,7 +91,7 @@ def test_hsl_check_prints_them_and_sets_the_exit_code(path, capsys):
             assert f"{path}:{line}:{col}: note: {msg}" in err
 
 
-def test_every_check_of_the_issue_is_covered():
+def test_every_kind_of_check_is_covered():
     codes = {e[3] for p in FILES for e in expected(p)}
     messages = " | ".join(e[4] for p in FILES for e in expected(p))
     for code in ("unknown-name", "unknown-member", "arity", "destructure-arity", "not-callable",

@@ -83,7 +83,7 @@ def test_monomials_follow_sklearn_order():
 
 
 def test_scaling_before_expansion_fixes_pixel_sized_inputs():
-    """LEARNING_NOTES: raw quadratic features of pixel coordinates lose real directions under
+    """Measured: raw quadratic features of pixel coordinates lose real directions under
     sklearn's default least-squares cut-off; standardising first (hsl) keeps them."""
     px = rng.uniform(0, 1280, size=(80, 2))
     y = 1e-3 * px[:, 0] - 2e-7 * px[:, 0] * px[:, 1] + 4e-6 * px[:, 1] ** 2 - 0.3
