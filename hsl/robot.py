@@ -29,6 +29,9 @@ MANIFEST = "robot.yaml"
 MANIFEST_VERSION = 1
 # A search path of folders holding robot folders, searched before the bundled robots.
 PATH_VARIABLE = "HSL_ROBOT_PATH"
+# libyaml's loader where PyYAML has it: the pure-Python one takes tens of milliseconds per
+# manifest, which the language server pays on every keystroke.
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,7 +104,7 @@ def load_manifest(folder: str | Path) -> Manifest:
     path = folder / MANIFEST
     try:
         text = path.read_text(encoding="utf-8")
-        raw = yaml.safe_load(text)
+        raw = yaml.load(text, Loader=SAFE_LOADER)
     except FileNotFoundError:
         raise UsageError(f"{folder}: not a robot folder (no {MANIFEST})") from None
     except (yaml.YAMLError, UnicodeDecodeError) as e:

@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
+import os
 import re
+import sys
+from pathlib import Path
 
+from lark import __version__ as lark_version
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, \
     UnexpectedInput, UnexpectedToken
 
@@ -17,13 +22,34 @@ MAX_NESTING = 100  # expression and block nesting; far beyond what a person writ
 MAX_BYTES = 16 * 1024 * 1024
 
 
+GRAMMAR = Path(__file__).resolve().parent.parent / "grammar.lark"
+
+
 @functools.cache
 def _lark() -> Lark:
     # The AST is built during the parse (the transformer runs at each LALR reduction), with
     # positions taken from tokens: no parse tree, no propagated positions.  This is several
     # times faster; the builder keeps no state, so the one parser is safe to share.
-    return Lark.open("../grammar.lark", rel_to=__file__, parser="lalr", lexer="contextual",
-                     transformer=_Builder(), maybe_placeholders=True, cache=False)
+    grammar = GRAMMAR.read_text(encoding="utf-8")
+    return Lark(grammar, parser="lalr", lexer="contextual", transformer=_Builder(),
+                maybe_placeholders=True, cache=_table_cache(grammar))
+
+
+def _table_cache(grammar: str) -> str | bool:
+    """The file lark keeps the grammar's LALR tables in between runs, or False for none.
+
+    Building the tables is most of the start-up time of `hsl check`.  The file is in the
+    user's own cache folder (not a shared temporary one, since lark reads it with pickle);
+    lark rebuilds the tables whenever the grammar's hash in the file differs."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "hsl")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return False
+    digest = hashlib.sha256(grammar.encode("utf-8")).hexdigest()[:16]
+    return os.path.join(folder, f"grammar-{digest}-lark{lark_version}-py{sys.version_info[0]}"
+                        f"{sys.version_info[1]}.cache")
 
 
 def _span(tok: Token) -> Span:
@@ -186,6 +212,37 @@ class _Builder(Transformer):
         target, values = ch
         return ("tolerance", A.Tolerance(target, tuple(values), target.span))
 
+    def reinforce_clause(self, ch):
+        kw_tok, *ch = ch
+        kw = {}
+        for part, value in ch:
+            kw.setdefault(part, value)
+        parts = tuple(part for part, _ in ch)
+        span = _span(kw_tok)
+        return ("reinforce", A.Reinforce(
+            kw.get("goal", ()), kw.get("achieved", ()), kw.get("within"), kw.get("budget"),
+            kw.get("observe"), tuple(v for p, v in ch if p == "range"), parts, span))
+
+    def rl_goal(self, ch):
+        return ("goal", tuple(_name(n) for n in ch))
+
+    def rl_achieved(self, ch):
+        return ("achieved", tuple(_name(n) for n in ch))
+
+    def rl_within(self, ch):
+        return ("within", ch[0])
+
+    def rl_budget(self, ch):
+        return ("budget", ch[0])
+
+    def rl_observe(self, ch):
+        return ("observe", _name(ch[0]))
+
+    def rl_range(self, ch):
+        target, low, high = ch
+        n = _name(target)
+        return ("range", A.RangeSpec(n, tuple(low), tuple(high), n.span))
+
     def tol_target(self, ch):
         return _name(ch[0])
 
@@ -212,10 +269,12 @@ class _Builder(Transformer):
     def skill_decl(self, ch):
         name, params, _arrow, returns, *rest = ch
         body = rest.pop()
-        calls, model, tols = (), None, []
+        calls, model, tols, rl = (), None, [], []
         n_calls = n_model = 0
         for kind, value in rest:
-            if kind == "calls":
+            if kind == "reinforce":
+                rl.append(value)
+            elif kind == "calls":
                 calls += value
                 n_calls += 1
             elif kind == "model":
@@ -225,7 +284,7 @@ class _Builder(Transformer):
                 tols.append(value)
         n = _name(name)
         return A.SkillDecl(n, tuple(params or ()), tuple(returns or ()), calls, model,
-                           tuple(tols), body, n.span, n_calls, n_model)
+                           tuple(tols), body, n.span, n_calls, n_model, tuple(rl))
 
     def start(self, ch):
         return tuple(ch)
@@ -293,6 +352,9 @@ def _check_depth(items: tuple) -> None:
     for item in items:
         if isinstance(item, A.SkillDecl):
             roots.extend(v for t in item.tolerances for v in t.values)
+            for r in item.reinforce:
+                roots.extend(e for e in (r.within, r.budget) if e is not None)
+                roots.extend(v for g in r.ranges for v in (*g.low, *g.high))
             if isinstance(item.body, A.Block):
                 roots.append(item.body)
         elif isinstance(item, A.TaskDecl):
@@ -343,7 +405,7 @@ def _pretty(term: str) -> str:
 
 def _expected(names) -> str:
     shown = sorted({_pretty(n) for n in names if not n.startswith("__")})
-    if len(shown) > 6:
+    if len(shown) > 7:
         # Too many to list; where any expression may come, say so.
         return ", expected an expression" if {"NAME", "NUMBER", "QUANTITY"} <= set(names) \
             else ""
