@@ -42,7 +42,7 @@ def add_parser(sub) -> None:
 
 
 def _from_server(args) -> str:
-    from ..client import Client
+    from ..server.client import Client
     if args.paths:
         raise UsageError("give either PATHs or --server, not both")
     query = {"demos": str(args.demos)}

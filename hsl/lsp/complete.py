@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..check.checker import FAMILIES
+from ..modelspec import FAMILIES
 from ..signature import REAL
 from ..syntax import ast as A
 from .document import Analysis
@@ -131,13 +131,13 @@ def _params(params) -> str:
 
 def _families() -> list[Item]:
     out = []
-    for name, degrees in FAMILIES.items():
-        if degrees is None:
-            out.append(Item(name, "family", "model family"))
+    for f in FAMILIES.values():
+        if f.degree is not None:
+            out.append(Item(f.name, "family", f.doc or "model family"))
         else:
-            lo, hi = degrees
-            out.append(Item(f"{name}(N)", "family", f"polynomial of degree {lo}..{hi}",
-                            f"{name}(${{1:{lo + 1}}})"))
+            lo, hi = f.degrees
+            out.append(Item(f"{f.name}(N)", "family", f"{f.doc} ({lo}..{hi})",
+                            f"{f.name}(${{1:{lo + 1}}})"))
     out.append(Item("timed", "keyword", "one model per step-counter value"))
     return out
 

@@ -50,4 +50,4 @@ def test_openapi_description_holds_against_the_running_server(server, tmp_path, 
          "--max-time", str(MAX_TIME), "--request-timeout", "10", "--no-color"],
         check=False, capture_output=True, text=True, cwd=tmp_path, timeout=MAX_TIME + 60)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
-    assert "17 selected / 17 total" in proc.stdout
+    assert "18 selected / 18 total" in proc.stdout
