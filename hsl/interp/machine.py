@@ -174,6 +174,7 @@ class _Machine:
         self.max_depth = DEFAULT_MAX_DEPTH if opts.max_depth is None else opts.max_depth
         self.robot_name = robot.manifest.name if robot.manifest else "robot"
         self.steps: list[Step] = []
+        self.record = self.steps.append if opts.trace else None  # looked up once, not per step
         self.n_steps = self.n_actions = 0
         self.stack: list[_Frame] = []
         self.returned: tuple = ()
@@ -227,9 +228,8 @@ class _Machine:
                 f.cnt, f.prev, f.ret)
             name, a, pre = _split(op, f)
         self.n_steps += 1
-        if self.opts.trace:
-            self.steps.append(Step(f.skill, f.args, f.cnt, f.prev, f.ret, name, a,
-                                   len(self.stack) - 1))
+        if self.record is not None:
+            self.record(Step(f.skill, f.args, f.cnt, f.prev, f.ret, name, a, len(self.stack) - 1))
         if self.n_steps > self.max_steps:
             raise HslRuntimeError(f"step budget of {self.max_steps} skill steps used up",
                                   hint="a loop that never ends? or raise the budget",
