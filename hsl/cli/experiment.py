@@ -34,18 +34,19 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from ..experiments.notes import NOTES
     from ..experiments.report import write_report
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
-    if args.names == ["hrl"]:  # hours of RL training: never part of "all"
-        from ..experiments.hrl import run_cli
-        return run_cli(args)
-    names = list(EXPERIMENTS) if args.names in ([], ["all"]) else args.names
+    if len(args.names) == 1 and getattr(EXPERIMENTS.get(args.names[0]), "main", None):
+        return EXPERIMENTS[args.names[0]].main(args)
+    names = ([n for n, e in EXPERIMENTS.items() if e.main is None]
+             if args.names in ([], ["all"]) else args.names)
     for n in names:
         if n not in EXPERIMENTS:
             hint = did_you_mean(n, EXPERIMENTS)
             raise UsageError(f"unknown experiment '{n}'" + (f"; {hint}" if hint else
                              f" (experiments: {', '.join(EXPERIMENTS)}, all)"))
+        if EXPERIMENTS[n].main is not None:
+            raise UsageError(f"experiment '{n}' runs alone: hsl experiment {n}")
     docs = Path(args.docs)
     results = docs / "results"
     results.mkdir(parents=True, exist_ok=True)
@@ -57,21 +58,15 @@ def run(args) -> int:
         for n in names:
             print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
             t0 = time.perf_counter()
-            res = EXPERIMENTS[n](ctx)
-            res.update({"experiment": n, "title": TITLES.get(n, n),
+            res = EXPERIMENTS[n].run(ctx)
+            res.update({"experiment": n, "title": EXPERIMENTS[n].title,
                         "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
                         "size": size_json(size), "size_name": "quick" if args.quick else "full",
                         "seconds": round(time.perf_counter() - t0, 1)})
             (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
             print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
-    path = write_report(results, docs, "hsl experiment all", NOTES)
+    path = write_report(results, docs, "hsl experiment all",
+                        {n: e.notes for n, e in EXPERIMENTS.items()})
     print(f"wrote {path}")
     return 0
 
-
-TITLES = {
-    "clear_table": "1. Clear Table",
-    "set_table": "2. Set Table after Clear Table (HIL-MT Table III)",
-    "pyramid": "3. Pyramids",
-    "fetch": "4. Fetch: reusing low-level skills on harder variants",
-}

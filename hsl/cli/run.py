@@ -8,10 +8,10 @@ from pathlib import Path
 
 from ..check import check_file
 from ..demos.record import save_episode
-from ..errors import UsageError
+from ..errors import HslRuntimeError, UsageError
 from ..interp import run_episode
 from ..interp.codegen import compile_program
-from ..robot import find_robot, load_adapter, load_manifest
+from ..robot import find_robot, load_adapter, load_manifest, user_code
 from .progress import Progress
 
 
@@ -46,6 +46,31 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object per episode")
     p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
     p.set_defaults(func=run)
+
+
+# The interpreter names the run option that would change an outcome; here it becomes a flag.
+FLAGS = {"teacher": "--teacher NAME or --policy FILE", "max_steps": "--max-steps N",
+         "max_depth": "--max-depth N", "learned_all": "--learned all"}
+
+
+def with_flag(e: HslRuntimeError) -> HslRuntimeError:
+    """``e`` with the command-line flag of its run option added to its hint."""
+    flag = FLAGS.get(e.option or "")
+    if flag and e.hint and flag not in e.hint:
+        e.hint = f"{e.hint} ({flag})"
+    return e
+
+
+def _line(args, i: int, seed: int, ep, saved) -> str:
+    """What ``hsl run`` prints for one episode: a JSON object with --json, else a sentence."""
+    if args.json:
+        return json.dumps({"episode": i, "seed": seed, **ep.outcome,
+                           "trace": str(saved) if saved else None})
+    status = "success" if ep.success else ("ERROR" if ep.error else "failure")
+    line = (f"episode {i + 1}/{args.episodes} seed {seed}: {status} "
+            f"({ep.n_steps} steps, {ep.n_actions} actions, "
+            f"{ep.sim_time:.1f} s simulated in {ep.wall_time:.2f} s)")
+    return line + (f" -> {saved}" if saved else "")
 
 
 def _options(pairs: list[str]) -> dict:
@@ -89,7 +114,8 @@ def run(args) -> int:
     if args.learned == "all" and policy is None:
         raise UsageError("--learned all needs --policy")
     options = _options(args.teacher_option)
-    robot = load_adapter(manifest)(manifest)
+    robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
+                      manifest)
     compiled = compile_program(program)
     if args.frames and not args.trace:
         raise UsageError("--frames records pictures next to the traces: it needs --trace DIR")
@@ -126,21 +152,13 @@ def run(args) -> int:
                                                    len(grabber.frames)))
             successes += ep.success
             failures += not ep.success
-            if args.json:
-                line = json.dumps({"episode": i, "seed": seed, **ep.outcome,
-                                   "trace": str(saved) if saved else None})
-            else:
-                status = "success" if ep.success else ("ERROR" if ep.error else "failure")
-                line = (f"episode {i + 1}/{args.episodes} seed {seed}: {status} "
-                        f"({ep.n_steps} steps, {ep.n_actions} actions, "
-                        f"{ep.sim_time:.1f} s simulated in {ep.wall_time:.2f} s)")
-                if saved:
-                    line += f" -> {saved}"
             if not args.quiet:
-                bar.write(line)
+                bar.write(_line(args, i, seed, ep, saved))
             if ep.error is not None:
-                print(ep.error.render(), file=sys.stderr)
+                print(with_flag(ep.error).render(), file=sys.stderr)
             bar.update(note=f"{successes} ok")
+    except HslRuntimeError as e:  # raised before an episode ran (e.g. no model of a skill)
+        raise with_flag(e) from None
     except KeyboardInterrupt:
         bar.close()
         kept = f"; the {i} finished before it are saved in {args.trace}" if args.trace else ""
@@ -151,5 +169,7 @@ def run(args) -> int:
         bar.close()
         robot.close()
     total = successes + failures
-    print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)")
+    # With --json, stdout holds only the JSON lines; the summary goes with the messages.
+    print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)",
+          file=sys.stderr if args.json else sys.stdout)
     return 0 if failures == 0 else 1

@@ -8,7 +8,7 @@ so these four helpers compare integers instead; everything else is gymnasium-rob
 
 ``patch_gymnasium_robotics()`` puts them into gymnasium-robotics' ``mujoco_utils`` (its
 ``robot_get_obs`` and its environments look them up there at call time), so that its stock ids
-(``FetchPush-v4``...) and hsl's variants run; ``robots.fetch.envs`` calls it on import.
+(``FetchPush-v4``...) and hsl's variants run; ``hsl.robots.fetch.envs`` calls it on import.
 """
 
 from __future__ import annotations

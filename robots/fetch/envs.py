@@ -12,9 +12,11 @@ the cube and goal placed so that the obstacle lies between them:
 - ``hsl/FetchPickAndPlaceTable-v0``: the goal is on a 12 x 12 x 10 cm block placed at random.
 
 Importing this module registers them with gymnasium (50 steps per episode, as the stock tasks),
-as gymnasium-robotics registers its own on import: ``import robots.fetch.envs`` then
-``gymnasium.make("hsl/FetchPushGate-v0")``, or ``gymnasium.make("robots.fetch.envs:hsl/FetchPushGate-v0")``.  Geometry (metres, gymnasium-robotics' world frame): the
-table top is at z = 0.4, x 1.05..1.55, y 0.40..1.10; the gripper starts at (1.36, 0.75).
+as gymnasium-robotics registers its own on import: ``import hsl.robots.fetch.envs`` then
+``gymnasium.make("hsl/FetchPushGate-v0")``, or
+``gymnasium.make("hsl.robots.fetch.envs:hsl/FetchPushGate-v0")``.  Geometry (metres,
+gymnasium-robotics' world frame): the table top is at z = 0.4, x 1.05..1.55, y 0.40..1.10;
+the gripper starts at (1.36, 0.75).
 """
 
 from __future__ import annotations

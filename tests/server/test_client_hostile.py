@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import http.server
-import resource
 import subprocess
 import sys
 import threading
