@@ -150,8 +150,8 @@ def main() -> int:
             work = d.execute_script(WORK)
             errors = browser.console_errors(d)
     best = min(loads)
-    print(f"open (navigation start to timeline drawn): "
-          + ", ".join(f"{r:.2f} s" for r, _ in loads) + f"; wall incl. WebDriver: "
+    print("open (navigation start to timeline drawn): "
+          + ", ".join(f"{r:.2f} s" for r, _ in loads) + "; wall incl. WebDriver: "
           + ", ".join(f"{w:.2f} s" for _, w in loads) + " (target <= 2 s)")
     for phase, xs in gaps.items():
         print(f"{phase}: {len(xs)} frames, frame time median {statistics.median(xs):.1f} ms, "

@@ -330,7 +330,7 @@ def markdown(res: dict, command: str) -> str:
 def run_cli(args) -> int:
     """Entry point from ``hsl experiment hrl``."""
     from .report import write_report
-    from .notes import NOTES
+    from .suite import EXPERIMENTS
     scale = "quick" if args.quick else args.scale
     size = SIZES[scale]
     if args.seeds:
@@ -346,7 +346,7 @@ def run_cli(args) -> int:
               getattr(args, "robot", None))
     res["plots"] = plots(res, docs / "img") if res["scenarios"] else []
     res.update({"experiment": "hrl", "command": cmd, "size_name": scale,
-                "title": "5. Hierarchical RL (HAC): transferring the action level",
+                "title": EXPERIMENTS["hrl"].title,
                 "seconds": round(time.perf_counter() - t0, 1)})
     res["markdown"] = markdown(res, cmd)
     if args.quick:
@@ -358,6 +358,7 @@ def run_cli(args) -> int:
     results = docs / "results"
     results.mkdir(parents=True, exist_ok=True)
     (results / "hrl.json").write_text(json.dumps(res, indent=1, sort_keys=True))
-    path = write_report(results, docs, "hsl experiment all", NOTES)
+    path = write_report(results, docs, "hsl experiment all",
+                        {n: e.notes for n, e in EXPERIMENTS.items()})
     print(f"wrote {path}")
     return 0

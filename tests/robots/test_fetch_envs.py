@@ -6,8 +6,8 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 pytest.importorskip("gymnasium_robotics")
 
-from robots.fetch import envs  # noqa: E402  (registers the variants)
-from robots.fetch.compat import FIXED  # noqa: E402
+from hsl.robots.fetch import envs  # noqa: E402  (registers the variants)
+from hsl.robots.fetch.compat import FIXED  # noqa: E402
 
 
 @pytest.mark.parametrize("env_id", sorted(envs.VARIANTS))
@@ -82,8 +82,8 @@ def test_gap_has_no_table_under_it():
 
 
 def test_stock_fetch_tasks_run_on_the_pinned_mujoco():
-    # gymnasium-robotics' own joint helpers assert on mujoco >= 3.12; robots.fetch.compat
-    # replaces them (on import of robots.fetch.envs) with integer-comparing ones.
+    # gymnasium-robotics' own joint helpers assert on mujoco >= 3.12; hsl.robots.fetch.compat
+    # replaces them (on import of hsl.robots.fetch.envs) with integer-comparing ones.
     from gymnasium_robotics.utils import mujoco_utils
     for name, f in FIXED.items():
         assert getattr(mujoco_utils, name) is f
