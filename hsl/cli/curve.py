@@ -26,14 +26,16 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..learn import curve
+    from .cluster import session as cluster_session
     from .learn import load_inputs, progress_printer
     if args.orders < 1:
         raise UsageError("--orders must be at least 1")
     program, new, past, skills = load_inputs(args)
     say = progress_printer(args, "curve")
-    res = curve(program, new, past, mode=args.mode, orders=args.orders, seed=args.seed,
-                learner=args.learner, jobs=args.jobs, folds=args.folds, skills=skills,
-                progress=say)
+    with cluster_session(args, args.quiet):
+        res = curve(program, new, past, mode=args.mode, orders=args.orders, seed=args.seed,
+                    learner=args.learner, jobs=args.jobs, folds=args.folds, skills=skills,
+                    progress=say)
     if args.json:
         print(json.dumps(to_json(res), indent=1))
     else:

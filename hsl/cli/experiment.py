@@ -12,6 +12,7 @@ from ..errors import UsageError, did_you_mean
 
 def add_parser(sub) -> None:
     from ..experiments.suite import EXPERIMENTS
+    from .cluster import add_option as add_cluster_option
     p = sub.add_parser("experiment", help="reproduce the papers' experiments in simulation",
                        description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all), "
                        "write raw results as JSON, plots as PNG and the report docs/results.md.")
@@ -22,6 +23,7 @@ def add_parser(sub) -> None:
                    help="where demonstrations are recorded and reused (default out/experiments)")
     p.add_argument("--docs", default="docs", metavar="DIR",
                    help="where results/*.json, img/*.png and results.md go (default docs)")
+    add_cluster_option(p)
     p.add_argument("--report-only", action="store_true",
                    help="regenerate the report from existing JSON results")
     p.set_defaults(func=run)
@@ -31,6 +33,7 @@ def run(args) -> int:
     from ..experiments.notes import NOTES
     from ..experiments.report import write_report
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
+    from .cluster import session as cluster_session
     names = list(EXPERIMENTS) if args.names in ([], ["all"]) else args.names
     for n in names:
         if n not in EXPERIMENTS:
@@ -43,18 +46,21 @@ def run(args) -> int:
     size = QUICK if args.quick else FULL
     suffix = " --quick" if args.quick else ""
     if not args.report_only:
-        out = Path(args.out) / ("quick" if args.quick else "full")
-        ctx = Context(out, size, args.jobs, lambda s: print(f"  {s}", file=sys.stderr, flush=True))
-        for n in names:
-            print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
-            t0 = time.perf_counter()
-            res = EXPERIMENTS[n](ctx)
-            res.update({"experiment": n, "title": TITLES.get(n, n),
-                        "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
-                        "size": size_json(size), "size_name": "quick" if args.quick else "full",
-                        "seconds": round(time.perf_counter() - t0, 1)})
-            (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
-            print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
+        with cluster_session(args):  # learning and episodes run there
+            out = Path(args.out) / ("quick" if args.quick else "full")
+            ctx = Context(out, size, args.jobs,
+                          lambda s: print(f"  {s}", file=sys.stderr, flush=True))
+            for n in names:
+                print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
+                t0 = time.perf_counter()
+                res = EXPERIMENTS[n](ctx)
+                res.update({"experiment": n, "title": TITLES.get(n, n),
+                            "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
+                            "size": size_json(size),
+                            "size_name": "quick" if args.quick else "full",
+                            "seconds": round(time.perf_counter() - t0, 1)})
+                (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
+                print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
     path = write_report(results, docs, "hsl experiment all", NOTES)
     print(f"wrote {path}")
     return 0

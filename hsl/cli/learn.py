@@ -8,6 +8,7 @@ import time
 
 from ..errors import UsageError
 from ..units import show
+from .cluster import add_option as add_cluster_option, session as cluster_session
 
 
 def add_parser(sub) -> None:
@@ -56,6 +57,7 @@ def add_common(p) -> None:
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="parallel fits (default 1; -1: all cores)")
     p.add_argument("--robot", metavar="DIR", help="robot folder (default: the bundled one)")
+    add_cluster_option(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
 
@@ -88,15 +90,25 @@ def run(args) -> int:
     if args.curve:
         from .curve import run as run_curve
         return run_curve(args)
-    from ..learn import learn
     program, new, past, skills = load_inputs(args)
     say = progress_printer(args, "learn")
+    with cluster_session(args, args.quiet):
+        res = _learn(args, program, new, past, skills, say)
+    return _finish(args, program, res)
+
+
+def _learn(args, program, new, past, skills, say):
+    from ..learn import learn
     if say:
         say(f"{len(new)} new demonstration{'s' * (len(new) != 1)}"
             + (f", {len(past)} past" if past else "") + f", learner {args.learner}, "
             f"mode {args.mode}, {args.folds} folds, {args.jobs} job{'s' * (args.jobs != 1)}")
     res = learn(program, new, past, mode=args.mode, learner=args.learner, jobs=args.jobs,
                 folds=args.folds, seed=args.seed, skills=skills, progress=say)
+    return res
+
+
+def _finish(args, program, res) -> int:
     if args.json:
         print(json.dumps({s: r.to_json() for s, r in res.reports.items()}, indent=1))
     else:

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
-from joblib import Parallel, delayed, effective_n_jobs
 
 from ..check.program import Program
 from ..demos.format import Demo
@@ -22,6 +21,7 @@ from . import metrics
 from .data import Problem, problems
 from .features import SkillData
 from .learner import check_options
+from .parallel import iter_jobs, workers as n_workers
 from .skillmodel import make_model
 from .validate import ModeResult, evaluate, modes_for, past_scores_by_demo, result
 
@@ -146,7 +146,7 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     perms = [[int(i) for i in rng.permutation(n)] for _ in range(orders)]
     names = [d.name for d in new_demos]
     sub = {s: probs[s] for s in need}
-    workers = min(orders, effective_n_jobs(jobs))
+    workers = min(orders, n_workers(jobs))
     results: list[OrderResult] = []
     if workers <= 1:
         oracle = _Oracle(sub, mode, learner, folds, seed, jobs)
@@ -157,9 +157,8 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
         # Orders are independent: one worker per chunk of orders (each with its own cache)
         # keeps both cores busy, where fold-level jobs leave one idle between small fits.
         chunks = [perms[i::workers] for i in range(workers)]
-        gen = Parallel(n_jobs=workers, return_as="generator")(
-            delayed(_run_orders)(sub, need, mode, learner, folds, seed, chunk, names)
-            for chunk in chunks)
+        gen = iter_jobs([(_run_orders, (sub, need, mode, learner, folds, seed, chunk, names))
+                         for chunk in chunks], workers)
         by_perm: dict[int, OrderResult] = {}
         for w, chunk_results in enumerate(gen):
             for j, r in enumerate(chunk_results):

@@ -19,13 +19,13 @@ from typing import Callable, Sequence
 
 import numpy as np
 import sklearn
-from joblib import Parallel, delayed
 from threadpoolctl import threadpool_limits
 
 from . import metrics
 from .data import Problem
 from .features import SkillData
 from .metrics import Scores
+from .parallel import run_jobs
 from .skillmodel import fit_score, make_model
 
 MODES = ("auto", "past", "new", "joint")
@@ -115,26 +115,6 @@ def single_threaded():
     with threadpool_limits(1, user_api="blas"), \
             sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
         yield
-
-
-def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
-             tick: Callable[[int, int], None] | None = None) -> list:
-    """Run ``(function, args)`` jobs in order; with more than one job and worker, via joblib."""
-    total = len(jobs)
-    if n_jobs == 1 or total <= 1:
-        out = []
-        for i, (f, a) in enumerate(jobs):
-            out.append(f(*a))
-            if tick:
-                tick(i + 1, total)
-        return out
-    out = []
-    gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(f)(*a) for f, a in jobs)
-    for i, r in enumerate(gen):
-        out.append(r)
-        if tick:
-            tick(i + 1, total)
-    return out
 
 
 def result(p: Problem, mode: str, s: Scores) -> ModeResult:

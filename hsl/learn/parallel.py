@@ -1,0 +1,130 @@
+"""Where independent fits run: in this process, on local cores, or on a Dask or Ray cluster.
+
+Every parallel part of learning (cross-validation folds, final fits, the orders of a curve)
+goes through :func:`run_jobs`, which hands its jobs to joblib; :func:`cluster` selects the
+joblib backend those jobs use.  A cluster is named by an address, ``dask://HOST:PORT`` (a
+Dask scheduler) or ``ray://HOST:PORT`` (a Ray cluster's client server), given on the command
+line (``--cluster``) or in the ``HSL_CLUSTER`` environment variable.  Results do not depend on
+where the jobs ran: they are collected in submission order and every job is deterministic.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from dataclasses import dataclass
+from typing import Callable, Iterator, Sequence
+
+from joblib import Parallel, delayed, effective_n_jobs, parallel_config
+from joblib.parallel import get_active_backend
+
+from ..errors import UsageError
+
+ENV = "HSL_CLUSTER"
+
+
+@dataclass(frozen=True)
+class Cluster:
+    """A connected cluster: its address, the joblib backend name, and how to close it."""
+
+    address: str
+    backend: str
+    close: Callable[[], None]
+
+
+def _dask(address: str) -> Cluster:
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise UsageError(f"--cluster {address}: Dask is not installed "
+                         "(pip install 'hsl[cluster]')") from None
+    try:
+        client = Client("tcp://" + address.removeprefix("dask://"), timeout="10s")
+    except (OSError, TimeoutError) as e:
+        raise UsageError(f"--cluster {address}: cannot reach the Dask scheduler ({e})") from None
+    return Cluster(address, "dask", client.close)
+
+
+def _ray(address: str) -> Cluster:
+    try:
+        import ray
+        from ray.util.joblib import register_ray
+    except ImportError:
+        raise UsageError(f"--cluster {address}: Ray is not installed "
+                         "(pip install 'hsl[cluster]')") from None
+    try:
+        ray.init(address=address, logging_level="ERROR", log_to_driver=False)
+    except (ConnectionError, OSError, TimeoutError, RuntimeError) as e:
+        raise UsageError(f"--cluster {address}: cannot reach the Ray cluster ({e})") from None
+    register_ray()
+    return Cluster(address, "ray", ray.shutdown)
+
+
+# scheme -> connector; the one place that knows which cluster kinds exist
+SCHEMES: dict[str, Callable[[str], Cluster]] = {"dask": _dask, "ray": _ray}
+
+
+def resolve(address: str | None) -> str | None:
+    """The cluster address to use: the one given, else ``$HSL_CLUSTER``, else none."""
+    address = address if address is not None else os.environ.get(ENV, "")
+    return address.strip() or None
+
+
+@contextlib.contextmanager
+def cluster(address: str | None) -> Iterator[Cluster | None]:
+    """Run every :func:`run_jobs` inside the block on the cluster at ``address`` (none: local).
+
+    A remote worker needs the same hsl importable: the jobs call into ``hsl.learn``.
+    """
+    address = resolve(address)
+    if address is None:
+        yield None
+        return
+    scheme, sep, rest = address.partition("://")
+    if not sep or scheme not in SCHEMES or not rest:
+        raise UsageError(f"--cluster {address}: expected "
+                         + " or ".join(f"{s}://HOST:PORT" for s in SCHEMES))
+    c = SCHEMES[scheme](address)
+    try:
+        with parallel_config(backend=c.backend):
+            yield c
+    finally:
+        c.close()
+
+
+def cluster_jobs(jobs: int, connected: Cluster | None) -> int:
+    """On a cluster, the default of one job means every worker the cluster has."""
+    return -1 if connected is not None and jobs == 1 else jobs
+
+
+def workers(jobs: int) -> int:
+    """How many jobs run at once with ``jobs`` under the active backend."""
+    return effective_n_jobs(jobs)
+
+
+def iter_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int) -> Iterator:
+    """Results of ``(function, args)`` jobs, in submission order, whatever ran them.
+
+    With one worker or one job nothing goes through joblib.  Results stream back as they
+    finish where the backend can return a generator; Ray's backend cannot (joblib refuses
+    ``return_as="generator"`` there), so with Ray they all arrive once the last is done.
+    """
+    if n_jobs == 1 or len(jobs) <= 1:
+        for f, a in jobs:
+            yield f(*a)
+        return
+    backend, _ = get_active_backend()
+    stream = getattr(backend, "supports_return_generator", False)
+    yield from Parallel(n_jobs=n_jobs, return_as="generator" if stream else "list")(
+        delayed(f)(*a) for f, a in jobs)
+
+
+def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
+             tick: Callable[[int, int], None] | None = None) -> list:
+    """All results of :func:`iter_jobs`, calling ``tick(done, total)`` as each arrives."""
+    out: list = []
+    for r in iter_jobs(jobs, n_jobs):
+        out.append(r)
+        if tick:
+            tick(len(out), len(jobs))
+    return out
