@@ -1,0 +1,178 @@
+"""LeRobot datasets (format v3.0: parquet tables plus JSON metadata) from and to episodes.
+
+Written with pyarrow alone (LeRobot's own package needs torch).  Layout::
+
+    meta/info.json                           codebase_version, fps, features, path templates
+    meta/stats.json                          min, max, mean, std, count per numeric feature
+    meta/tasks.parquet                       task_index, task
+    meta/episodes/chunk-000/file-000.parquet one row per episode: length, tasks, row range
+    data/chunk-000/file-000.parquet          one row per action, every episode
+
+Columns per action: ``observation.state`` (what the last action returned), ``action`` (its
+arguments), the standard ``timestamp``, ``frame_index``, ``episode_index``, ``index``,
+``task_index``, ``next.reward``, ``next.done``, and hsl's own: ``observation.id``,
+``action.id``, ``next.terminated`` and the hierarchy as ``hsl.*`` (see hsl.datasets.episodes).
+Reals are float64 so that a round trip gives back the recorded numbers exactly.  hsl
+demonstrations record no camera frames, so the dataset has no video features.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from ..demos.format import write_atomic
+from ..errors import DataError, UsageError
+from .episodes import Episode, Vocabulary
+
+VERSION = "v3.0"
+DATA = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+EPISODES = "meta/episodes/chunk-000/file-000.parquet"
+FPS = 1  # actions have no fixed rate: one "frame" per action, timestamps count actions
+# column -> episodes' column, dtype
+COLUMNS = {"observation.state": ("obs", "float64"), "observation.id": ("obs_id", "int64"),
+           "action": ("action", "float64"), "action.id": ("action_id", "int64"),
+           "next.reward": ("reward", "float64"), "next.terminated": ("terminated", "bool"),
+           "hsl.stack": ("stack", "int64"), "hsl.counters": ("counters", "int64"),
+           "hsl.args": ("args", "float64"), "hsl.prev": ("prev", "int64"),
+           "hsl.ret": ("ret", "float64"), "hsl.returns": ("returns", "bool"),
+           "hsl.return_values": ("return_values", "float64")}
+
+
+def _pa():
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise UsageError("pyarrow is not installed (pip install 'hsl[datasets]')") from None
+    return pa, pq
+
+
+def _column(pa, values: np.ndarray, dtype: str):
+    if values.ndim == 1:
+        return pa.array(values, type=pa.from_numpy_dtype(np.dtype(dtype)))
+    flat = pa.array(values.reshape(-1).astype(dtype))
+    return pa.FixedSizeListArray.from_arrays(flat, values.shape[1])
+
+
+def features(voc: Vocabulary) -> dict:
+    w = voc.widths
+    shapes = {"obs": w["obs"], "action": w["action"], "stack": w["stack"],
+              "counters": w["counters"], "args": w["args"], "ret": w["ret"],
+              "return_values": w["return_values"]}
+    out = {name: {"dtype": dt, "shape": [shapes.get(key, 1)], "names": None}
+           for name, (key, dt) in COLUMNS.items()}
+    for name in ("timestamp",):
+        out[name] = {"dtype": "float32", "shape": [1], "names": None}
+    for name in ("frame_index", "episode_index", "index", "task_index"):
+        out[name] = {"dtype": "int64", "shape": [1], "names": None}
+    out["next.done"] = {"dtype": "bool", "shape": [1], "names": None}
+    return out
+
+
+def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> Path:
+    pa, pq = _pa()
+    root = Path(folder)
+    if (root / "meta" / "info.json").exists():
+        raise UsageError(f"{root}: a LeRobot dataset is already there (choose another -o)")
+    tasks = sorted({ep.task for ep in episodes})
+    cols: dict[str, list] = {k: [] for k in COLUMNS}
+    extra: dict[str, list] = {"timestamp": [], "frame_index": [], "episode_index": [],
+                              "task_index": [], "next.done": []}
+    ep_rows, start = [], 0
+    for i, ep in enumerate(episodes):
+        for name, (key, _) in COLUMNS.items():
+            cols[name].append(ep.columns[key])
+        extra["frame_index"].append(np.arange(ep.n))
+        extra["timestamp"].append(np.arange(ep.n, dtype=np.float32) / FPS)
+        extra["episode_index"].append(np.full(ep.n, i))
+        extra["task_index"].append(np.full(ep.n, tasks.index(ep.task)))
+        extra["next.done"].append(ep.columns["terminated"] | ep.columns["truncated"])
+        ep_rows.append({"episode_index": i, "tasks": [ep.task], "length": ep.n,
+                        "data/chunk_index": 0, "data/file_index": 0,
+                        "dataset_from_index": start, "dataset_to_index": start + ep.n,
+                        "meta/episodes/chunk_index": 0, "meta/episodes/file_index": 0,
+                        "hsl/seed": ep.seed, "hsl/success": ep.success,
+                        "hsl/final_obs_id": ep.final_obs_id,
+                        "hsl/final_obs": [float(x) for x in ep.final_obs]})
+        start += ep.n
+    data = {name: np.concatenate(v) for name, v in cols.items()}
+    data.update({k: np.concatenate(v) for k, v in extra.items()})
+    data["index"] = np.arange(start)
+    feats = features(voc)
+    table = pa.table({k: _column(pa, data[k], feats[k]["dtype"]) for k in feats})
+    (root / "data" / "chunk-000").mkdir(parents=True, exist_ok=True)
+    (root / "meta" / "episodes" / "chunk-000").mkdir(parents=True, exist_ok=True)
+    pq.write_table(table, root / DATA.format(chunk_index=0, file_index=0))
+    pq.write_table(pa.Table.from_pylist(ep_rows), root / EPISODES)
+    pq.write_table(pa.table({"task_index": pa.array(range(len(tasks)), pa.int64()),
+                             "task": pa.array(tasks, pa.string())}),
+                   root / "meta" / "tasks.parquet")
+    stats = {k: _stats(data[k]) for k in feats}
+    info = {"codebase_version": VERSION, "robot_type": voc.robot or None,
+            "total_episodes": len(episodes), "total_frames": start, "total_tasks": len(tasks),
+            "chunks_size": 1000, "data_files_size_in_mb": 100, "video_files_size_in_mb": 500,
+            "fps": FPS, "splits": {"train": f"0:{len(episodes)}"}, "data_path": DATA,
+            "video_path": None, "features": feats, "hsl": voc.to_json()}
+    write_atomic(root / "meta" / "stats.json", json.dumps(stats, indent=1).encode())
+    write_atomic(root / "meta" / "info.json", json.dumps(info, indent=1).encode())
+    return root
+
+
+def _stats(v: np.ndarray) -> dict:
+    x = v.astype(np.float64).reshape(len(v), -1)
+    return {"min": x.min(0).tolist(), "max": x.max(0).tolist(), "mean": x.mean(0).tolist(),
+            "std": x.std(0).tolist(), "count": [len(x)]}
+
+
+def read(folder: str | Path, action: str | None = None) -> tuple[list[Episode], Vocabulary]:
+    """Episodes of a LeRobot v3 dataset; one recorded elsewhere (``observation.state`` and
+    ``action`` only) is read as calls of ``action`` returning the state."""
+    pa, pq = _pa()
+    root = Path(folder)
+    try:
+        info = json.loads((root / "meta" / "info.json").read_text())
+    except (OSError, ValueError) as e:
+        raise DataError(f"{root}: not a LeRobot dataset (meta/info.json: {e})") from None
+    if not str(info.get("codebase_version", "")).startswith("v3"):
+        raise DataError(f"{root}: LeRobot format {info.get('codebase_version')} is not "
+                        "supported (this hsl reads v3.x)")
+    ours = "hsl" in info
+    if not ours and not action:
+        raise UsageError(f"{root}: this LeRobot dataset was not written by hsl: name the "
+                         "sketch's action its actions are (--action NAME)")
+    files = sorted((root / "data").glob("chunk-*/file-*.parquet"))
+    table = pa.concat_tables([pq.read_table(f) for f in files]) if files else None
+    if table is None or not table.num_rows:
+        raise DataError(f"{root}: no data files")
+    data = {name: np.asarray(table.column(name).to_pylist()) for name in table.column_names
+            if name in COLUMNS or name in ("episode_index", "task_index", "next.done")}
+    eps_meta = pq.read_table(sorted((root / "meta" / "episodes").glob("*/*.parquet"))[0])\
+        .to_pylist()
+    tasks = dict(zip(*[pq.read_table(root / "meta" / "tasks.parquet").column(c).to_pylist()
+                       for c in ("task_index", "task")]))
+    if ours:
+        voc = Vocabulary.from_json(info["hsl"])
+    else:
+        voc = Vocabulary([action], [], [], {"obs": info["features"]["observation.state"]
+                                            ["shape"][0],
+                                            "action": info["features"]["action"]["shape"][0]})
+    episodes = []
+    for m in eps_meta:
+        rows = data["episode_index"] == m["episode_index"]
+        n = int(rows.sum())
+        cols = {key: data[name][rows] for name, (key, _) in COLUMNS.items() if name in data}
+        cols.setdefault("action_id", np.zeros(n, np.int64))
+        cols.setdefault("obs_id", np.zeros(n, np.int64))
+        cols.setdefault("reward", np.zeros(n))
+        done = data["next.done"][rows] if "next.done" in data else np.eye(n, dtype=bool)[-1]
+        cols.setdefault("terminated", done)
+        cols["truncated"] = done & ~cols["terminated"]
+        task = tasks.get(int(data["task_index"][rows][0]), "") if "task_index" in data else ""
+        final = np.asarray(m.get("hsl/final_obs") or cols["obs"][-1])
+        episodes.append(Episode(cols, int(m.get("hsl/final_obs_id", 0)), final, task,
+                                m.get("hsl/seed"), bool(m.get("hsl/success", done[-1]))))
+    return episodes, voc
