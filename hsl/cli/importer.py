@@ -28,6 +28,8 @@ def add_parser(sub) -> None:
     h.add_argument("--robot", metavar="DIR", help="use the robot in DIR instead of the bundled one")
     h.add_argument("-v", "--verbose", action="store_true", help="one line per file")
     h.set_defaults(func=run)
+    from .import_datasets import add_parsers as add_dataset_formats
+    add_dataset_formats(formats)
 
 
 def run(args) -> int:

@@ -16,6 +16,7 @@ COMMANDS = {
     "scene": "scene", "learn": "learn", "curve": "curve", "import": "importer",
     "experiment": "experiment", "serve": "serve", "push": "client", "status": "client",
     "token": "serve",
+    "export": "export",
 }
 
 

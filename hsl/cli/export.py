@@ -1,0 +1,67 @@
+"""`hsl export minari|lerobot DEMOS -o NAME`: demonstrations as action-level datasets."""
+
+from __future__ import annotations
+
+import sys
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("export", help="write demonstrations as a Minari or LeRobot dataset",
+                       description="Flatten a demonstration set into one row per robot "
+                       "action (observation, action, reward, termination), keeping the "
+                       "hierarchy (skill stack, step counters, the leaf skill's inputs) as "
+                       "extra fields. See docs/export.md.")
+    formats = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
+    m = formats.add_parser("minari", help="a Minari dataset (gymnasium's offline-RL format)",
+                           description="Create Minari dataset NAME under "
+                           "$MINARI_DATASETS_PATH (default ~/.minari/datasets).")
+    m.add_argument("demos", metavar="DEMOS", help="demonstration folder (.jsonl files)")
+    m.add_argument("-o", "--out", required=True, metavar="NAME",
+                   help="dataset id, e.g. hsl/clear_table-v0")
+    m.add_argument("--env", metavar="ID", help="gymnasium environment id to record "
+                   "(default: the robot manifest's 'gymnasium' entry, if any)")
+    le = formats.add_parser("lerobot", help="a LeRobot dataset (v3.0: parquet + JSON)",
+                            description="Write a LeRobot v3.0 dataset into folder DIR.")
+    le.add_argument("demos", metavar="DEMOS", help="demonstration folder (.jsonl files)")
+    le.add_argument("-o", "--out", required=True, metavar="DIR", help="dataset folder")
+    for q in (m, le):
+        q.add_argument("--task", metavar="NAME", help="only demonstrations of this task")
+        q.add_argument("--robot", metavar="DIR", help="robot folder (default: bundled)")
+        q.set_defaults(func=run)
+
+
+def _gym_env(args, robot: str):
+    if getattr(args, "env", None):
+        return args.env
+    from ..errors import HslError
+    from ..robot import find_robot, load_manifest
+    try:
+        return load_manifest(find_robot(robot, args.robot)).extra.get("gymnasium")
+    except HslError:
+        return None  # a robot not installed here: no environment to record
+
+
+def run(args) -> int:
+    from ..datasets.episodes import flatten, vocabulary
+    from ..demos.format import load_set
+    from ..errors import UsageError
+    demos = load_set(args.demos, task=args.task)
+    if not demos:
+        raise UsageError(f"{args.demos}: no demonstrations (.jsonl files)")
+    programs = {d.header.signature_hash for d in demos}
+    if len(programs) > 1:
+        raise UsageError(f"{args.demos}: demonstrations of {len(programs)} different sketches; "
+                         "export one sketch's at a time (--task)")
+    voc = vocabulary(demos)
+    episodes = [flatten(d, voc) for d in demos]
+    rows = sum(e.n for e in episodes)
+    if args.format == "minari":
+        from ..datasets import minari_io
+        where = minari_io.write(args.out, episodes, voc,
+                                gym_env=_gym_env(args, demos[0].header.robot),
+                                description=f"hsl demonstrations of {voc.program}")
+    else:
+        from ..datasets import lerobot_io
+        where = lerobot_io.write(args.out, episodes, voc)
+    print(f"exported {len(episodes)} episodes ({rows:,} actions) to {where}", file=sys.stderr)
+    return 0
