@@ -49,7 +49,10 @@ def train(con, run) -> tuple[list[dict], bool, bytes | None]:
         "SELECT t.name, d.number, d.content FROM links l JOIN tasks t ON t.id = l.related_id "
         "JOIN demos d ON d.task_id = t.id WHERE l.task_id=? ORDER BY t.name, d.number",
         (task["id"],))]
-    res = learn(program, new, past, mode="auto", folds=task["folds"], seed=task["seed"])
+    from ..learn.parallel import cluster, cluster_jobs
+    with cluster(None) as c:  # $HSL_CLUSTER set for `hsl serve`: the fits run there
+        res = learn(program, new, past, mode="auto", folds=task["folds"], seed=task["seed"],
+                    jobs=cluster_jobs(1, c))
     reports = [res.reports[s].to_json() for s in program.skills if s in res.reports]
     policy = None
     if res.policy.entries:
