@@ -7,12 +7,18 @@ the HIL-MT authors' real traces, imported with `hsl import hilmt`:
     python bench/learn_speed.py demos/clear                 # jobs 1 and 2, hsl learner
     python bench/learn_speed.py demos/clear --learner hilmt --jobs 2
 
-Prints wall and CPU time per run and how every skill validated.
+Prints wall and CPU time per run and how every skill validated.  With jobs > 1 it also
+prints each worker process's CPU time: the busiest worker's (plus the parent's) is what the
+run would take with a free core per worker, whatever else the machine is doing.  On Linux
+with autogroup scheduling (`/proc/sys/kernel/sched_autogroup_enabled`), each terminal
+session's processes share one scheduler group: while other sessions keep both cores busy a
+second worker only splits the session's share, so the wall time cannot drop.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import resource
 import sys
@@ -31,6 +37,32 @@ def cpu() -> float:
     own = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def worker_cpu() -> list[float]:
+    """CPU seconds of each live child process (joblib's workers), then stop them."""
+    try:
+        import psutil
+    except ImportError:
+        return []
+    kids = psutil.Process().children(recursive=True)
+    times = []
+    for k in kids:
+        with contextlib.suppress(psutil.Error):
+            t = k.cpu_times()
+            times.append(t.user + t.system)
+    from joblib.externals.loky import get_reusable_executor
+    get_reusable_executor().shutdown(wait=True)
+    return sorted(times, reverse=True)
+
+
+def scheduler() -> str:
+    try:
+        auto = Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        auto = False
+    return (f"load average {os.getloadavg()[0]:.1f}"
+            + (", autogroup scheduling on" if auto else ""))
 
 
 def main(argv=None) -> int:
@@ -53,11 +85,19 @@ def main(argv=None) -> int:
     for jobs in (int(j) for j in args.jobs.split(",")):
         for _ in range(args.repeat):
             t0, c0 = time.perf_counter(), cpu()
+            own0 = time.process_time()
             res = learn(program, demos, learner=args.learner, jobs=jobs, folds=args.folds)
             wall, used = time.perf_counter() - t0, cpu() - c0
+            own = time.process_time() - own0
+            workers = worker_cpu() if jobs != 1 else []
             ok = sum(r.validated for r in res.reports.values())
             print(f"jobs={jobs}: {wall:6.2f} s wall, {used:6.2f} s CPU "
-                  f"(children counted once they exit); {ok}/{len(res.reports)} validated")
+                  f"(children counted once they exit); {ok}/{len(res.reports)} validated; "
+                  + scheduler())
+            if workers:
+                print(f"        parent {own:.2f} s CPU, workers "
+                      + ", ".join(f"{w:.2f}" for w in workers) + " s CPU (including their "
+                      f"start): with a free core each, about {own + workers[0]:.1f} s")
     for s, r in res.reports.items():
         print(f"  {s:16s} {r.family:22s} {'yes' if r.validated else 'NO ':3s} {r.reason}")
     return 0
