@@ -23,6 +23,7 @@ Per action row (N rows per episode):
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -240,7 +241,8 @@ def rebuild(ep: Episode, voc: Vocabulary, signatures: dict[str, SkillSig], progr
             if not hier and sig.returns:
                 raise DataError(f"{where}: {leaf} returns values the dataset does not record")
             steps.append(Step(leaf, args, cnt + 1, name, obs, None, values, depth))
-    header = Header(program=program, signatures=signatures, robot=robot, task=ep.task,
+    task = re.sub(r"[^A-Za-z0-9_.-]", "_", ep.task) or "imported"  # it names the file
+    header = Header(program=program, signatures=signatures, robot=robot, task=task,
                     seed=ep.seed, outcome={"success": ep.success, "steps": len(steps),
                                            "actions": ep.n},
                     teacher=None, source=source)

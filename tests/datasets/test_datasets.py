@@ -122,3 +122,37 @@ def test_importing_a_missing_dataset_is_a_clear_error(tmp_path, capsys):
                  "-o", str(tmp_path / "back")]) == 1
     err = capsys.readouterr().err
     assert "not a LeRobot dataset" in err and "Traceback" not in err
+
+
+GO = """robot toy
+task reach = Go()
+
+skill Go()
+    calls Move
+    model linear
+    ?
+"""
+
+
+def test_a_minari_dataset_recorded_elsewhere_fills_a_leaf_skill(tmp_path, monkeypatch):
+    minari = pytest.importorskip("minari")
+    from gymnasium import spaces
+    from minari.data_collector.episode_buffer import EpisodeBuffer
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    sketch = tmp_path / "go.hsl"
+    sketch.write_text(GO)
+    obs = np.array([[0.0], [0.5], [0.75]])
+    act = np.array([[0.5], [0.25]])
+    minari.create_dataset_from_buffers(
+        "other/go-v0", [EpisodeBuffer(id=0, observations=obs, actions=act, rewards=[0, 1],
+                                      terminations=[False, True], truncations=[False, False])],
+        observation_space=spaces.Box(-10, 10, (1,), np.float64),
+        action_space=spaces.Box(-10, 10, (1,), np.float64),
+        data_format="arrow")
+    assert main(["import", "minari", "other/go-v0", "--program", str(sketch), "--skill", "Go",
+                 "--action", "Move", "-o", str(tmp_path / "back")]) == 0
+    program = check_file(sketch)
+    (demo,) = load_set(tmp_path / "back", expect=program.signatures)
+    assert [(s.cnt, s.prev, s.ret, s.op, s.op_args) for s in demo.steps] == [
+        (0, None, (), "Move", (0.5,)), (1, "Move", (0.5,), "Move", (0.25,)),
+        (2, "Move", (0.75,), None, ())]
