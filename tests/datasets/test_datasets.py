@@ -156,3 +156,19 @@ def test_a_minari_dataset_recorded_elsewhere_fills_a_leaf_skill(tmp_path, monkey
     assert [(s.cnt, s.prev, s.ret, s.op, s.op_args) for s in demo.steps] == [
         (0, None, (), "Move", (0.5,)), (1, "Move", (0.5,), "Move", (0.25,)),
         (2, "Move", (0.75,), None, ())]
+
+
+def test_the_robot_manifest_names_the_gymnasium_environment(demos, tmp_path, monkeypatch):
+    minari = pytest.importorskip("minari")
+    import shutil
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    robot = tmp_path / "toy"
+    shutil.copytree(ROOT / "robots" / "toy", robot)
+    with open(robot / "robot.yaml", "a") as f:
+        f.write("gymnasium: {id: HslCartPole-v0, entry_point: "
+                "'gymnasium.envs.classic_control.cartpole:CartPoleEnv'}\n")
+    assert main(["export", "minari", str(demos), "-o", "hsl/reach-gym-v1",
+                 "--robot", str(robot)]) == 0
+    env = minari.load_dataset("hsl/reach-gym-v1").recover_environment()
+    assert env.spec.id == "HslCartPole-v0"
+    env.close()
