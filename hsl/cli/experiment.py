@@ -47,7 +47,8 @@ def run(args) -> int:
     suffix = " --quick" if args.quick else ""
     if not args.report_only:
         with cluster_session(args):  # learning and episodes run there
-            out = Path(args.out) / ("quick" if args.quick else "full")
+            # absolute: on a cluster, workers record episodes there from their own folder
+            out = Path(args.out).resolve() / ("quick" if args.quick else "full")
             ctx = Context(out, size, args.jobs,
                           lambda s: print(f"  {s}", file=sys.stderr, flush=True))
             for n in names:
