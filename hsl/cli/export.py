@@ -30,15 +30,19 @@ def add_parser(sub) -> None:
         q.set_defaults(func=run)
 
 
-def _gym_env(args, robot: str):
+def _gym_env(args, robot: str, task: str):
+    """--env, else the manifest's `gymnasium` entry: one environment, or one per task."""
     if getattr(args, "env", None):
         return args.env
     from ..errors import HslError
     from ..robot import find_robot, load_manifest
     try:
-        return load_manifest(find_robot(robot, args.robot)).extra.get("gymnasium")
+        env = load_manifest(find_robot(robot, args.robot)).extra.get("gymnasium")
     except HslError:
         return None  # a robot not installed here: no environment to record
+    if isinstance(env, dict) and "id" not in env:
+        env = env.get(task)
+    return env
 
 
 def run(args) -> int:
@@ -58,7 +62,8 @@ def run(args) -> int:
     if args.format == "minari":
         from ..datasets import minari_io
         where = minari_io.write(args.out, episodes, voc,
-                                gym_env=_gym_env(args, demos[0].header.robot),
+                                gym_env=_gym_env(args, demos[0].header.robot,
+                                                 demos[0].header.task),
                                 description=f"hsl demonstrations of {voc.program}")
     else:
         from ..datasets import lerobot_io

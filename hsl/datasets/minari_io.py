@@ -9,6 +9,7 @@ gymnasium environment the environment spec is recorded, so ``recover_environment
 
 from __future__ import annotations
 
+import importlib
 import json
 import warnings
 from pathlib import Path
@@ -43,12 +44,20 @@ def _spaces(voc: Vocabulary):
 
 
 def env_spec(gym_env: dict | str | None):
-    """The gymnasium EnvSpec of a robot's environment (an id, or {id, entry_point, kwargs})."""
+    """The gymnasium EnvSpec of a robot's environment: an id (``module:id`` imports the module
+    that registers it) or ``{id, entry_point, kwargs}``."""
     if not gym_env:
         return None
     _, gymnasium = _need()
     from gymnasium.envs.registration import EnvSpec
     d = {"id": gym_env} if isinstance(gym_env, str) else dict(gym_env)
+    module, _, d["id"] = str(d.get("id", "")).rpartition(":")
+    if module:  # "package.module:Name-v0", as gymnasium.make takes it: importing registers it
+        try:
+            importlib.import_module(module)
+        except ImportError as e:
+            raise UsageError(f"gymnasium environment {module}:{d['id']}: cannot import "
+                             f"{module} ({e})") from None
     try:
         spec = gymnasium.spec(d["id"])
     except gymnasium.error.Error:

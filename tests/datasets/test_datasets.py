@@ -172,3 +172,16 @@ def test_the_robot_manifest_names_the_gymnasium_environment(demos, tmp_path, mon
     env = minari.load_dataset("hsl/reach-gym-v1").recover_environment()
     assert env.spec.id == "HslCartPole-v0"
     env.close()
+
+
+def test_a_fetch_variant_environment_is_recovered(demos, tmp_path, monkeypatch):
+    minari = pytest.importorskip("minari")
+    pytest.importorskip("gymnasium_robotics")
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    # module:id, as gymnasium.make takes it: the module registers the environment
+    assert main(["export", "minari", str(demos), "-o", "hsl/gate-v0",
+                 "--env", "hsl.robots.fetch.envs:hsl/FetchPushGate-v0"]) == 0
+    env = minari.load_dataset("hsl/gate-v0").recover_environment()
+    obs, _ = env.reset(seed=0)
+    assert env.spec.id == "hsl/FetchPushGate-v0" and obs["observation"].shape == (25,)
+    env.close()
