@@ -5,7 +5,8 @@ callee and that callee's returns (HIL-MT Fig. 2).  A coded body may keep a calle
 a local and use them after a later call; a model cannot, so such a body validates no matter
 how many demonstrations it gets.  This pass tracks, per local, whether its value comes from the
 arguments and constants (clean), from the latest call's returns (fresh) or from an earlier
-call's (stale), and warns where a choice — a call's arguments, a returned value, or a condition
+call's (stale) — a record of a call's returns (``let o = Observe()``) and each of its fields
+alike — and warns where a choice — a call's arguments, a returned value, or a condition
 leading to either — depends on a stale value.  Loop counters count as clean: the step counter
 carries them when each iteration makes the same number of calls.
 """
@@ -36,9 +37,8 @@ _CLEAN = Taint()
 
 
 class _Analysis:
-    def __init__(self, sink: DiagnosticSink, skill: str, params: set[str]):
+    def __init__(self, sink: DiagnosticSink, skill: str):
         self.sink, self.skill = sink, skill
-        self.params = params
         self.reported: set[tuple[int, int]] = set()
 
     # the state is a dict name -> Taint; the "pc" is the taint of enclosing conditions
@@ -58,7 +58,11 @@ class _Analysis:
 
     def expr(self, e, env, pc: Taint) -> Taint:
         """Taint of e's value; calls inside it are choices and age what was fresh."""
-        if isinstance(e, (A.Num, A.Bool, A.Member)):
+        if isinstance(e, A.Member):  # record.field: as old as the record; Enum.member: clean
+            t = env.get(e.enum.text, _CLEAN)
+            return Taint(t.level, f"'{e.enum.text}.{e.member.text}' ({t.origin})") \
+                if t.level else _CLEAN
+        if isinstance(e, (A.Num, A.Bool)):
             return _CLEAN
         if isinstance(e, A.Var):
             return env.get(e.name, _CLEAN)
@@ -150,20 +154,11 @@ def _merge(env: dict, branches: list[dict]) -> None:
 
 
 def _has_call(e) -> bool:
-    if isinstance(e, A.Call):
-        return True
-    if isinstance(e, A.Unary):
-        return _has_call(e.operand)
-    if isinstance(e, A.Binary):
-        return _has_call(e.left) or _has_call(e.right)
-    if isinstance(e, A.Tuple):
-        return any(_has_call(i) for i in e.items)
-    return False
+    return any(isinstance(n, A.Call) for n in A.walk(e))
 
 
 def check_learnable(sink: DiagnosticSink, decl: A.SkillDecl) -> None:
     """Warn where a coded body's choices depend on values a learned model cannot see."""
     if not isinstance(decl.body, A.Block):
         return
-    params = {p.name.text for p in decl.params}
-    _Analysis(sink, decl.name.text, params).block(decl.body, {}, _CLEAN)
+    _Analysis(sink, decl.name.text).block(decl.body, {}, _CLEAN)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..bundled import find_sketch
-from ..check import analyze, read_source
+from ..check import analyze_modules, read_source
 from ..errors import HslError, HslSyntaxError
 
 
@@ -25,8 +25,9 @@ def run(args) -> int:
     status = 0
     n_err = n_warn = 0
     for f in args.files:
+        path = str(find_sketch(f))
         try:
-            text = read_source(find_sketch(f))
+            text = read_source(path)
         except HslSyntaxError as e:  # not text at all
             print(e.render(), file=sys.stderr)
             status, n_err = 1, n_err + 1
@@ -35,13 +36,15 @@ def run(args) -> int:
             print(e.render(), file=sys.stderr)
             return 2
         try:
-            _, diags = analyze(text, f, args.robot)
+            result = analyze_modules(text, path, args.robot)
+            diags, sources = result.diagnostics, result.sources
         except HslSyntaxError as e:
-            diags = e.diagnostics
+            diags, sources = e.diagnostics, {path: text}
         for d in diags:
             if args.quiet and d.severity != "error":
                 continue
-            print(d.render(text, color), file=sys.stderr)
+            # An imported module's diagnostics quote that module's text.
+            print(d.render(sources.get(d.path), color), file=sys.stderr)
         errors = sum(d.severity == "error" for d in diags)
         n_err += errors
         n_warn += len(diags) - errors

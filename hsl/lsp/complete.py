@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..check.checker import FAMILIES
+from ..modelspec import FAMILIES
 from ..signature import REAL
 from ..syntax import ast as A
 from .document import Analysis
@@ -131,7 +131,8 @@ def _params(params) -> str:
 
 def _families() -> list[Item]:
     out = []
-    for name, degrees in FAMILIES.items():
+    for name, family in FAMILIES.items():
+        degrees = None if family.degree is not None else family.degrees
         if degrees is None:
             out.append(Item(name, "family", "model family"))
         else:

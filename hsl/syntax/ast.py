@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Union
+from dataclasses import dataclass, fields
+from typing import Iterator, Union
 
 from ..errors import Span
 
@@ -39,7 +39,7 @@ class Var:
 
 @dataclass(frozen=True, slots=True)
 class Member:
-    """``Enum.member``."""
+    """``Enum.member``, or ``record.field`` when ``enum`` names a local (the checker tells)."""
 
     enum: Name
     member: Name
@@ -232,6 +232,28 @@ class RobotDecl:
 
 
 @dataclass(frozen=True, slots=True)
+class ImportDecl:
+    """``import a.b`` (every definition of module a/b.hsl) or ``from a.b import X, Y``."""
+
+    module: tuple[Name, ...]  # the dotted parts
+    names: tuple[Name, ...] | None  # None: everything the module defines
+    span: Span
+
+    @property
+    def module_name(self) -> str:
+        return ".".join(n.text for n in self.module)
+
+
+@dataclass(frozen=True, slots=True)
+class ConstDecl:
+    """``const NAME = value``: a number (with a unit), an enum member or a tuple of them."""
+
+    name: Name
+    value: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class EnumDecl:
     name: Name
     members: tuple[Name, ...]
@@ -264,7 +286,7 @@ class SkillDecl:
         return isinstance(self.body, Hole)
 
 
-Item = Union[RobotDecl, EnumDecl, TaskDecl, SkillDecl]
+Item = Union[RobotDecl, ImportDecl, ConstDecl, EnumDecl, TaskDecl, SkillDecl]
 
 
 @dataclass(frozen=True, slots=True)
@@ -289,3 +311,81 @@ class Module:
     @property
     def robots(self) -> tuple[RobotDecl, ...]:
         return tuple(i for i in self.items if isinstance(i, RobotDecl))
+
+    @property
+    def imports(self) -> tuple[ImportDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, ImportDecl))
+
+    @property
+    def consts(self) -> tuple[ConstDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, ConstDecl))
+
+
+# --------------------------------------------------------------------------- utilities
+# Like CPython's ``ast``: one generic way to visit a tree, so that no pass hand-writes its own
+# walk (and misses a node kind added later).  Every walk here is iterative: bodies may nest
+# up to the parser's limit, and recursion would cost Python frames for each level.
+
+_POSITIONS = frozenset({"span", "path"})  # where a node was read from, not what it says
+_PRIMITIVE = frozenset({"str", "float", "bool", "int", "int | None"})
+_NODE, _FLAT, _NESTED = 0, 1, 2
+_SPECS: dict[type, tuple[tuple[str, int], ...]] = {}
+
+
+def _spec(cls: type) -> tuple[tuple[str, int], ...]:
+    """The fields of a node class that may hold nodes, and how (read from the annotations)."""
+    spec = _SPECS.get(cls)
+    if spec is None:
+        out = []
+        for f in fields(cls):
+            t = str(f.type)
+            if f.name in _POSITIONS or t in _PRIMITIVE or t.startswith("tuple[str"):
+                continue
+            kind = _NESTED if t.startswith("tuple[tuple[") else \
+                _FLAT if t.startswith("tuple[") else _NODE
+            out.append((f.name, kind))
+        spec = _SPECS[cls] = tuple(out)
+    return spec
+
+
+def iter_child_nodes(node) -> Iterator:
+    """The AST nodes directly inside ``node``, in source order (tuples are looked into)."""
+    for name, kind in _spec(type(node)):
+        value = getattr(node, name)
+        if value is None:
+            continue
+        if kind == _NODE:
+            yield value
+        elif kind == _FLAT:
+            yield from value
+        else:
+            for part in value:
+                yield from part
+
+
+def walk(node) -> Iterator:
+    """``node`` and every node inside it, parents before children, in source order."""
+    todo = [node]
+    while todo:
+        n = todo.pop()
+        yield n
+        todo.extend(reversed(tuple(iter_child_nodes(n))))
+
+
+def compare(a, b) -> bool:
+    """Whether two trees say the same thing, wherever they were read from (spans ignored)."""
+    todo = [(a, b)]
+    while todo:
+        x, y = todo.pop()
+        if type(x) is not type(y):
+            return False
+        if type(x) is tuple:
+            if len(x) != len(y):
+                return False
+            todo.extend(zip(x, y))
+        elif hasattr(x, "__dataclass_fields__"):
+            todo.extend((getattr(x, f.name), getattr(y, f.name)) for f in fields(x)
+                        if f.name not in _POSITIONS)
+        elif x != y:
+            return False
+    return True

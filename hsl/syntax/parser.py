@@ -162,10 +162,7 @@ class _Builder(Transformer):
     def continue_stmt(self, ch):
         return A.Continue(_span(ch[0]))
 
-    def return_none(self, ch):
-        return A.Return((), _span(ch[0]))
-
-    def return_empty(self, ch):
+    def return_none(self, ch):  # `return` and `return ()`
         return A.Return((), _span(ch[0]))
 
     def return_values(self, ch):
@@ -182,6 +179,23 @@ class _Builder(Transformer):
     def robot_decl(self, ch):
         n = _name(ch[0])
         return A.RobotDecl(n, n.span)
+
+    def module_name(self, ch):
+        return tuple(_name(t) for t in ch)
+
+    def import_decl(self, ch):
+        kw, module = ch
+        return A.ImportDecl(module, None, _span(kw).to(module[-1].span))
+
+    def from_decl(self, ch):
+        module, _kw, *names = ch
+        names = tuple(_name(n) for n in names if n is not None)
+        return A.ImportDecl(module, names, module[0].span.to(names[-1].span))
+
+    def const_decl(self, ch):
+        name, value = ch
+        n = _name(name)
+        return A.ConstDecl(n, value, n.span)
 
     def enum_decl(self, ch):
         name, *members = ch
@@ -312,33 +326,6 @@ def _int(tok: Token) -> int:
     return int(tok)
 
 
-def _inner(n) -> tuple:
-    """The AST nodes directly inside ``n`` that count towards its nesting depth."""
-    t = type(n)
-    if t is A.Binary:
-        return (n.left, n.right)
-    if t is A.Call:
-        return n.args
-    if t is A.Block:
-        return n.stmts
-    if t is A.Let or t is A.Assign or t is A.AssignTuple:
-        return (n.value,)
-    if t is A.CallStmt:
-        return (n.call,)
-    if t is A.Unary:
-        return (n.operand,)
-    if t is A.Return:
-        return n.values
-    if t is A.If:
-        parts = [x for b in n.branches for x in b]
-        return tuple(parts + [n.orelse]) if n.orelse is not None else tuple(parts)
-    if t is A.While:
-        return (n.cond, n.body)
-    if t is A.Tuple:
-        return n.items
-    return ()
-
-
 _DEEP = frozenset({A.Binary, A.Call, A.Block, A.Let, A.Assign, A.AssignTuple, A.CallStmt,
                    A.Unary, A.Return, A.If, A.While, A.Tuple})
 
@@ -359,6 +346,8 @@ def _check_depth(items: tuple) -> None:
                 roots.append(item.body)
         elif isinstance(item, A.TaskDecl):
             roots.extend(item.root.args)
+        elif isinstance(item, A.ConstDecl):
+            roots.append(item.value)
     depth: dict[int, int] = {}
     for root in roots:
         stack = [(root, False)]
@@ -366,7 +355,7 @@ def _check_depth(items: tuple) -> None:
             node, done = stack.pop()
             if type(node) not in _DEEP:
                 continue
-            kids = _inner(node)
+            kids = tuple(k for k in A.iter_child_nodes(node) if type(k) in _DEEP)
             if not done:
                 stack.append((node, True))
                 stack.extend((k, False) for k in reversed(kids))
@@ -475,9 +464,8 @@ def _bracket_problem(text: str, unclosed: bool = True) -> tuple[Span, str, str |
     if stack and unclosed:
         opener, l0, c0, what = stack[-1]
         close = _OPENERS[opener]
-        label = what if what.startswith("'") else what
         return (Span.point(l0, c0, len(what) if not what.startswith("'") else 1),
-                f"missing '{close}' to close {label} opened at {l0}:{c0}", None)
+                f"missing '{close}' to close {what} opened at {l0}:{c0}", None)
     return None
 
 

@@ -68,7 +68,8 @@ def test_an_unparsable_text_keeps_the_last_module_for_hover():
     broken = analyzer.update(text.replace("let n = 0", "let n = ", 1))
     assert broken.program is None and broken.diagnostics[0].code == "syntax"
     assert broken.module is good.module and broken.manifest is not None
-    assert broken.index.at(20, 13).symbol.name == "MoveDish"  # names still resolve
+    line = text.splitlines().index("    while MoveDish(task, n) {") + 1
+    assert broken.index.at(line, 13).symbol.name == "MoveDish"  # names still resolve
 
 
 def test_lsp_without_its_extra_says_how_to_install_it(monkeypatch, capsys):

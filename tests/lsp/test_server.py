@@ -101,10 +101,17 @@ def test_hover_on_a_hole_shows_units_and_tolerances(client, doc):
 
 def test_hover_on_an_action_shows_the_manifest(client, doc):
     uri, text = doc
-    h = client.at("textDocument/hover", uri, *where(text, "MoveArm(38 cm", offset=3))
+    h = client.at("textDocument/hover", uri, *where(text, "MoveArm(BIN_DROP", offset=3))
     value = h["contents"]["value"]
     assert "action MoveArm(lift: real m in [0cm, 69cm]" in value
     assert "move the arm joints to these positions" in value
+
+
+def test_hover_on_a_task_shows_its_line_and_the_robots_description(client, doc):
+    uri, text = doc
+    value = client.at("textDocument/hover", uri, *where(text, "task clear_table", offset=6))[
+        "contents"]["value"]
+    assert "task clear_table = MoveDishes(0)" in value and "all must end in the bin" in value
 
 
 def test_definition_of_a_call_is_the_skill(client, doc):
@@ -116,7 +123,7 @@ def test_definition_of_a_call_is_the_skill(client, doc):
 
 def test_definition_of_an_action_is_its_line_in_the_manifest(client, doc):
     uri, text = doc
-    loc = client.at("textDocument/definition", uri, *where(text, "MoveArm(38 cm"))
+    loc = client.at("textDocument/definition", uri, *where(text, "MoveArm(BIN_DROP"))
     assert loc["uri"] == MANIFEST.as_uri()
     yaml_text = MANIFEST.read_text()
     assert loc["range"]["start"] == dict(zip(("line", "character"),

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hsl.cli.main import main
 from hsl.errors import HslCheckError, HslSyntaxError
 from hsl.syntax import ast as A
-from hsl.syntax.format import format_source, strip_spans
+from hsl.syntax.format import canonical, format_source
 from hsl.syntax.parser import parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def sketches() -> list[Path]:
     # Globbed at test time: other people keep adding programs.
-    return sorted((ROOT / "programs").rglob("*.hsl")) + sorted((ROOT / "tests").rglob("*.hsl"))
+    return sorted((ROOT / "programs").rglob("*.hsl")) + sorted((ROOT / "robots").rglob("*.hsl")) \
+        + sorted((ROOT / "tests").rglob("*.hsl"))
 
 
 def comments(text: str) -> list[str]:
@@ -41,7 +42,7 @@ def test_formatting_is_idempotent_keeps_comments_and_never_changes_the_program(p
             format_source(text, path.name)
         return
     out = format_source(text, path.name)
-    assert strip_spans(parse(out)) == strip_spans(module)
+    assert A.compare(parse(out), canonical(module))
     assert format_source(out) == out
     kept = "\n".join(comments(out))
     for c in comments(text):
@@ -207,7 +208,7 @@ def test_minimal_parentheses_keep_every_expression(src):
     except HslSyntaxError:  # a comparison of a comparison needs its parentheses: not generated
         return
     out = format_source(text)
-    assert strip_spans(parse(out)) == strip_spans(before)
+    assert A.compare(parse(out), before)
     assert len(out) <= len(text)
 
 
@@ -217,7 +218,7 @@ def test_every_expression_form_round_trips():
             "    while not x { break }\n    if x { continue }\n    return (a, b)\n}\n")
     out = format_source(text)
     assert "    return a, b\n" in out and "    let v = (x, -x)\n" in out
-    assert strip_spans(parse(out)) == strip_spans(parse(text))
+    assert A.compare(parse(out), parse(text))
     assert isinstance(parse(out).skills[0].body.stmts[2], A.AssignTuple)
 
 
@@ -281,3 +282,30 @@ def test_hsl_fmt_formats_every_sketch_in_a_folder(tmp_path, capsys):
 def test_the_bundled_programs_are_in_canonical_layout(capsys):
     # What users copy from should already look the way `hsl fmt` would leave it.
     assert main(["fmt", "--check", str(ROOT / "programs")]) == 0, capsys.readouterr().err
+
+
+def test_imports_are_grouped_sorted_and_keep_their_comments():
+    text = """\
+robot toy
+# the walker
+from lib.walk import Step,   STEP   # trailing
+import zeta
+
+import alpha.beta
+const   HOVER = 48  cm
+const POSE = ( 1 cm , -2 deg ,HOVER)
+"""
+    out = format_source(text)
+    assert out == """\
+robot toy
+
+import alpha.beta
+# the walker
+from lib.walk import STEP, Step  # trailing
+import zeta
+
+const HOVER = 48 cm
+const POSE = (1 cm, -2 deg, HOVER)
+"""
+    assert format_source(out) == out
+    assert A.compare(parse(out), canonical(parse(text)))
