@@ -178,9 +178,10 @@ def test_a_fetch_variant_environment_is_recovered(demos, tmp_path, monkeypatch):
     minari = pytest.importorskip("minari")
     pytest.importorskip("gymnasium_robotics")
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
-    # module:id, as gymnasium.make takes it: the module registers the environment
+    # module:id, as gymnasium.make takes it: the module registers the environment (by the
+    # name the fetch tests import it under: a second copy would patch gymnasium-robotics again)
     assert main(["export", "minari", str(demos), "-o", "hsl/gate-v0",
-                 "--env", "hsl.robots.fetch.envs:hsl/FetchPushGate-v0"]) == 0
+                 "--env", "robots.fetch.envs:hsl/FetchPushGate-v0"]) == 0
     env = minari.load_dataset("hsl/gate-v0").recover_environment()
     obs, _ = env.reset(seed=0)
     assert env.spec.id == "hsl/FetchPushGate-v0" and obs["observation"].shape == (25,)
