@@ -52,10 +52,17 @@ def _ray(address: str) -> Cluster:
     except ImportError:
         raise UsageError(f"--cluster {address}: Ray is not installed "
                          "(pip install 'hsl[cluster]')") from None
-    try:
-        ray.init(address=address, logging_level="ERROR", log_to_driver=False)
-    except (ConnectionError, OSError, TimeoutError, RuntimeError) as e:
-        raise UsageError(f"--cluster {address}: cannot reach the Ray cluster ({e})") from None
+    for attempt in range(3):
+        # Ray Client starts a server process per connection; on a loaded head that start
+        # can time out, and the next connection gets a new one.
+        try:
+            ray.init(address=address, logging_level="ERROR", log_to_driver=False)
+            break
+        except (ConnectionError, OSError, TimeoutError, RuntimeError) as e:
+            ray.shutdown()
+            if attempt == 2:
+                raise UsageError(f"--cluster {address}: cannot reach the Ray cluster ({e})") \
+                    from None
     register_ray()
     return Cluster(address, "ray", ray.shutdown)
 
