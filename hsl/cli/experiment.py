@@ -12,6 +12,7 @@ from ..errors import UsageError, did_you_mean
 
 def add_parser(sub) -> None:
     from ..experiments.suite import EXPERIMENTS
+    from .cluster import add_option as add_cluster_option
     p = sub.add_parser("experiment",
                        description="Run experiments (" + ", ".join(EXPERIMENTS) + ", or all; "
                        "or hrl alone: the second paper's transfer with hsl train), "
@@ -23,6 +24,7 @@ def add_parser(sub) -> None:
                    help="where demonstrations are recorded and reused (default out/experiments)")
     p.add_argument("--docs", default="docs", metavar="DIR",
                    help="where results/*.json, img/*.png and results.md go (default docs)")
+    add_cluster_option(p)
     p.add_argument("--report-only", action="store_true",
                    help="regenerate the report from existing JSON results")
     p.add_argument("--scale", choices=["paper", "scaled"], default="paper",
@@ -36,6 +38,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..experiments.report import write_report
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
+    from .cluster import session as cluster_session
     if len(args.names) == 1 and getattr(EXPERIMENTS.get(args.names[0]), "main", None):
         return EXPERIMENTS[args.names[0]].main(args)
     names = ([n for n, e in EXPERIMENTS.items() if e.main is None]
@@ -53,18 +56,22 @@ def run(args) -> int:
     size = QUICK if args.quick else FULL
     suffix = " --quick" if args.quick else ""
     if not args.report_only:
-        out = Path(args.out) / ("quick" if args.quick else "full")
-        ctx = Context(out, size, args.jobs, lambda s: print(f"  {s}", file=sys.stderr, flush=True))
-        for n in names:
-            print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
-            t0 = time.perf_counter()
-            res = EXPERIMENTS[n].run(ctx)
-            res.update({"experiment": n, "title": EXPERIMENTS[n].title,
-                        "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
-                        "size": size_json(size), "size_name": "quick" if args.quick else "full",
-                        "seconds": round(time.perf_counter() - t0, 1)})
-            (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
-            print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
+        with cluster_session(args):  # learning and episodes run there
+            # absolute: on a cluster, workers record episodes there from their own folder
+            out = Path(args.out).resolve() / ("quick" if args.quick else "full")
+            ctx = Context(out, size, args.jobs,
+                          lambda s: print(f"  {s}", file=sys.stderr, flush=True))
+            for n in names:
+                print(f"experiment {n}{suffix} ...", file=sys.stderr, flush=True)
+                t0 = time.perf_counter()
+                res = EXPERIMENTS[n].run(ctx)
+                res.update({"experiment": n, "title": EXPERIMENTS[n].title,
+                            "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
+                            "size": size_json(size),
+                            "size_name": "quick" if args.quick else "full",
+                            "seconds": round(time.perf_counter() - t0, 1)})
+                (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
+                print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
     path = write_report(results, docs, "hsl experiment all",
                         {n: e.notes for n, e in EXPERIMENTS.items()})
     print(f"wrote {path}")

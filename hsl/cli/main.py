@@ -37,6 +37,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "lsp": ("lsp", "run the language server for editors (LSP on stdin/stdout)"),
     "view": ("view", "demonstrations and learning results as one offline HTML page"),
     "train": ("train", "train goal-conditioned holes by hierarchical reinforcement learning (HAC)"),
+    "export": ("export", "write demonstrations as a Minari or LeRobot dataset"),
 }
 
 
