@@ -21,6 +21,9 @@ from .units import SUFFIXES
 
 MANIFEST = "robot.yaml"
 MANIFEST_VERSION = 1
+# Robot kinds (`kind: NAME` in a manifest): the module that describes and drives such robots,
+# with describe(raw, folder, path) -> Described and an adapter class ``Robot``.
+KINDS = {"gym": "robots.gym"}
 BUNDLED = Path(__file__).resolve().parent.parent / "robots"
 
 
@@ -54,6 +57,15 @@ class TaskSpec:
 
 
 @dataclass(frozen=True)
+class Described:
+    """What a robot kind derives for a manifest."""
+
+    actions: Mapping[str, "ActionSpec"]
+    enums: Mapping[str, tuple[str, ...]]
+    tasks: Mapping[str, "TaskSpec"]
+
+
+@dataclass(frozen=True)
 class Manifest:
     name: str
     path: Path  # the robot's folder
@@ -64,6 +76,11 @@ class Manifest:
     teachers: tuple[str, ...] = ()
     doc: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def runnable(self) -> bool:
+        """Whether something can drive it: an adapter of its own or its kind's."""
+        return bool(self.adapter) or self.extra.get("kind") in KINDS
 
 
 def _fail(path: Path, msg: str) -> DataError:
@@ -119,6 +136,16 @@ def load_manifest(folder: str | Path) -> Manifest:
         spec = spec or {}
         tasks[str(name)] = TaskSpec(str(name), str(spec.get("doc", "")),
                                     int(spec.get("max_steps", 100_000)))
+    kind = raw.get("kind")
+    if kind is not None:
+        # A robot kind derives actions, enums and tasks from elsewhere (a gymnasium
+        # environment's spaces); what the manifest declares itself is kept.
+        if kind not in KINDS:
+            raise _fail(path, f"unknown robot kind '{kind}' (kinds: {', '.join(KINDS)})")
+        derived = importlib.import_module(KINDS[kind]).describe(raw, folder, path)
+        actions = {**derived.actions, **actions}
+        enums = {**derived.enums, **enums}
+        tasks = {**derived.tasks, **tasks}
     known = {"hsl_robot", "name", "adapter", "enums", "actions", "tasks", "teachers", "doc"}
     return Manifest(
         name=str(raw.get("name", folder.name)), path=folder,
@@ -194,34 +221,54 @@ class ActionError(Exception):
     """Raised by an adapter when an action cannot be carried out; hsl adds the call stack."""
 
 
+class EpisodeEnd(Exception):
+    """Raised by an adapter asked to act after its episode ended (a gymnasium environment
+    terminated or truncated): the episode ends there, cleanly, judged by ``success()``."""
+
+
+def load_module(manifest: Manifest, file: str):
+    """The Python module ``file`` of a robot's folder (its adapter, teachers, environments)."""
+    src = manifest.path / file
+    if not src.is_file():
+        raise DataError(f"{manifest.path / MANIFEST}: error: file {file} not found")
+    # Bundled robots are a package so that their modules can share code; a user's folder is
+    # loaded as a stand-alone module under a private name.
+    if manifest.path.resolve().parent == BUNDLED and (BUNDLED / "__init__.py").exists():
+        return importlib.import_module(f"robots.{manifest.path.name}.{Path(file).stem}")
+    modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
+    if modname in sys.modules:
+        return sys.modules[modname]
+    spec = importlib.util.spec_from_file_location(modname, src)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def load_object(manifest: Manifest, ref: str, what: str):
+    """``file.py:Name`` of a robot's folder."""
+    file, _, name = ref.partition(":")
+    if not file or not name:
+        raise DataError(f"{manifest.path / MANIFEST}: error: {what} must be 'file.py:Name'")
+    mod = load_module(manifest, file)
+    try:
+        return getattr(mod, name)
+    except AttributeError:
+        raise DataError(f"{manifest.path / file}: error: no {name}") from None
+
+
 def load_adapter(manifest: Manifest):
-    """The robot class named by the manifest's ``adapter: file.py:Class``."""
+    """The robot class named by the manifest's ``adapter: file.py:Class``, or its kind's."""
+    kind = manifest.extra.get("kind")
+    if not manifest.adapter and kind in KINDS:
+        return importlib.import_module(KINDS[kind]).Robot
     if not manifest.adapter:
         # A manifest-only robot (e.g. one whose recordings are imported) declares actions for
         # checking and learning; nothing can drive it.
         raise UsageError(f"robot {manifest.name} has no adapter: its programs can be checked "
                          "and learned from, not run")
-    file, _, cls = manifest.adapter.partition(":")
-    if not file or not cls:
-        raise DataError(f"{manifest.path / MANIFEST}: error: 'adapter' must be 'file.py:Class'")
-    src = manifest.path / file
-    if not src.is_file():
-        raise DataError(f"{manifest.path / MANIFEST}: error: adapter file {file} not found")
-    # Bundled robots are a package so that their modules can share code; a user's folder is
-    # loaded as a stand-alone module under a private name.
-    if manifest.path.resolve().parent == BUNDLED and (BUNDLED / "__init__.py").exists():
-        mod = importlib.import_module(f"robots.{manifest.path.name}.{Path(file).stem}")
-    else:
-        modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
-        spec = importlib.util.spec_from_file_location(modname, src)
-        assert spec and spec.loader
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[modname] = mod
-        spec.loader.exec_module(mod)
-    try:
-        return getattr(mod, cls)
-    except AttributeError:
-        raise DataError(f"{src}: error: no class {cls}") from None
+    return load_object(manifest, manifest.adapter, "'adapter'")
 
 
 def open_robot(name: str, robot_dir: str | Path | None = None, **options) -> Robot:

@@ -79,7 +79,7 @@ def run(args) -> int:
         raise UsageError(f"{args.program} has no task '{args.task}'"
                          + (f"; {hint}" if hint else f" (tasks: {', '.join(program.tasks)})"))
     manifest = load_manifest(find_robot(program.manifest.name, args.robot))
-    if not manifest.adapter:
+    if not manifest.runnable:
         raise UsageError(f"robot {manifest.name} has no adapter: it describes recorded data "
                          "and cannot be run")
     policy = load_policy(args.policy, program) if args.policy else None

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from ..check.program import Program, SkillInfo
 from ..demos.format import Step
 from ..errors import HslError, HslRuntimeError, StackEntry
-from ..robot import ActionError, Body, Robot
+from ..robot import ActionError, Body, EpisodeEnd, Robot
 from .bodies import Bodies, CodedActivation, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
@@ -184,6 +184,10 @@ def run_episode(program: Program, task: str, robot: Robot, *, seed: int | None =
                 if not f.coded:
                     _callee_ok(f, name)
                 push(name, a)
+        success = bool(robot.success())
+    except EpisodeEnd:
+        # The robot's episode is over (a gymnasium environment terminated or truncated):
+        # the program stops where it is, which is no error.
         success = bool(robot.success())
     except HslRuntimeError as e:
         e.stack = [_entry(program, fr) for fr in stack] + e.stack
