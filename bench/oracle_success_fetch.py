@@ -1,4 +1,4 @@
-"""Success of the fetch oracle on every fetch task through hsl's interpreter: the table for issue 4.
+"""Success of the fetch oracle on every fetch task through hsl's interpreter (the real Fetch arm).
 
     python bench/oracle_success_fetch.py [--episodes 100] [--seed 0] [--tasks push,...]
         [--subgoal-error 0.005] [--move-error 0.002]
@@ -50,7 +50,7 @@ def main(argv=None) -> int:
             ep = run_episode(program, task, robot, seed=a.seed + i, teacher="oracle",
                              teacher_options=opts)
             ok += ep.success
-            actions.append(robot.n_actions)  # Moves only: Observe costs no action
+            actions.append(robot.n_steps)  # Moves only: Observe costs no action
             steps.append(ep.n_steps)
             sim += ep.sim_time
             if ep.error is not None:

@@ -1,27 +1,54 @@
 hsl_robot: 1
 name: fetch
 doc: >
-  A Fetch-like gripper over a table (second paper, §III; gymnasium-robotics' Fetch tasks).
-  The hand is welded to a mocap target that Move shifts by 5 cm per unit and axis; the fingers
-  are a force-limited position servo; the object is a 5 cm, 0.2 kg cube moved only through
-  contacts.  Each Move runs 20 physics steps of 2 ms (0.04 s).  An episode may take at most 50
-  Move actions (the paper's limit); the 51st raises an action error, which ends the episode
-  unsuccessfully.  See robots/fetch/README.md.
+  gymnasium-robotics' 7-DoF Fetch arm (the second paper's FetchPush and FetchPickAndPlace, now
+  FetchPush-v4 and FetchPickAndPlace-v4) and the paper's four variants of them, registered as
+  hsl/FetchPushGate-v0, hsl/FetchPushGap-v0, hsl/FetchPickAndPlaceWall-v0 and
+  hsl/FetchPickAndPlaceTable-v0 (robots/fetch/envs.py), driven through the gym robot kind.
+  Move is one environment step (20 physics steps of 2 ms, 0.04 s); an episode ends after 50
+  (gymnasium's time limit), successful if the cube is then within 5 cm of the goal.  See
+  robots/fetch/README.md.
+kind: gym
 adapter: adapter.py:FetchRobot
-actions:
-  Move:
-    doc: >
-      Shift the gripper's target by (dx, dy, dz) x 5 cm; each component saturates at 1 (5 cm
-      per action), as gymnasium-robotics clips its actions, so a proportional command needs no
-      clipping of its own.  gripper: -1 closes the fingers (squeezing at up to 15 N), +1 opens
-      them 4.5 cm each.  Returns the observation after 0.04 s.
+gym:
+  imports: [envs.py]   # registers the variants (and makes the stock ids run on mujoco 4)
+  tasks:
+    push: {env: FetchPush-v4, doc: push the cube to a goal on the table (FetchPush), max_steps: 1000}
+    pick_and_place:
+      env: FetchPickAndPlace-v4
+      doc: carry the cube to a goal on the table or, half the time, up to 45 cm above it (FetchPickAndPlace)
+      max_steps: 1000
+    push_gate:
+      env: hsl/FetchPushGate-v0
+      doc: a barrier halves the table; pushing the cube onto the green button lowers it
+      max_steps: 1000
+    push_gap:
+      env: hsl/FetchPushGap-v0
+      doc: a gap cut into the table between cube and goal; push the cube around it, over the bridge
+      max_steps: 1000
+    pick_and_place_wall:
+      env: hsl/FetchPickAndPlaceWall-v0
+      doc: a 10 cm wall between cube and goal; lift the cube over it
+      max_steps: 1000
+    pick_and_place_table:
+      env: hsl/FetchPickAndPlaceTable-v0
+      doc: the goal is on top of a 10 cm block placed at random
+      max_steps: 1000
+  action:
+    name: Move
+    # gymnasium's action: the gripper's displacement x 5 cm per axis and the fingers (-1
+    # closes, +1 opens), each clipped to [-1, 1] as the environment clips it; accepting +-100
+    # lets a proportional command (target - grip) / 5 cm need no clipping of its own.
     args:
       - {name: dx, min: -100, max: 100}
       - {name: dy, min: -100, max: 100}
       - {name: dz, min: -100, max: 100}
-      - {name: gripper, min: -1, max: 1}
-    returns: &observation
-      # gymnasium-robotics' 25-dim Fetch observation, in its order, then the desired goal.
+      - {name: gripper, min: -100, max: 100}
+  observation:
+    # gymnasium-robotics' 25-value Fetch observation, in its order, then the desired goal
+    # (a sketch needs it: skills see nothing but returns).  The achieved goal (the cube's
+    # position) is obj_x, obj_y, obj_z already.
+    observation:
       - {name: grip_x, unit: m}      # gripper (the point between the fingertips)
       - {name: grip_y, unit: m}
       - {name: grip_z, unit: m}
@@ -47,29 +74,9 @@ actions:
       - {name: grip_vz, unit: m}
       - {name: finger_vl, unit: m}   # finger velocities, per action
       - {name: finger_vr, unit: m}
-      - {name: goal_x, unit: m}      # the desired goal (gymnasium's desired_goal)
+    desired_goal:
+      - {name: goal_x, unit: m}
       - {name: goal_y, unit: m}
       - {name: goal_z, unit: m}
-  Observe:
-    doc: The same observation as Move returns, without moving or advancing time (costs no action).
-    returns: *observation
-tasks:
-  push:
-    doc: push the cube to a goal on the table (FetchPush)
-    max_steps: 500
-  pick_and_place:
-    doc: carry the cube to a goal on the table or, half the time, up to 45 cm above it (FetchPickAndPlace)
-    max_steps: 500
-  push_gate:
-    doc: a barrier halves the table; pushing the cube onto the green button lowers it
-    max_steps: 500
-  push_gap:
-    doc: a gap cut into the table between cube and goal; push the cube around it, over the bridge
-    max_steps: 500
-  pick_and_place_wall:
-    doc: a 10 cm wall between cube and goal; lift the cube over it
-    max_steps: 500
-  pick_and_place_table:
-    doc: the goal is on top of a 10 cm block placed at random
-    max_steps: 500
-teachers: [oracle]
+  success: is_success
+  teachers: {oracle: teacher.py:OracleTeacher}

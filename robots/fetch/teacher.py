@@ -1,23 +1,26 @@
-"""The fetch oracle: demonstrates every fetch sketch's holes from the true sim state, with human-sized, seeded error.
+"""The fetch oracle: demonstrates every fetch sketch's holes from the true state, with human-sized, seeded error.
 
-Its decisions are built to be what issue 5's model families can learn from the skill-step
-inputs alone (own arguments, step counter, previous callee, its returns):
+Its decisions are built to be what hsl's model families can learn from the skill-step inputs
+alone (own arguments, step counter, previous callee, its returns):
 
-* ``Reach(x, y, z, grip, moves)``: ``moves`` Steps towards (x, y, z) (the coded Step moves
-  by the whole offset; the robot saturates it at 5 cm per axis), then ``Where``, then return
-  what it returned.  Which operation comes next is a function of ``cnt - moves`` alone: a
-  threshold on integers, with a margin of one step.  A stop *distance* has no margin:
-  saturated 5 cm steps leave every remainder, so some held-out states always fall on the
-  wrong side of a learned radius.
-* The high-level skills call ``Where``, then a fixed sequence of Reach subgoals (``timed
-  linear``), each a linear function of the positions the call before returned, e.g. over the
-  cube, or ``goal + (grip - cube)``: where the hand must be for the held cube to sit on the
-  goal.  Each subgoal has a fixed budget of Moves, enough for the farthest layout of its task.
+* ``Reach(x, y, z, grip, moves)``: ``moves`` Steps towards (x, y, z), then ``Where``, then
+  return what it returned.  Which operation comes next is a function of ``cnt - moves``
+  alone: a threshold on integers, with a margin of one step.
+* ``ShoveX(to, side, moves)`` / ``ShoveY``: push the cube along one axis to coordinate
+  ``to``, in direction ``side`` (an enum, so that a classifier learns it, and every subgoal
+  stays linear in the one-hot side): up, over a point 6 cm behind the cube, down, push fast to
+  4 cm short of the point where the pusher stops, then slowly the rest (a 2 kg cube let go at
+  full speed tips over its leading edge: friction 1 against half-width over half-height 1).
+  Pushes along an axis keep the cube square to the pusher; a diagonal push turns it and it
+  slides off the closed fingers (about half of the diagonal pushes tried failed).
+* The high-level skills call ``Where``, then a fixed sequence of subgoals, each a linear
+  function of the positions the call before returned (and, for ``side``, its sign, which a
+  linear classifier learns).
 
 Error model (defaults, all seeded by the teacher's seed): each subgoal coordinate chosen by a
 high-level skill is off by N(0, 5 mm) and each Step's target by N(0, 2 mm) per axis, the
 precision of a person jogging a gripper by eye (HIL-MT tolerates 1 cm for its teleoperated
-skills). Decisions of *which* operation to take carry no error, so they stay learnable exactly.
+skills).  Decisions of *which* operation to take carry no error, so they stay learnable exactly.
 """
 
 from __future__ import annotations
@@ -29,166 +32,193 @@ import numpy as np
 
 from hsl.errors import HslRuntimeError, UsageError
 
-from .adapter import episode_seeds
-
 CLOSED, OPEN = -1.0, 1.0
-Z_TRAVEL = 0.52  # gripper height for moving over the cube (and the closed gate)
-Z_PUSH = 0.425  # gripper height while pushing: the cube's centre, fingertips 5 mm over the table
-Z_HOVER = 0.55  # hover height over the cube before grasping: fingertips clear the wall's top
+POSITIONS = 9  # what Where, Reach and the shoves return: gripper, cube and goal positions
+# Pushing (the gripper is held closed in the push tasks, as in FetchPush)
+Z_OVER = 0.48  # over the cube: the fingertips clear its top (0.45)
+Z_PUSH = 0.42  # pushing: the fingertips just above the table, the cube's lower half
+BEHIND = 0.06  # run-up: the pusher's centre this far behind the cube's
+STOP = 0.045  # the pusher stops this far short of where the cube's centre should end
+SLOW = 0.04  # ... the last part of it slowly
+# Picking
+Z_HOVER = 0.55  # over the cube before grasping: the fingertips clear the wall's top
 Z_LIFT = 0.06  # lift this much after grasping
-Z_CLEAR = 0.58  # carry height over the wall / onto the block (their tops are at 0.5 m)
-POSITIONS = 9  # what Where and Reach return: gripper, cube and goal positions
+Z_CLEAR = 0.60  # carry height over the wall / onto the block (their tops are at 0.5 m)
+SIDES = ("minus", "plus")  # the sketches' enum Side
+
+
+def episode_seeds(seed: int | None) -> list[np.random.SeedSequence]:
+    """Independent streams of one seed; [1] is the teacher's error (the environment is
+    seeded with the seed itself)."""
+    return np.random.SeedSequence(seed).spawn(2)
 
 
 @dataclass(frozen=True)
 class State:
-    """What a high-level skill sees of the previous call's returns."""
+    """What a skill sees of the previous call's returns, and its own arguments."""
 
     grip: np.ndarray
     obj: np.ndarray
     goal: np.ndarray
+    args: tuple = ()
 
     @staticmethod
-    def parse(prev: str | None, ret: tuple) -> "State":
+    def parse(prev: str | None, ret: tuple, args: tuple) -> "State":
         r = np.asarray(ret, dtype=float)
-        if prev in ("Where", "Reach") and len(r) == POSITIONS:
-            return State(r[0:3], r[3:6], r[6:9])
-        raise HslRuntimeError(f"the fetch oracle expects the 9 returns of the bundled Where "
-                              f"or Reach, got {prev} returning {len(r)} values",
+        if len(r) == POSITIONS:
+            return State(r[0:3], r[3:6], r[6:9], args)
+        raise HslRuntimeError(f"the fetch oracle expects the 9 positions Where returns, got "
+                              f"{prev} returning {len(r)} values",
                               hint="keep their signatures as in programs/push.hsl")
 
 
-# A subgoal: a function of the state (and the scene's landmarks) -> (x, y, z, grip).
-Subgoal = Callable[[State, dict], tuple]
+# A plan step: state and landmarks -> (callee, args).  The high-level skills' subgoals get
+# the teacher's error; the shoves' too.
+Op = Callable[[State, dict], tuple]
 
 
-@dataclass(frozen=True)
-class Leg:
-    """One Reach of a plan: where to, and its budget of Moves."""
-
-    to: Subgoal
-    moves: int
-
-
-def _xy(p) -> np.ndarray:
-    return np.asarray(p[:2], dtype=float)
+def reach(to: Callable[[State, dict], Sequence[float]], grip: float, moves: int) -> Op:
+    def op(s: State, lm: dict):
+        x, y, z = to(s, lm)
+        return ("Reach", (x, y, z, grip, float(moves)))
+    return op
 
 
-def above_object(z: float, grip: float) -> Subgoal:
-    def f(s: State, lm: dict):
-        return (s.obj[0], s.obj[1], z, grip)
-    return f
+def shove(axis: str, to: Callable[[State, dict], float], moves: int) -> Op:
+    """ShoveX/ShoveY towards coordinate ``to`` of the cube, in the direction it lies."""
+    i = "xy".index(axis)
+
+    def op(s: State, lm: dict):
+        target = to(s, lm)
+        side = SIDES[int(target > s.obj[i])]
+        return (f"Shove{axis.upper()}", (target, side, float(moves)))
+    return op
 
 
-def at_object(dz: float, grip: float) -> Subgoal:
-    def f(s: State, lm: dict):
-        return (s.obj[0], s.obj[1], s.obj[2] + dz, grip)
-    return f
+def _side(s: State) -> float:
+    return 1.0 if s.args[1] == "plus" else -1.0
 
 
-def drag_to(target: Callable[[State, dict], np.ndarray]) -> Subgoal:
-    """The caging hand's centre onto the target: the cube slides along inside it."""
-    def f(s: State, lm: dict):
-        t = target(s, lm)
-        return (t[0], t[1], Z_PUSH, OPEN)
-    return f
+def shove_plan(axis: str) -> list[Op]:
+    """One shove: up, over the run-up point, down, fast, slow (budgets in brackets)."""
+    i = "xy".index(axis)
+
+    def behind(z):
+        def f(s, lm):
+            p = s.obj.copy()
+            p[i] -= _side(s) * BEHIND
+            return (p[0], p[1], z)
+        return f
+
+    def towards(extra):
+        def f(s, lm):
+            p = s.grip.copy()  # along the pusher's own line
+            p[i] = s.args[0] - _side(s) * (STOP + extra)
+            return (p[0], p[1], Z_PUSH)
+        return f
+
+    def moves(s: State) -> int:
+        return int(round(s.args[2]))
+
+    fast = towards(SLOW)
+    return [reach(lambda s, lm: (s.grip[0], s.grip[1], Z_OVER), CLOSED, 2),
+            reach(behind(Z_OVER), CLOSED, 5),
+            reach(behind(Z_PUSH), CLOSED, 3),
+            lambda s, lm: ("Reach", (*fast(s, lm), CLOSED, float(moves(s)))),
+            reach(towards(0.0), CLOSED, 3)]
 
 
-def lift_to(z: float, grip: float) -> Subgoal:
-    def f(s: State, lm: dict):
-        return (s.grip[0], s.grip[1], z, grip)
-    return f
+def _goal(axis: str):
+    i = "xy".index(axis)
+    return lambda s, lm: s.goal[i]
 
 
-def lift_by(dz: float, grip: float) -> Subgoal:
-    def f(s: State, lm: dict):
-        return (s.grip[0], s.grip[1], s.grip[2] + dz, grip)
-    return f
+def above_object(z: float):
+    return lambda s, lm: (s.obj[0], s.obj[1], z)
 
 
-def carry_to_goal(z: float | None = None) -> Subgoal:
+def at_object(s, lm):
+    return tuple(s.obj)
+
+
+def lift_to(z: float):
+    return lambda s, lm: (s.grip[0], s.grip[1], z)
+
+
+def lift_by(dz: float):
+    return lambda s, lm: (s.grip[0], s.grip[1], s.grip[2] + dz)
+
+
+def carry_to_goal(z: float | None = None):
     """Gripper where the held cube is on the goal (at height z for the gripper, if given)."""
-    def f(s: State, lm: dict):
+    def f(s, lm):
         p = s.goal + s.grip - s.obj
-        return (p[0], p[1], p[2] if z is None else z, CLOSED)
+        return (p[0], p[1], p[2] if z is None else z)
     return f
 
 
-def _goal(s: State, lm: dict) -> np.ndarray:
-    return s.goal[:2]
-
-
-def _button(s: State, lm: dict) -> np.ndarray:
-    return _xy(lm["button"])
-
-
-BRIDGE_APPROACH = 0.13  # the cube goes straight over the bridge, from this far before to after it
-
-
-def _before_bridge(s: State, lm: dict) -> np.ndarray:
-    return _xy(lm["bridge"]) - (0.0, BRIDGE_APPROACH)
-
-
-def _after_bridge(s: State, lm: dict) -> np.ndarray:
-    return _xy(lm["bridge"]) + (0.0, BRIDGE_APPROACH)
-
-
-def cage(moves: int) -> list[Leg]:
-    """Over the cube (``moves`` from the start), then down around it."""
-    return [Leg(above_object(Z_TRAVEL, OPEN), moves), Leg(above_object(Z_PUSH, OPEN), 3)]
-
-
-def grasp(moves: int) -> list[Leg]:
+def grasp(moves: int) -> list[Op]:
     """Over the cube (``moves`` from the start), down, and close: two Moves, the second a
     wait while the fingers settle."""
-    return [Leg(above_object(Z_HOVER, OPEN), moves), Leg(at_object(0.0, OPEN), 3),
-            Leg(at_object(0.0, CLOSED), 2)]
+    return [reach(above_object(Z_HOVER), OPEN, moves), reach(at_object, OPEN, 3),
+            reach(at_object, CLOSED, 2)]
 
 
-# Budgets: the largest per-axis distance of each leg over 200 seeded layouts (default error),
-# plus at least 1 cm, in 5 cm Moves; a leg's last Move is then never saturated, so it lands.
-# E.g. push's last leg is at most 28.9 cm along one axis: 6 Moves.
-PLANS: dict[str, list[Leg]] = {
-    "Push": cage(4) + [Leg(drag_to(_goal), 6)],
-    "PushGate": cage(7) + [Leg(drag_to(_button), 5), Leg(drag_to(_button), 1),
-                           Leg(drag_to(_goal), 8)],
-    "PushGap": cage(7) + [Leg(drag_to(_before_bridge), 8), Leg(drag_to(_after_bridge), 6),
-                          Leg(drag_to(_goal), 8)],
-    "PickAndPlace": grasp(4) + [Leg(lift_by(Z_LIFT, CLOSED), 2), Leg(carry_to_goal(), 9),
-                                Leg(carry_to_goal(), 1)],
-    "PickAndPlaceWall": grasp(6) + [Leg(lift_to(Z_CLEAR, CLOSED), 4),
-                                    Leg(carry_to_goal(Z_CLEAR), 10), Leg(carry_to_goal(), 4),
-                                    Leg(carry_to_goal(), 1)],
-    "PickAndPlaceTable": grasp(6) + [Leg(lift_to(Z_CLEAR, CLOSED), 4),
-                                     Leg(carry_to_goal(Z_CLEAR), 11), Leg(carry_to_goal(), 2),
-                                     Leg(carry_to_goal(), 1)],
+def _landmark(name: str, i: int):
+    return lambda s, lm: float(lm[name][i])
+
+
+# Budgets: enough Moves for the farthest layout of each leg (the arm moves ~3.3 cm a Move at
+# full command), within the 50 Moves of an episode.
+PLANS: dict[str, list[Op]] = {
+    "Push": [shove("y", _goal("y"), 8), shove("x", _goal("x"), 8)],
+    "PushGate": [shove("x", _landmark("button", 0), 6), shove("y", _goal("y"), 10),
+                 shove("x", _goal("x"), 6)],
+    "PushGap": [shove("x", _landmark("bridge", 0), 5), shove("y", _goal("y"), 10),
+                shove("x", _goal("x"), 6)],
+    "PickAndPlace": grasp(5) + [reach(lift_by(Z_LIFT), CLOSED, 2),
+                                reach(carry_to_goal(), CLOSED, 12),
+                                reach(carry_to_goal(), CLOSED, 2)],
+    "PickAndPlaceWall": grasp(6) + [reach(lift_to(Z_CLEAR), CLOSED, 4),
+                                    reach(carry_to_goal(Z_CLEAR), CLOSED, 10),
+                                    reach(carry_to_goal(), CLOSED, 5),
+                                    reach(carry_to_goal(), CLOSED, 2)],
+    "PickAndPlaceTable": grasp(6) + [reach(lift_to(Z_CLEAR), CLOSED, 4),
+                                     reach(carry_to_goal(Z_CLEAR), CLOSED, 10),
+                                     reach(carry_to_goal(), CLOSED, 3),
+                                     reach(carry_to_goal(), CLOSED, 2)],
+    "ShoveX": shove_plan("x"),
+    "ShoveY": shove_plan("y"),
 }
 
 
 class _Plan:
-    """A high-level skill: Where, then one Reach per leg, then return."""
+    """A skill that looks (Where), then takes its plan's operations, then returns."""
 
-    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Leg]):
-        self.t, self.plan = teacher, plan
+    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Op], returns: bool):
+        self.t, self.plan, self.returns = teacher, plan, returns
 
     def start(self, args: tuple) -> "_PlanRun":
-        return _PlanRun(self.t, self.plan)
+        return _PlanRun(self.t, self.plan, args, self.returns)
 
 
 class _PlanRun:
-    def __init__(self, teacher: "OracleTeacher", plan: Sequence[Leg]):
-        self.t, self.plan = teacher, plan
+    def __init__(self, teacher, plan, args, returns):
+        self.t, self.plan, self.args, self.returns = teacher, plan, args, returns
 
     def step(self, cnt: int, prev: str | None, ret: tuple):
         if cnt == 0:
             return ("Where", ())
         if cnt > len(self.plan):
-            return (None, ())
-        leg = self.plan[cnt - 1]
-        x, y, z, g = leg.to(State.parse(prev, ret), self.t.robot.landmarks)
+            return (None, tuple(float(v) for v in ret) if self.returns else ())
+        callee, args = self.plan[cnt - 1](State.parse(prev, ret, self.args),
+                                          self.t.robot.landmarks)
         e = self.t.subgoal_error()
-        return ("Reach", (float(x + e[0]), float(y + e[1]), float(z + e[2]), float(g),
-                          float(leg.moves)))
+        if callee == "Reach":  # a point: x, y, z off by the error; grip and budget exact
+            args = (*(float(v + d) for v, d in zip(args[:3], e)), *map(float, args[3:]))
+        else:  # a shove's coordinate
+            args = (float(args[0] + e[0]), *args[1:])
+        return (callee, args)
 
 
 class _Reach:
@@ -229,6 +259,7 @@ class _ReachRun:
 
 
 OPTIONS = {"subgoal_error": 0.005, "move_error": 0.002, "error_scale": 1.0}
+RETURNS_POSITIONS = ("ShoveX", "ShoveY")  # the plans that return Where's positions
 
 
 class OracleTeacher:
@@ -265,4 +296,4 @@ class OracleTeacher:
         if skill == "Reach":
             return _Reach(self)
         plan = PLANS.get(skill)
-        return _Plan(self, plan) if plan is not None else None
+        return _Plan(self, plan, skill in RETURNS_POSITIONS) if plan is not None else None
