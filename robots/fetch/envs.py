@@ -6,7 +6,7 @@ time from the installed package's model through ``mujoco.MjSpec`` (no copied mod
 the cube and goal placed so that the obstacle lies between them:
 
 - ``hsl/FetchPushGate-v0``: a 2 x 8 cm barrier along x halves the table; pushing the cube onto
-  the green button lowers it into the table (it latches until reset).
+  the green area in front of it lowers it into the table (it latches until reset).
 - ``hsl/FetchPushGap-v0``: a 12 cm gap cut from the near edge to a bridge at the far end.
 - ``hsl/FetchPickAndPlaceWall-v0``: a fixed 10 cm wall along x; the cube goes over it.
 - ``hsl/FetchPickAndPlaceTable-v0``: the goal is on a 12 x 12 x 10 cm block placed at random.
@@ -32,8 +32,10 @@ TABLE_X, TABLE_Y, TABLE_TOP = (1.05, 1.55), (0.40, 1.10), 0.4
 CUBE_HALF = 0.025
 MIDLINE = 0.75  # the barrier, wall and gap run along x here: the cube right of it, the goal left
 GATE_HEIGHT, GATE_DROP = 0.08, 0.09  # sunk, its top is 1 cm below the table top
-BUTTON = (1.30, 0.64, 0.04)  # centre x, y and half size of the square button
-GAP = (0.69, 0.81, 1.38)  # y from, y to, and the x where the bridge begins
+# The green button: an area across most of the table in front of the barrier (centre x, y,
+# half sizes x, y), so that an axis-aligned push towards the goal crosses it.
+BUTTON = (1.30, 0.62, 0.15, 0.04)
+GAP = (0.69, 0.81, 1.36)  # y from, y to, and the x where the bridge begins
 WALL_HEIGHT = 0.10
 BLOCK_HALF = (0.06, 0.06, 0.05)
 GREEN = (0.2, 0.75, 0.3, 1.0)
@@ -146,8 +148,8 @@ class FetchPushGateEnv(_Variant):
                        range=(-GATE_DROP - 0.01, 0.0), stiffness=2000.0, damping=100.0)
         _box(gate, "gate", (0, 0, 0), ((x1 - x0) / 2, 0.01, GATE_HEIGHT / 2), rgba=OBSTACLE)
         spec.add_exclude(bodyname1="gate", bodyname2="table0")  # it sinks into the table
-        bx, by, bh = BUTTON
-        _box(spec.worldbody, "button", (bx, by, TABLE_TOP + 0.0005), (bh, bh, 0.0005),
+        bx, by, hx, hy = BUTTON
+        _box(spec.worldbody, "button", (bx, by, TABLE_TOP + 0.0005), (hx, hy, 0.0005),
              rgba=GREEN, collide=False)
 
     def _env_setup(self, initial_qpos):
@@ -162,12 +164,10 @@ class FetchPushGateEnv(_Variant):
         return {"button": np.array(BUTTON[:2]), "gate_top": np.array([TABLE_TOP + GATE_HEIGHT])}
 
     def _sample_layout(self):
-        b = np.array(BUTTON[:2])
-        while True:
-            obj = self._uniform((1.12, 1.48), (0.45, 0.68))
-            if np.linalg.norm(obj - b) >= 0.12:
-                break
-        return obj, self._rest(self._uniform((1.12, 1.48), (0.86, 1.02)))
+        # The cube before the button, the goal beyond the barrier; ranges small enough for
+        # pushes along the axes to fit in the 50 steps.
+        obj = self._uniform((1.20, 1.40), (0.53, 0.57))
+        return obj, self._rest(self._uniform((1.20, 1.40), (0.86, 0.94)))
 
     def _set_gate(self, rest: float) -> None:
         j = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, "gate")
@@ -183,8 +183,8 @@ class FetchPushGateEnv(_Variant):
         if self.gate_open:
             return
         obj = self._utils.get_site_xpos(self.model, self.data, "object0")
-        bx, by, bh = BUTTON
-        if abs(obj[0] - bx) <= bh and abs(obj[1] - by) <= bh and obj[2] < TABLE_TOP + 0.04:
+        bx, by, hx, hy = BUTTON
+        if abs(obj[0] - bx) <= hx and abs(obj[1] - by) <= hy and obj[2] < TABLE_TOP + 0.04:
             # The gate's controller latches: once the cube is on the button it stays down.
             self.gate_open = True
             self._set_gate(-GATE_DROP)
@@ -217,8 +217,9 @@ class FetchPushGapEnv(_Variant):
         return {"bridge": np.array([(bridge_x + TABLE_X[1]) / 2, (g0 + g1) / 2])}
 
     def _sample_layout(self):
-        obj = self._uniform((1.12, 1.50), (0.45, 0.62))
-        return obj, self._rest(self._uniform((1.12, 1.50), (0.88, 1.05)))
+        # The cube right of the gap, in line with the bridge; the goal left of it.
+        obj = self._uniform((1.44, 1.49), (0.53, 0.58))
+        return obj, self._rest(self._uniform((1.25, 1.45), (0.90, 0.96)))
 
 
 class FetchPickAndPlaceWallEnv(_Variant):

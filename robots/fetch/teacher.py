@@ -35,7 +35,7 @@ from hsl.errors import HslRuntimeError, UsageError
 CLOSED, OPEN = -1.0, 1.0
 POSITIONS = 9  # what Where, Reach and the shoves return: gripper, cube and goal positions
 # Pushing (the gripper is held closed in the push tasks, as in FetchPush)
-Z_OVER = 0.48  # over the cube: the fingertips clear its top (0.45)
+Z_OVER = 0.50  # over the cube: the fingertips (1.6 cm below the grip point) clear its top (0.45)
 Z_PUSH = 0.42  # pushing: the fingertips just above the table, the cube's lower half
 BEHIND = 0.06  # run-up: the pusher's centre this far behind the cube's
 STOP = 0.045  # the pusher stops this far short of where the cube's centre should end
@@ -122,10 +122,10 @@ def shove_plan(axis: str) -> list[Op]:
 
     fast = towards(SLOW)
     return [reach(lambda s, lm: (s.grip[0], s.grip[1], Z_OVER), CLOSED, 2),
-            reach(behind(Z_OVER), CLOSED, 5),
+            reach(behind(Z_OVER), CLOSED, 8),
             reach(behind(Z_PUSH), CLOSED, 3),
             lambda s, lm: ("Reach", (*fast(s, lm), CLOSED, float(moves(s)))),
-            reach(towards(0.0), CLOSED, 3)]
+            reach(towards(0.0), CLOSED, 2)]
 
 
 def _goal(axis: str):
@@ -164,18 +164,14 @@ def grasp(moves: int) -> list[Op]:
             reach(at_object, CLOSED, 2)]
 
 
-def _landmark(name: str, i: int):
-    return lambda s, lm: float(lm[name][i])
-
-
 # Budgets: enough Moves for the farthest layout of each leg (the arm moves ~3.3 cm a Move at
 # full command), within the 50 Moves of an episode.
 PLANS: dict[str, list[Op]] = {
-    "Push": [shove("y", _goal("y"), 8), shove("x", _goal("x"), 8)],
-    "PushGate": [shove("x", _landmark("button", 0), 6), shove("y", _goal("y"), 10),
-                 shove("x", _goal("x"), 6)],
-    "PushGap": [shove("x", _landmark("bridge", 0), 5), shove("y", _goal("y"), 10),
-                shove("x", _goal("x"), 6)],
+    "Push": [shove("y", _goal("y"), 9), shove("x", _goal("x"), 9)],
+    # The barrier sinks as the cube crosses the green area on its way to the goal's y.
+    "PushGate": [shove("y", _goal("y"), 12), shove("x", _goal("x"), 6)],
+    # The cube starts in line with the bridge: over it, then along the far side.
+    "PushGap": [shove("y", _goal("y"), 12), shove("x", _goal("x"), 7)],
     "PickAndPlace": grasp(5) + [reach(lift_by(Z_LIFT), CLOSED, 2),
                                 reach(carry_to_goal(), CLOSED, 12),
                                 reach(carry_to_goal(), CLOSED, 2)],
