@@ -45,7 +45,7 @@ class FetchRobot(GymRobot):
 
     def reset(self, task: str, seed: int | None = None) -> None:
         super().reset(task, seed)
-        self._next_frame = 0.0
+        self._next_frame = self._frames[1] if self._frames is not None else 0.0
         self._hook_substeps()
 
     # ------------------------------------------------------------------ pictures
@@ -75,7 +75,8 @@ class FetchRobot(GymRobot):
     def set_frame_hook(self, callback, fps: float = 10.0, size: tuple[int, int] = (480, 360)):
         """Call ``callback(image)`` every 1/fps s of simulated time (None stops), for videos."""
         self._frames = None if callback is None else (callback, 1.0 / fps, tuple(size))
-        self._next_frame = self.sim_time
+        # The recorder takes the first frame itself.
+        self._next_frame = self.sim_time + (1.0 / fps if callback is not None else 0.0)
         self._hook_substeps()
 
     def _hook_substeps(self) -> None:
@@ -93,7 +94,7 @@ class FetchRobot(GymRobot):
                 n = min(SUBSTEP_CHUNK, left)
                 mujoco.mj_step(u.model, u.data, nstep=n)
                 left -= n
-                if self._frames is not None and u.data.time - self._t0 >= self._next_frame:
+                if self._frames is not None and u.data.time - self._t0 >= self._next_frame - 1e-9:
                     self._grab_frame()
         self._t0 = u.data.time - self.sim_time
         u._mujoco_step = step  # this instance only: the environment object is the robot's
@@ -102,9 +103,6 @@ class FetchRobot(GymRobot):
         callback, period, (w, h) = self._frames
         callback(np.asarray(self.render(w, h)).copy())
         self._next_frame += period
-
-    def teacher(self, kind: str, seed: int | None = None, **options):
-        return super().teacher(kind, seed, **options)
 
     def close(self) -> None:
         if self._renderer is not None:
