@@ -33,10 +33,7 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: float = 10.0) -
         raise UsageError("nothing to record: the episode produced no frames")
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix == ".gif":
-        from PIL import Image
-        images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
-        images[0].save(path, save_all=True, append_images=images[1:],
-                       duration=int(1000 / fps), loop=0, optimize=False)
+        _write_gif(frames, path, fps)
         return path
     if path.suffix == ".mp4":
         try:
@@ -55,11 +52,27 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: float = 10.0) -
     raise UsageError(f"{path}: record to .gif or .mp4")
 
 
+GIF_COLOURS = 128  # one palette for the whole video, from a sample of its frames
+
+
+def _write_gif(frames: list[np.ndarray], path: Path, fps: float) -> None:
+    """An optimised GIF: one shared palette without dithering, so that a pixel that does not
+    change keeps its index and Pillow stores only each frame's changed rectangle."""
+    from PIL import Image
+    sample = frames[:: max(1, len(frames) // 8)][:8]
+    mosaic = Image.fromarray(np.concatenate([np.asarray(f, np.uint8) for f in sample]))
+    palette = mosaic.quantize(GIF_COLOURS, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(np.asarray(f, np.uint8)).quantize(
+        palette=palette, dither=Image.Dither.NONE) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:],
+                   duration=max(20, int(round(1000 / fps))), loop=0, optimize=True)
+
+
 class _RenderingRobot:
     """A robot wrapper that keeps a frame after reset and after every action."""
 
-    def __init__(self, robot, frames: list, size: tuple[int, int]):
-        self._robot, self._frames, self._size = robot, frames, size
+    def __init__(self, robot, frames: list, size: tuple[int, int], rate: float):
+        self._robot, self._frames, self._size, self._rate = robot, frames, size, rate
 
     def __getattr__(self, name):
         return getattr(self._robot, name)
@@ -71,7 +84,7 @@ class _RenderingRobot:
         self._robot.reset(task, seed)
         hook = getattr(self._robot, "set_frame_hook", None)
         if hook is not None:  # the adapter can offer frames during physics, not only between
-            hook(self._frames.append, fps=10.0, size=self._size)
+            hook(self._frames.append, fps=self._rate, size=self._size)
         self._grab()
 
     def act(self, name, args):
@@ -82,15 +95,23 @@ class _RenderingRobot:
 
 
 class Recorder:
-    """Records one episode of a robot; use ``recorder.robot`` in place of the robot."""
+    """Records one episode of a robot; use ``recorder.robot`` in place of the robot.
 
-    def __init__(self, robot, path: Path, size: tuple[int, int] = (480, 360), fps: float = 10.0):
+    A robot whose episodes are short may ask for slow motion (``video_slowdown``, e.g. 4 for
+    fetch, whose episodes last 2 s): frames are taken that many times more often in
+    simulated time than they are played.
+    """
+
+    def __init__(self, robot, path: Path, size: tuple[int, int] = (480, 360),
+                 fps: float | None = None, slowdown: float | None = None):
         if path.suffix not in VIDEO_SUFFIXES:
             raise UsageError(f"--render {path}: the file must end in .gif or .mp4")
         ensure_headless_gl()
-        self.path, self.fps = path, fps
+        slowdown = float(slowdown or getattr(robot, "video_slowdown", 1.0))
+        fps = fps or (25.0 if slowdown > 1 else 10.0)
+        self.path, self.fps, self.slowdown = path, fps, slowdown
         self.frames: list[np.ndarray] = []
-        self.robot = _RenderingRobot(robot, self.frames, size)
+        self.robot = _RenderingRobot(robot, self.frames, size, fps * slowdown)
 
     def finish(self) -> Path:
         hook = getattr(self.robot._robot, "set_frame_hook", None)

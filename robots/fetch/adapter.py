@@ -15,11 +15,13 @@ from hsl.robot import ActionError
 
 from ..gym.adapter import GymRobot
 
-# Free cameras (lookat x, y, z; distance; azimuth; elevation).  "front" looks from beyond the
-# table back at the robot, so that the arm, coming from behind, never hides cube or goal.
+# Free cameras (lookat x, y, z; distance; azimuth; elevation).  "side", the default, looks
+# across the table from the cube's side: the gripper, behind or beside the cube along x or y,
+# rarely stands between it and the camera, and the goal beyond is in view.
+DEFAULT_CAMERA = "side"
 CAMERAS = {
-    "front": ((1.30, 0.75, 0.45), 1.25, 180.0, -38.0),
-    "side": ((1.30, 0.75, 0.45), 1.35, 90.0, -30.0),
+    "side": ((1.30, 0.78, 0.42), 1.25, 90.0, -42.0),
+    "front": ((1.30, 0.75, 0.42), 1.15, 180.0, -62.0),
     "top": ((1.30, 0.75, 0.40), 1.15, 180.0, -89.0),
     "robot": ((1.30, 0.75, 0.55), 2.5, 132.0, -14.0),  # gymnasium-robotics' default view
 }
@@ -51,10 +53,10 @@ class FetchRobot(GymRobot):
     # ------------------------------------------------------------------ pictures
 
     def render(self, width: int = 640, height: int = 480, camera: str | None = None):
-        """An RGB image (height x width x 3, uint8) from a named camera (default: front)."""
+        """An RGB image (height x width x 3, uint8) from a named camera (default: side)."""
         if self.env is None:
             raise ActionError("the robot has not been reset to a task")
-        view = CAMERAS.get(camera or "front")
+        view = CAMERAS.get(camera or DEFAULT_CAMERA)
         if view is None:
             raise UsageError(f"fetch has no camera '{camera}' (cameras: {', '.join(CAMERAS)})")
         u = self.env.unwrapped
