@@ -75,7 +75,8 @@ def run_study(label: str, program: Program, program_ref, task: str, new: Sequenc
     for k in range(1, n + 1):
         validated = [sum(1 for s in c.skills if o.first[s][0] is not None and o.first[s][0] <= k)
                      for o in c.orders]
-        st.skills_vs_demos.append([k, float(np.mean(validated))])
+        # [k, mean over orders, standard deviation over orders]: the plots draw the band
+        st.skills_vs_demos.append([k, float(np.mean(validated)), float(np.std(validated))])
     log(f"{label}: {_fmt_counts(st)}")
     if eval_episodes > 0:
         by_name = {d.name: d for d in new}

@@ -6,6 +6,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 PAPER = {
     ("clear_table", "hsl"): "11.2",
     ("set_table", "hsl / past only"): "failed",
@@ -64,13 +66,17 @@ def plot_run(run: dict, path: Path) -> Path | None:
     except ImportError:
         return None
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
+    name = run["task"] + (f" after {run['past_task']}" if run.get("past_task") else "")
     for st in run["studies"]:
         xs = [p[0] for p in st["skills_vs_demos"]]
-        ys = [p[1] for p in st["skills_vs_demos"]]
-        a.plot(xs, ys, marker=".", label=st["label"])
+        ys = np.array([p[1] for p in st["skills_vs_demos"]])
+        line, = a.plot(xs, ys, marker=".", label=st["label"])
+        if all(len(p) > 2 for p in st["skills_vs_demos"]):  # a mean over orders: +- 1 sd
+            sd = np.array([p[2] for p in st["skills_vs_demos"]])
+            a.fill_between(xs, ys - sd, ys + sd, color=line.get_color(), alpha=0.15, lw=0)
     a.set_xlabel("new demonstrations")
-    a.set_ylabel("skills validated (mean over orders)")
-    a.set_title(f"{run['task']}: skills validated")
+    a.set_ylabel("skills validated (mean ± sd over orders)")
+    a.set_title(f"{name}: skills validated")
     a.grid(alpha=0.3)
     if run["studies"]:
         a.legend(fontsize=8)
@@ -83,7 +89,7 @@ def plot_run(run: dict, path: Path) -> Path | None:
     b.set_xlabel("new demonstrations")
     b.set_ylabel("success rate (%) on held-out episodes")
     b.set_ylim(-5, 105)
-    b.set_title(f"{run['task']}: success, all skills learned")
+    b.set_title(f"{name}: success, all skills learned")
     b.grid(alpha=0.3)
     if any(pts for _, pts in curves):
         b.legend(fontsize=8)

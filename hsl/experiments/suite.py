@@ -158,9 +158,13 @@ def _fetch_transfer(ctx: Context, variant: str, base: str) -> dict:
                run_study("hsl / no reuse", prog, ref, variant, new, (), mode="new",
                          orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
                          jobs=ctx.jobs, log=ctx.log)]
+    # The success panel: every skill learned from the first n demonstrations (with the base
+    # task's as past data), on held-out episodes.
+    vs = success_vs_demos(prog, ref, variant, new, past, grid=ctx.size.grid,
+                          episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
     return {"program": program, "task": variant, "past_task": base, "new_demos": len(new),
             "past_demos": len(past), "studies": [s.to_json() for s in studies],
-            "seconds": round(time.perf_counter() - t0, 1)}
+            "success_vs_demos": vs, "seconds": round(time.perf_counter() - t0, 1)}
 
 
 EXPERIMENTS: dict[str, Callable[[Context], dict]] = {
