@@ -13,9 +13,15 @@ so these four helpers compare integers instead; everything else is gymnasium-rob
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 import mujoco
 import numpy as np
-from gymnasium_robotics.utils import mujoco_utils as _stock
+
+# gymnasium-robotics prints a notice about its Adroit hand environments to stderr on import.
+with contextlib.redirect_stderr(io.StringIO()):
+    from gymnasium_robotics.utils import mujoco_utils as _stock
 
 # Width of a joint's qpos and qvel by type; hinge and slide are 1 wide.
 _QPOS = {int(mujoco.mjtJoint.mjJNT_FREE): 7, int(mujoco.mjtJoint.mjJNT_BALL): 4}

@@ -24,9 +24,10 @@ import os
 import mujoco
 import numpy as np
 from gymnasium.utils.ezpickle import EzPickle
-from gymnasium_robotics.envs.fetch.fetch_env import MujocoFetchEnv
 
-from .compat import patch_gymnasium_robotics
+from .compat import patch_gymnasium_robotics  # first: it imports gymnasium-robotics quietly
+
+from gymnasium_robotics.envs.fetch.fetch_env import MujocoFetchEnv  # noqa: E402  isort: skip
 
 TABLE_X, TABLE_Y, TABLE_TOP = (1.05, 1.55), (0.40, 1.10), 0.4
 CUBE_HALF = 0.025
