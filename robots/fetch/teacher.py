@@ -7,8 +7,9 @@ alone (own arguments, step counter, previous callee, its returns):
   return what it returned.  Which operation comes next is a function of ``cnt - moves``
   alone: a threshold on integers, with a margin of one step.
 * ``ShoveX(to, side, moves)`` / ``ShoveY``: push the cube along one axis to coordinate
-  ``to``, in direction ``side`` (an enum, so that a classifier learns it, and every subgoal
-  stays linear in the one-hot side): up, over a point 6 cm behind the cube, down, push fast to
+  ``to``, in direction ``side`` (an enum that the coded ``Aim(to, cube)`` computes, so that
+  when it is learned a classifier on two inputs learns the sign, and every subgoal stays
+  linear in the one-hot side): up, over a point 6 cm behind the cube, down, push fast to
   4 cm short of the point where the pusher stops, then slowly the rest (a 2 kg cube let go at
   full speed tips over its leading edge: friction 1 against half-width over half-height 1).
   Pushes along an axis keep the cube square to the pusher; a diagonal push turns it and it
@@ -62,8 +63,12 @@ class State:
     goal: np.ndarray
     args: tuple = ()
 
+    aim: tuple = ()  # what Aim returned: (to, side)
+
     @staticmethod
     def parse(prev: str | None, ret: tuple, args: tuple) -> "State":
+        if prev == "Aim" and len(ret) == 2:
+            return State(np.zeros(3), np.zeros(3), np.zeros(3), args, tuple(ret))
         r = np.asarray(ret, dtype=float)
         if len(r) == POSITIONS:
             return State(r[0:3], r[3:6], r[6:9], args)
@@ -84,15 +89,16 @@ def reach(to: Callable[[State, dict], Sequence[float]], grip: float, moves: int)
     return op
 
 
-def shove(axis: str, to: Callable[[State, dict], float], moves: int) -> Op:
-    """ShoveX/ShoveY towards coordinate ``to`` of the cube, in the direction it lies."""
+def shove(axis: str, to: Callable[[State, dict], float], moves: int) -> list[Op]:
+    """Aim (which side of the cube ``to`` lies on, a coded skill), then ShoveX/ShoveY."""
     i = "xy".index(axis)
 
-    def op(s: State, lm: dict):
-        target = to(s, lm)
-        side = SIDES[int(target > s.obj[i])]
-        return (f"Shove{axis.upper()}", (target, side, float(moves)))
-    return op
+    def aim(s: State, lm: dict):
+        return ("Aim", (float(to(s, lm)), float(s.obj[i])))
+
+    def push(s: State, lm: dict):
+        return (f"Shove{axis.upper()}", (float(s.aim[0]), s.aim[1], float(moves)))
+    return [aim, push]
 
 
 def _side(s: State) -> float:
@@ -167,11 +173,11 @@ def grasp(moves: int) -> list[Op]:
 # Budgets: enough Moves for the farthest layout of each leg (the arm moves ~3.3 cm a Move at
 # full command), within the 50 Moves of an episode.
 PLANS: dict[str, list[Op]] = {
-    "Push": [shove("y", _goal("y"), 9), shove("x", _goal("x"), 9)],
+    "Push": shove("y", _goal("y"), 9) + shove("x", _goal("x"), 9),
     # The barrier sinks as the cube crosses the green area on its way to the goal's y.
-    "PushGate": [shove("y", _goal("y"), 12), shove("x", _goal("x"), 6)],
+    "PushGate": shove("y", _goal("y"), 12) + shove("x", _goal("x"), 6),
     # The cube starts in line with the bridge: over it, then along the far side.
-    "PushGap": [shove("y", _goal("y"), 12), shove("x", _goal("x"), 7)],
+    "PushGap": shove("y", _goal("y"), 12) + shove("x", _goal("x"), 7),
     "PickAndPlace": grasp(5) + [reach(lift_by(Z_LIFT), CLOSED, 2),
                                 reach(carry_to_goal(), CLOSED, 12),
                                 reach(carry_to_goal(), CLOSED, 2)],
@@ -209,11 +215,11 @@ class _PlanRun:
             return (None, tuple(float(v) for v in ret) if self.returns else ())
         callee, args = self.plan[cnt - 1](State.parse(prev, ret, self.args),
                                           self.t.robot.landmarks)
-        e = self.t.subgoal_error()
         if callee == "Reach":  # a point: x, y, z off by the error; grip and budget exact
+            e = self.t.subgoal_error()
             args = (*(float(v + d) for v, d in zip(args[:3], e)), *map(float, args[3:]))
-        else:  # a shove's coordinate
-            args = (float(args[0] + e[0]), *args[1:])
+        elif callee == "Aim":  # the coordinate a shove is to reach
+            args = (float(args[0] + self.t.subgoal_error()[0]), args[1])
         return (callee, args)
 
 
