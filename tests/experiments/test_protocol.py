@@ -29,7 +29,7 @@ def test_study_learns_and_runs_the_learned_policy(tmp_path):
     assert len(doc["counts"]) == 2 and all(c is not None and 1 <= c <= 6 for c in doc["counts"])
     assert set(doc["per_skill"]) == {"Reach", "Step"}
     assert doc["success"]["episodes"] == 6 and doc["success"]["rate"] == 1.0
-    assert doc["skills_vs_demos"][-1] == [6, 2.0]
+    assert doc["skills_vs_demos"][-1] == [6, 2.0, 0.0]  # k, mean and sd over the orders
 
 
 def test_flat_baseline_is_a_one_skill_sketch_trained_on_the_same_actions(tmp_path):
