@@ -159,12 +159,14 @@ def test_shoves_push_towards_the_side_the_target_lies_on(fetch):
     program = check_file(str(PROGRAMS / "push.hsl"))
     ep = run_episode(program, "push", fetch, seed=4, teacher="oracle",
                      teacher_options={"error_scale": 0})
+    aims = [s for s in ep.steps if s.skill == "Push" and s.op == "Aim"]
     calls = [s for s in ep.steps if s.skill == "Push" and s.op in SHOVES]
-    assert [s.op for s in calls] == ["ShoveY", "ShoveX"]
-    for s in calls:
-        i = SHOVES.index(s.op)
-        cube, to = s.ret[3 + i], s.op_args[0]
-        assert s.op_args[1] == ("plus" if to > cube else "minus")
+    assert [s.op for s in calls] == ["ShoveY", "ShoveX"] and len(aims) == 2
+    for aim, shove in zip(aims, calls):
+        i = SHOVES.index(shove.op)
+        to, at = aim.op_args
+        assert at == aim.ret[3 + i]  # the cube's coordinate, from the positions before
+        assert shove.prev == "Aim" and shove.op_args[:2] == (to, "plus" if to > at else "minus")
 
 
 @pytest.mark.parametrize("task", TASK_NAMES)
