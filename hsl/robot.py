@@ -13,7 +13,7 @@ import os
 import sys
 import sysconfig
 import traceback
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
 
@@ -32,6 +32,11 @@ PATH_VARIABLE = "HSL_ROBOT_PATH"
 # libyaml's loader where PyYAML has it: the pure-Python one takes tens of milliseconds per
 # manifest, which the language server pays on every keystroke.
 SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+# Robot kinds (`kind: NAME` in a manifest): the module that describes and drives such robots,
+# with describe(raw, folder, path) -> Described and an adapter class ``Robot``.
+KINDS = {"gym": f"{bundled.ROBOTS_PACKAGE}.gym"}
+# Manifest keys that belong to a robot kind; kept whole in Manifest.extra for its module.
+KIND_KEYS = ("kind", "gym")
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +69,15 @@ class TaskSpec:
 
 
 @dataclass(frozen=True)
+class Described:
+    """What a robot kind derives for a manifest."""
+
+    actions: Mapping[str, "ActionSpec"]
+    enums: Mapping[str, tuple[str, ...]]
+    tasks: Mapping[str, "TaskSpec"]
+
+
+@dataclass(frozen=True)
 class Manifest:
     name: str
     path: Path  # the robot's folder
@@ -73,6 +87,12 @@ class Manifest:
     tasks: Mapping[str, TaskSpec]
     teachers: tuple[str, ...] = ()
     doc: str = ""
+    extra: Mapping[str, Any] = field(default_factory=dict)  # the robot kind's keys (KIND_KEYS)
+
+    @property
+    def runnable(self) -> bool:
+        """Whether something can drive it: an adapter of its own or its kind's."""
+        return bool(self.adapter) or self.extra.get("kind") in KINDS
 
 
 def _fail(path: Path, msg: str) -> DataError:
@@ -128,10 +148,21 @@ def load_manifest(folder: str | Path) -> Manifest:
     tasks = {str(name): TaskSpec(str(name), str((spec or {}).get("doc", "")),
                                  int((spec or {}).get("max_steps", 100_000)))
              for name, spec in (raw.get("tasks") or {}).items()}
+    kind = raw.get("kind")
+    if kind is not None:
+        # A robot kind derives actions, enums and tasks from elsewhere (a gymnasium
+        # environment's spaces); what the manifest declares itself is kept.
+        if kind not in KINDS:
+            raise _fail(path, f"unknown robot kind '{kind}' (kinds: {', '.join(KINDS)})")
+        derived = importlib.import_module(KINDS[kind]).describe(raw, folder, path)
+        actions = {**derived.actions, **actions}
+        enums = {**derived.enums, **enums}
+        tasks = {**derived.tasks, **tasks}
     return Manifest(
         name=str(raw.get("name") or folder.name), path=folder,
         adapter=str(raw.get("adapter") or ""), actions=actions, enums=enums, tasks=tasks,
-        teachers=tuple(raw.get("teachers") or ()), doc=str(raw.get("doc", "")))
+        teachers=tuple(raw.get("teachers") or ()), doc=str(raw.get("doc", "")),
+        extra={k: raw[k] for k in KIND_KEYS if k in raw})
 
 
 def search_path(env: Mapping[str, str] | None = None) -> list[Path]:
@@ -230,35 +261,59 @@ class ActionError(Exception):
     """Raised by an adapter when an action cannot be carried out; hsl adds the call stack."""
 
 
+class EpisodeEnd(Exception):
+    """Raised by an adapter asked to act after its episode ended (a gymnasium environment
+    terminated or truncated): the episode ends there, cleanly, judged by ``success()``."""
+
+
+def load_module(manifest: Manifest, file: str):
+    """The Python module ``file`` of a robot's folder (its adapter, teachers, environments)."""
+    src = manifest.path / file
+    if not src.is_file():
+        raise DataError(f"{manifest.path / MANIFEST}: error: file {file} not found")
+    # Bundled robots are a package so that their modules can share code; a user's folder is
+    # loaded as a stand-alone module under a private name.
+    if manifest.path.resolve().parent == bundled.robots_dir():
+        return importlib.import_module(
+            f"{bundled.ROBOTS_PACKAGE}.{manifest.path.name}.{Path(file).stem}")
+    modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
+    if modname in sys.modules:
+        return sys.modules[modname]
+    spec = importlib.util.spec_from_file_location(modname, src)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = mod
+    try:
+        user_code(f"robot {manifest.name}: loading {file}", spec.loader.exec_module, mod)
+    except BaseException:
+        del sys.modules[modname]  # a module that failed to load is not kept half-made
+        raise
+    return mod
+
+
+def load_object(manifest: Manifest, ref: str, what: str):
+    """``file.py:Name`` of a robot's folder."""
+    file, _, name = ref.partition(":")
+    if not file or not name:
+        raise DataError(f"{manifest.path / MANIFEST}: error: {what} must be 'file.py:Name'")
+    mod = load_module(manifest, file)
+    try:
+        return getattr(mod, name)
+    except AttributeError:
+        raise DataError(f"{manifest.path / file}: error: no {name}") from None
+
+
 def load_adapter(manifest: Manifest):
-    """The robot class named by the manifest's ``adapter: file.py:Class``."""
+    """The robot class named by the manifest's ``adapter: file.py:Class``, or its kind's."""
+    kind = manifest.extra.get("kind")
+    if not manifest.adapter and kind in KINDS:
+        return importlib.import_module(KINDS[kind]).Robot
     if not manifest.adapter:
         # A manifest-only robot (e.g. one whose recordings are imported) declares actions for
         # checking and learning; nothing can drive it.
         raise UsageError(f"robot {manifest.name} has no adapter: its programs can be checked "
                          "and learned from, not run")
-    file, _, cls = manifest.adapter.partition(":")
-    if not file or not cls:
-        raise DataError(f"{manifest.path / MANIFEST}: error: 'adapter' must be 'file.py:Class'")
-    src = manifest.path / file
-    if not src.is_file():
-        raise DataError(f"{manifest.path / MANIFEST}: error: adapter file {file} not found")
-    # Bundled robots are a package so that their modules can share code; a user's folder is
-    # loaded as a stand-alone module under a private name.
-    if manifest.path.resolve().parent == bundled.robots_dir():
-        mod = importlib.import_module(
-            f"{bundled.ROBOTS_PACKAGE}.{manifest.path.name}.{Path(file).stem}")
-    else:
-        modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
-        spec = importlib.util.spec_from_file_location(modname, src)
-        assert spec and spec.loader
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[modname] = mod
-        user_code(f"robot {manifest.name}: loading {file}", spec.loader.exec_module, mod)
-    try:
-        return getattr(mod, cls)
-    except AttributeError:
-        raise DataError(f"{src}: error: no class {cls}") from None
+    return load_object(manifest, manifest.adapter, "'adapter'")
 
 
 def user_code(what: str, fn, *args, **kwargs):
@@ -266,8 +321,8 @@ def user_code(what: str, fn, *args, **kwargs):
     with where in their file it was raised, not as a failure of hsl."""
     try:
         return fn(*args, **kwargs)
-    except (HslError, KeyboardInterrupt, MemoryError):
-        raise
+    except (HslError, EpisodeEnd, KeyboardInterrupt, MemoryError):
+        raise  # EpisodeEnd: a clean end of the robot's episode, not a fault
     except Exception as e:  # noqa: BLE001 - anything a user's module raises
         raise HslRuntimeError(f"{what} raised {type(e).__name__}: {e}{_where(e)}",
                               hint="the error is in that code, not in the sketch") from None

@@ -48,6 +48,9 @@ def _models():
         actions: dict[str, Action | None] | None = None
         tasks: dict[str, Task | None] | None = None
         teachers: list[str] | None = None
+        # a robot kind (hsl.robot.KINDS) and its own section, checked by the kind's module
+        kind: str | None = None
+        gym: dict[str, Any] | None = None
 
     class Header(Strict):
         hsl_demo: int

@@ -16,7 +16,7 @@ from typing import Any, Mapping
 from ..check.program import Program
 from ..demos.format import Step
 from ..errors import HslRuntimeError, StackEntry, UsageError, did_you_mean
-from ..robot import ActionError, Robot, user_code
+from ..robot import ActionError, EpisodeEnd, Robot, user_code
 from .bodies import Bodies, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
@@ -194,6 +194,10 @@ class _Machine:
             self.push(spec.root, spec.args)
             while stack:
                 self.step(stack[-1])
+            return bool(user_code(f"robot {self.robot_name}: success()", self.robot.success))
+        except EpisodeEnd:
+            # The robot's episode is over (a gymnasium environment terminated or truncated):
+            # the program stops where it is, which is no error.
             return bool(user_code(f"robot {self.robot_name}: success()", self.robot.success))
         except HslRuntimeError as e:
             e.stack = [_entry(self.program, fr) for fr in stack] + e.stack
