@@ -6,6 +6,7 @@ module named by the manifest.  See docs/robots.md for the manifest format.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import importlib.util
 import math
@@ -75,6 +76,7 @@ class Described:
     actions: Mapping[str, "ActionSpec"]
     enums: Mapping[str, tuple[str, ...]]
     tasks: Mapping[str, "TaskSpec"]
+    teachers: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -148,6 +150,7 @@ def load_manifest(folder: str | Path) -> Manifest:
     tasks = {str(name): TaskSpec(str(name), str((spec or {}).get("doc", "")),
                                  int((spec or {}).get("max_steps", 100_000)))
              for name, spec in (raw.get("tasks") or {}).items()}
+    teachers = tuple(raw.get("teachers") or ())
     kind = raw.get("kind")
     if kind is not None:
         # A robot kind derives actions, enums and tasks from elsewhere (a gymnasium
@@ -158,10 +161,11 @@ def load_manifest(folder: str | Path) -> Manifest:
         actions = {**derived.actions, **actions}
         enums = {**derived.enums, **enums}
         tasks = {**derived.tasks, **tasks}
+        teachers += tuple(t for t in derived.teachers if t not in teachers)
     return Manifest(
         name=str(raw.get("name") or folder.name), path=folder,
         adapter=str(raw.get("adapter") or ""), actions=actions, enums=enums, tasks=tasks,
-        teachers=tuple(raw.get("teachers") or ()), doc=str(raw.get("doc", "")),
+        teachers=teachers, doc=str(raw.get("doc", "")),
         extra={k: raw[k] for k in KIND_KEYS if k in raw})
 
 
@@ -276,7 +280,10 @@ def load_module(manifest: Manifest, file: str):
     if manifest.path.resolve().parent == bundled.robots_dir():
         return importlib.import_module(
             f"{bundled.ROBOTS_PACKAGE}.{manifest.path.name}.{Path(file).stem}")
-    modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}"
+    # One module per file: a folder's environments register once however often it is
+    # opened, while another folder's robot of the same name gets a module of its own.
+    where = hashlib.sha256(str(src.resolve()).encode()).hexdigest()[:12]
+    modname = f"_hsl_robot_{manifest.name}_{Path(file).stem}_{where}"
     if modname in sys.modules:
         return sys.modules[modname]
     spec = importlib.util.spec_from_file_location(modname, src)

@@ -182,4 +182,4 @@ def describe(raw: dict, folder: Path, path: Path) -> Described:
     tasks = {str(n): TaskSpec(str(n), str(t.get("doc", t["env"])),
                               int(t.get("max_steps", 100_000)))
              for n, t in g["tasks"].items()}
-    return Described(actions, enums, tasks)
+    return Described(actions, enums, tasks, tuple(str(t) for t in g.get("teachers") or ()))
