@@ -38,8 +38,8 @@ def main(argv=None) -> int:
     robot = open_robot("fetch")
     print(f"fetch oracle, {a.episodes} episodes per task from seed {a.seed}, "
           f"subgoal error {a.subgoal_error * 1000:g} mm, move error {a.move_error * 1000:g} mm")
-    print(f"| task | success | Move actions (mean / max of 50) | skill steps (mean) | "
-          f"sim/wall |")
+    print("| task | success | Move actions (mean / max of 50) | skill steps (mean) | "
+          "sim/wall |")
     print("|---|---|---|---|---|")
     worst = 1.0
     for task in a.tasks.split(","):

@@ -33,7 +33,7 @@ def rate(env, steps: int, seed: int) -> float:
     env.reset(seed=seed)
     env.action_space.seed(seed)
     t0 = time.perf_counter()
-    for i in range(steps):
+    for _ in range(steps):
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
         if terminated or truncated:
             env.reset()

@@ -164,7 +164,8 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
                              "episodes": size.episodes, "init": init,
                              "out": str(out / f"{kind}_{v}_{s}.policy.json")})
     trained = _parallel(runs, jobs, log)
-    res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,  # not "runs": the report reads those
+    # "training", not "runs": the report reads "runs" as imitation studies
+    res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,
            "scenarios": _summary(size, pretrained, trained)}
     if "push_gap" in size.variants:
         res["push_gap"] = _gap_study(out, size, robot_dir)

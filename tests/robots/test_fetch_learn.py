@@ -1,4 +1,5 @@
-"""The fetch sketches are learnable: every hole validates from oracle demonstrations and the fully learned push succeeds."""
+"""The fetch sketches are learnable: every hole validates from oracle demonstrations and the
+fully learned push succeeds."""
 
 from __future__ import annotations
 
