@@ -36,8 +36,9 @@ SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 # Robot kinds (`kind: NAME` in a manifest): the module that describes and drives such robots,
 # with describe(raw, folder, path) -> Described and an adapter class ``Robot``.
 KINDS = {"gym": f"{bundled.ROBOTS_PACKAGE}.gym"}
-# Manifest keys that belong to a robot kind; kept whole in Manifest.extra for its module.
-KIND_KEYS = ("kind", "gym")
+# Manifest keys kept whole in Manifest.extra for the module that reads them: a robot kind and
+# its section (hsl.robot.KINDS), and the gymnasium environment a dataset export records.
+EXTRA_KEYS = ("kind", "gym", "gymnasium")
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +90,7 @@ class Manifest:
     tasks: Mapping[str, TaskSpec]
     teachers: tuple[str, ...] = ()
     doc: str = ""
-    extra: Mapping[str, Any] = field(default_factory=dict)  # the robot kind's keys (KIND_KEYS)
+    extra: Mapping[str, Any] = field(default_factory=dict)  # the robot kind's keys (EXTRA_KEYS)
 
     @property
     def runnable(self) -> bool:
@@ -166,7 +167,7 @@ def load_manifest(folder: str | Path) -> Manifest:
         name=str(raw.get("name") or folder.name), path=folder,
         adapter=str(raw.get("adapter") or ""), actions=actions, enums=enums, tasks=tasks,
         teachers=teachers, doc=str(raw.get("doc", "")),
-        extra={k: raw[k] for k in KIND_KEYS if k in raw})
+        extra={k: raw[k] for k in EXTRA_KEYS if k in raw})
 
 
 def search_path(env: Mapping[str, str] | None = None) -> list[Path]:

@@ -51,6 +51,8 @@ def _models():
         # a robot kind (hsl.robot.KINDS) and its own section, checked by the kind's module
         kind: str | None = None
         gym: dict[str, Any] | None = None
+        # the gymnasium environment of its data (hsl export minari): an id, or id per task
+        gymnasium: str | dict[str, Any] | None = None
 
     class Header(Strict):
         hsl_demo: int

@@ -40,7 +40,7 @@ def test_every_endpoint_refuses_every_kind_of_bad_credentials(api):
     operations = [(m.upper(), p.replace("{task}", "reach").replace("{other}", "other")
                    .replace("{number}", "1"))
                   for p, item in spec["paths"].items() for m in item if p != "/v1/health"]
-    assert len(operations) == 16  # all but /v1/health
+    assert len(operations) == 17  # all but /v1/health
     kinds = _bad_credentials(api)
     assert len(kinds) == 14
     for method, path in operations:

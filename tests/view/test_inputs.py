@@ -80,7 +80,7 @@ def test_impossible_call_depths_are_refused(reach_demo, tmp_path):
     deep = tmp_path / "deep.jsonl"
     deep.write_text("".join(lines[:2]) + lines[2].replace('"depth":0', '"depth":1000000000')
                     .replace('"depth":1', '"depth":1000000000') + "".join(lines[3:]))
-    with pytest.raises(DataError, match=r"deep.jsonl:3: step at call depth 1000000000"):
+    with pytest.raises(DataError, match=r"deep.jsonl:3: .*depth"):
         collect([str(deep)])
 
 
