@@ -95,7 +95,7 @@ def test_scopes_match_the_parser(tokens, path):
                             "keyword.other.unit")
             want = "support.type.primitive" if p.type.text == "real" else "entity.name.type"
             assert _has(_scope(lines, p.type.span.line, p.type.span.col), want)
-    assert seen_skill
+    assert seen_skill or not module.skills  # a library of constants defines no skill
 
 
 def test_members_families_and_quoted_text(tmp_path):
