@@ -53,7 +53,7 @@ def test_push_learned_from_25_demonstrations_pushes(fetch, tmp_path):
 
 
 def test_low_level_skills_learned_on_pick_and_place_serve_the_wall(fetch, tmp_path):
-    """Reuse (issue 6): Reach, Where and Step fitted on pick_and_place alone validate on
+    """Reuse: Reach, Where and Step fitted on pick_and_place alone validate on
     demonstrations of pick_and_place_wall, whose budgets and heights differ."""
     base = check_file(str(PROGRAMS / "pick_and_place.hsl"))
     wall = check_file(str(PROGRAMS / "pick_and_place_wall.hsl"))
