@@ -23,6 +23,31 @@ def toy():
     robot.close()
 
 
+REACH = Path(__file__).resolve().parents[1] / "programs" / "examples" / "reach.hsl"
+
+
+@pytest.fixture(scope="session")
+def record_reach():
+    """record(folder, seeds): oracle demonstrations of the toy reach task, saved into folder as
+    `hsl run --trace` saves them; returns folder."""
+    from hsl.check import check_file
+    from hsl.demos.record import save_episode
+    from hsl.interp import run_episode
+
+    def record(folder: Path, seeds) -> Path:
+        program = check_file(REACH)
+        robot = open_robot("toy")
+        try:
+            for seed in seeds:
+                ep = run_episode(program, "reach", robot, seed=seed, teacher="oracle")
+                assert ep.success
+                save_episode(folder, program, ep, "oracle")
+        finally:
+            robot.close()
+        return folder
+    return record
+
+
 @pytest.fixture
 def sketch():
     """check_source with a `robot toy` header added."""

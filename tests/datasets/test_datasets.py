@@ -10,24 +10,14 @@ from hsl.check import check_file
 from hsl.cli.main import main
 from hsl.datasets.episodes import flatten, leaf_skills, vocabulary
 from hsl.demos.format import load_set
-from hsl.demos.record import save_episode
-from hsl.interp import run_episode
-from hsl.robot import open_robot
 
 ROOT = Path(__file__).resolve().parents[2]
 REACH = ROOT / "programs" / "examples" / "reach.hsl"
 
 
 @pytest.fixture(scope="module")
-def demos(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("demos")
-    program = check_file(REACH)
-    robot = open_robot("toy")
-    for seed in range(4):
-        save_episode(folder, program, run_episode(program, "reach", robot, seed=seed,
-                                                  teacher="oracle"), "oracle")
-    robot.close()
-    return folder
+def demos(tmp_path_factory, record_reach):
+    return record_reach(tmp_path_factory.mktemp("demos"), range(4))
 
 
 def _actions(demos):

@@ -9,7 +9,6 @@ from learnsynth import drive_demos, drive_program
 from hsl.check import check_file
 from hsl.cli.main import main
 from hsl.demos.format import save
-from hsl.demos.record import save_episode
 from hsl.interp import run_episode
 from hsl.learn import Policy
 from hsl.robot import open_robot
@@ -18,17 +17,9 @@ REACH = Path(__file__).resolve().parents[2] / "programs" / "examples" / "reach.h
 
 
 @pytest.fixture(scope="module")
-def reach_demos(tmp_path_factory):
+def reach_demos(tmp_path_factory, record_reach):
     """Oracle demonstrations of the toy reach task, traced as `hsl run --trace` does."""
-    folder = tmp_path_factory.mktemp("demos")
-    program = check_file(REACH)
-    robot = open_robot("toy")
-    for seed in range(6):
-        ep = run_episode(program, "reach", robot, seed=seed, teacher="oracle")
-        assert ep.success
-        save_episode(folder, program, ep, "oracle")
-    robot.close()
-    return folder
+    return record_reach(tmp_path_factory.mktemp("demos"), range(6))
 
 
 def test_learn_writes_a_policy_that_solves_the_task(reach_demos, tmp_path, capsys):

@@ -17,26 +17,15 @@ import pytest
 from joblib import parallel_config, register_parallel_backend
 from joblib._parallel_backends import ThreadingBackend
 
-from hsl.check import check_file
 from hsl.cli.main import main
-from hsl.demos.record import save_episode
-from hsl.interp import run_episode
 from hsl.learn.parallel import cluster, run_jobs
-from hsl.robot import open_robot
 
 REACH = Path(__file__).resolve().parents[2] / "programs" / "examples" / "reach.hsl"
 
 
 @pytest.fixture(scope="module")
-def demos(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("demos")
-    program = check_file(REACH)
-    robot = open_robot("toy")
-    for seed in range(6):
-        save_episode(folder, program, run_episode(program, "reach", robot, seed=seed,
-                                                  teacher="oracle"), "oracle")
-    robot.close()
-    return folder
+def demos(tmp_path_factory, record_reach):
+    return record_reach(tmp_path_factory.mktemp("demos"), range(6))
 
 
 def _learn(demos, out, *extra) -> str:
