@@ -13,12 +13,12 @@ from dataclasses import dataclass
 from ..modelspec import FAMILIES
 from ..signature import REAL
 from ..syntax import ast as A
+from ..syntax.parser import RESERVED
 from .document import Analysis
 from .hover import action_signature
 from .index import ACTION, LOCAL, SKILL
 
-KEYWORDS = ("let", "if", "elif", "else", "while", "break", "continue", "return", "and", "or",
-            "not", "true", "false")
+KEYWORDS = RESERVED  # the parser's reserved words
 DECLARATIONS = ("robot", "enum", "task", "skill")
 CLAUSES = ("calls", "model", "tolerance")
 

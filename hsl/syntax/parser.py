@@ -463,8 +463,10 @@ def _bracket_problem(text: str, unclosed: bool = True) -> tuple[Span, str, str |
     return None
 
 
-_RESERVED = {"let", "if", "elif", "else", "while", "break", "continue", "return", "and", "or",
-             "not", "true", "false"}
+# The words that can never be names (docs/language.md, Reserved words), in the order an editor
+# lists them.
+RESERVED = ("let", "if", "elif", "else", "while", "break", "continue", "return", "and", "or",
+            "not", "true", "false")
 
 
 def _unknown_unit(text: str, tok: Token) -> Token | None:
@@ -531,7 +533,7 @@ def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
             hint = "use '==' to compare"
         elif str(tok) == "|" and "OR" in e.expected:
             hint = "use 'or'"
-        elif str(tok) in _RESERVED:
+        elif str(tok) in RESERVED:
             hint = f"'{tok}' is a reserved word"
         return Diagnostic(path, _span(tok), "error", msg, "syntax", hint)
     if isinstance(e, UnexpectedEOF):
