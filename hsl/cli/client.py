@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
                    "the status")
     p.set_defaults(func=run_push)
 
-    r = sub.add_parser("remove", help="delete demonstrations from a server's task",
+    r = sub.add_parser("remove",
                        description="Delete demonstrations (by the numbers 'hsl push' printed) "
                        "from the server's task for good, say one recorded by mistake that "
                        "keeps training from succeeding; a retraining follows. Needs a write "
@@ -46,7 +46,7 @@ def add_parser(sub) -> None:
     _common(r)
     r.set_defaults(func=run_remove)
 
-    s = sub.add_parser("status", help="per-skill training status of a server's task",
+    s = sub.add_parser("status",
                        description="Which skills of the task are learned (with which model "
                        "and data) and how far the others are from their tolerances.")
     _common(s)

@@ -6,7 +6,7 @@ import sys
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("export", help="write demonstrations as a Minari or LeRobot dataset",
+    p = sub.add_parser("export",
                        description="Flatten a demonstration set into one row per robot "
                        "action (observation, action, reward, termination), keeping the "
                        "hierarchy (skill stack, step counters, the leaf skill's inputs) as "

@@ -9,7 +9,7 @@ from ..errors import UsageError
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "train", help="learn the goal-conditioned holes of a sketch by reinforcement (HAC)",
+        "train",
         description="Train every hole of PROGRAM that has a 'reinforce' clause with "
         "Hierarchical Actor-Critic on TASK: hindsight action and goal transitions, subgoal "
         "testing, all levels at once. Every --test-every episodes the greedy policy runs "

@@ -13,7 +13,7 @@ DEFAULT_OUT = "hsl-view.html"
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "view", help="see runs and learning results in the browser (one offline HTML file)",
+        "view",
         description="Turn demonstrations (files or folders of .jsonl, with the frames 'hsl run "
         "--frames' recorded next to them) and the JSON outputs of 'hsl learn --json', 'hsl "
         "curve --json', 'hsl experiment' and policy files into one self-contained HTML page "
