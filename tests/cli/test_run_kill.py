@@ -34,7 +34,8 @@ def test_sigkill_during_traced_runs_leaves_every_finished_demonstration_readable
         time.sleep(rng.uniform(0, 0.3))
         proc.send_signal(signal.SIGKILL)
         proc.wait()
-    files = sorted(out.glob("*.jsonl"))
+    # A write cut short leaves its ".tmp-" file, which readers of a folder skip (hsl.demos.format)
+    files = sorted(f for f in out.glob("*.jsonl") if not f.name.startswith("."))
     assert len(files) >= 15
     for f in files:
         demo = load(f, sigs)
