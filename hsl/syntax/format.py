@@ -377,13 +377,24 @@ def _closing_line(src: list[str], name: Span) -> int:
 def _weave(code: list[_Line], comments: list[_Comment], src: list[str]) -> str:
     """Code lines + comments -> text: an own-line comment goes before the code that follows
     it in the source, a trailing one at the end of the line whose code it follows."""
+    leading, hoisted, trailing = _place_comments(code, comments)
+    out = _Rows(src)
+    for i, ln in enumerate(code):
+        out.group(ln, leading[i], hoisted[i], "  ".join(trailing[i]) or None)
+    out.comments(leading[len(code)], "keep", 0)  # the comments at the end of the file
+    return _render(out.rows)
+
+
+def _place_comments(code: list[_Line], comments: list[_Comment]):
+    """Each comment's place: (leading, hoisted, trailing), indexed by output line; leading
+    has one more entry, the comments at the end of the file."""
     # Clauses are reordered, so output order is not source order: look lines up by source line.
     starts = sorted((ln.first, i) for i, ln in enumerate(code))
     covers: dict[int, int] = {}  # source line -> the last output line standing for it
     for i, ln in enumerate(code):
         for line in range(ln.first, ln.last + 1):
             covers[line] = i
-    leading: list[list[_Comment]] = [[] for _ in range(len(code) + 1)]  # last: end of file
+    leading: list[list[_Comment]] = [[] for _ in range(len(code) + 1)]
     hoisted: list[list[_Comment]] = [[] for _ in code]
     trailing: list[list[str]] = [[] for _ in code]
     for c in comments:
@@ -401,44 +412,52 @@ def _weave(code: list[_Line], comments: list[_Comment], src: list[str]) -> str:
             continue
         k = bisect.bisect_left(starts, (c.line, -1))
         leading[starts[k][1] if k < len(starts) else len(code)].append(c)
+    return leading, hoisted, trailing
 
-    def blank_in_source(line: int) -> bool:
-        return line >= 2 and not src[line - 2].strip()
 
-    rows: list[tuple[int, str, str | None]] = []  # (indent, text, trailing comment); "" blank
+class _Rows:
+    """Output rows (indent, text, trailing comment or None); text "" is a blank line.  The
+    blank line before a group (its leading comments, hoisted ones, then the code) follows the
+    line's policy; inside the group, the source."""
 
-    def put(indent: int, text: str, blank: bool, trail: str | None = None) -> None:
-        if blank and rows and rows[-1][1]:
-            rows.append((0, "", None))
-        rows.append((indent, text, trail))
+    def __init__(self, src: list[str]) -> None:
+        self.src = src
+        self.rows: list[tuple[int, str, str | None]] = []
 
-    for i in range(len(code) + 1):
-        ln = code[i] if i < len(code) else None
-        policy = ln.blank if ln else "keep"
-        comment_indent = ln.indent + ln.inner if ln else 0
-        # The blank line before a group (its leading comments, hoisted ones, then the code)
-        # follows the line's policy; inside the group, the source.
+    def blank_in_source(self, line: int) -> bool:
+        return line >= 2 and not self.src[line - 2].strip()
+
+    def put(self, indent: int, text: str, blank: bool, trail: str | None = None) -> None:
+        if blank and self.rows and self.rows[-1][1]:
+            self.rows.append((0, "", None))
+        self.rows.append((indent, text, trail))
+
+    def comments(self, comments: list[_Comment], policy: str, indent: int) -> bool:
+        """Put a group's leading comments; True when there were none."""
         start = True
-        for c in leading[i]:
+        for c in comments:
             if start:
                 want = policy == "force" or (policy in ("keep", "tight") and
-                                             blank_in_source(c.line))
+                                             self.blank_in_source(c.line))
             else:
-                want = blank_in_source(c.line)
-            put(comment_indent, c.text, want)
+                want = self.blank_in_source(c.line)
+            self.put(indent, c.text, want)
             start = False
-        if ln is None:
-            break
-        for c in hoisted[i]:
-            put(comment_indent, c.text, start and (policy == "force" or (
-                policy == "keep" and blank_in_source(ln.first))))
+        return start
+
+    def group(self, ln: _Line, leading: list[_Comment], hoisted: list[_Comment],
+              trail: str | None) -> None:
+        indent = ln.indent + ln.inner
+        start = self.comments(leading, ln.blank, indent)
+        gap = ln.blank == "force" or (ln.blank == "keep" and self.blank_in_source(ln.first))
+        for c in hoisted:
+            self.put(indent, c.text, start and gap)
             start = False
         if start:
-            want = policy == "force" or (policy == "keep" and blank_in_source(ln.first))
+            want = gap
         else:
-            want = not hoisted[i] and policy != "tight" and blank_in_source(ln.first)
-        put(ln.indent, ln.text, want, "  ".join(trailing[i]) or None)
-    return _render(rows)
+            want = not hoisted and ln.blank != "tight" and self.blank_in_source(ln.first)
+        self.put(ln.indent, ln.text, want, trail)
 
 
 def _render(rows: list[tuple[int, str, str | None]]) -> str:
