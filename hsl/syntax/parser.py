@@ -491,57 +491,73 @@ def _describe_token(tok: Token) -> str:
     return f"'{text}'"
 
 
+# A character no token starts with, and what the writer probably meant by it.
+_CHAR_HINTS = (
+    ("\"'", "hsl has no strings: enum members are plain names"),
+    ("[]", "hsl has no lists: pass values as separate arguments"),
+    ("&|!", "use 'and', 'or', 'not'"),
+    ("\ufeff", "a byte order mark is allowed only at the start of the file"),
+)
+
+
 def _syntax_diag(path: str, text: str, e: UnexpectedInput) -> Diagnostic:
-    hint = None
     if isinstance(e, UnexpectedCharacters):
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
-        shown = repr(ch)[1:-1] if not ch.isprintable() else ch
-        msg = f"unexpected character '{shown}'"
-        if ch == "\"" or ch == "'":
-            hint = "hsl has no strings: enum members are plain names"
-        elif ch == "[" or ch == "]":
-            hint = "hsl has no lists: pass values as separate arguments"
-        elif ch in "&|!":
-            hint = "use 'and', 'or', 'not'"
-        elif ch == "\ufeff":
-            hint = "a byte order mark is allowed only at the start of the file"
-        elif ch.isalpha():
-            hint = "names are ASCII letters, digits and '_'"
-        return Diagnostic(path, Span.point(e.line, e.column), "error", msg, "syntax", hint)
+        return _char_diag(path, text, e)
     if isinstance(e, UnexpectedToken):
-        tok = e.token
-        if tok.type == "$END":
-            prob = _bracket_problem(text)
-            if prob:
-                span, msg, hint = prob
-                return Diagnostic(path, span, "error", msg, "syntax", hint)
-            lines = text.splitlines() or [""]
-            span = Span.point(len(lines), len(lines[-1]) + 1)
-            return Diagnostic(path, span, "error",
-                              "unexpected end of file" + _expected(e.expected), "syntax")
-        prob = _bracket_problem(text, unclosed=False)
-        if prob and (prob[0].line, prob[0].col) <= (tok.line, tok.column):
-            span, msg, hint = prob
-            return Diagnostic(path, span, "error", msg, "syntax", hint)
-        unit = _unknown_unit(text, tok)
-        if unit is not None:
-            return Diagnostic(path, _span(unit), "error", f"unknown unit '{unit}'", "syntax",
-                              did_you_mean(str(unit), SUFFIXES) or
-                              "units: " + ", ".join(SUFFIXES))
-        msg = f"unexpected {_describe_token(tok)}" + _expected(e.expected)
-        if str(tok) == "=" and "COMP_OP" in e.expected:
-            hint = "use '==' to compare"
-        elif str(tok) == "|" and "OR" in e.expected:
-            hint = "use 'or'"
-        elif str(tok) in RESERVED:
-            hint = f"'{tok}' is a reserved word"
-        return Diagnostic(path, _span(tok), "error", msg, "syntax", hint)
+        if e.token.type == "$END":
+            return _end_diag(path, text, e)
+        return _token_diag(path, text, e)
     if isinstance(e, UnexpectedEOF):
-        lines = text.splitlines() or [""]
-        return Diagnostic(path, Span.point(len(lines), len(lines[-1]) + 1), "error",
-                          "unexpected end of file", "syntax")
+        return Diagnostic(path, _end_span(text), "error", "unexpected end of file", "syntax")
     return Diagnostic(path, Span.point(getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1),
                       "error", "syntax error", "syntax")
+
+
+def _char_diag(path: str, text: str, e: UnexpectedCharacters) -> Diagnostic:
+    ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
+    shown = repr(ch)[1:-1] if not ch.isprintable() else ch
+    hint = next((h for chars, h in _CHAR_HINTS if ch in chars), None)
+    if hint is None and ch.isalpha():
+        hint = "names are ASCII letters, digits and '_'"
+    return Diagnostic(path, Span.point(e.line, e.column), "error",
+                      f"unexpected character '{shown}'", "syntax", hint)
+
+
+def _end_span(text: str) -> Span:
+    lines = text.splitlines() or [""]
+    return Span.point(len(lines), len(lines[-1]) + 1)
+
+
+def _end_diag(path: str, text: str, e: UnexpectedToken) -> Diagnostic:
+    """The file ended mid-construct: an unclosed bracket says why, if there is one."""
+    prob = _bracket_problem(text)
+    if prob:
+        span, msg, hint = prob
+        return Diagnostic(path, span, "error", msg, "syntax", hint)
+    return Diagnostic(path, _end_span(text), "error",
+                      "unexpected end of file" + _expected(e.expected), "syntax")
+
+
+def _token_diag(path: str, text: str, e: UnexpectedToken) -> Diagnostic:
+    tok = e.token
+    prob = _bracket_problem(text, unclosed=False)
+    if prob and (prob[0].line, prob[0].col) <= (tok.line, tok.column):
+        span, msg, hint = prob
+        return Diagnostic(path, span, "error", msg, "syntax", hint)
+    unit = _unknown_unit(text, tok)
+    if unit is not None:
+        return Diagnostic(path, _span(unit), "error", f"unknown unit '{unit}'", "syntax",
+                          did_you_mean(str(unit), SUFFIXES) or
+                          "units: " + ", ".join(SUFFIXES))
+    hint = None
+    if str(tok) == "=" and "COMP_OP" in e.expected:
+        hint = "use '==' to compare"
+    elif str(tok) == "|" and "OR" in e.expected:
+        hint = "use 'or'"
+    elif str(tok) in RESERVED:
+        hint = f"'{tok}' is a reserved word"
+    msg = f"unexpected {_describe_token(tok)}" + _expected(e.expected)
+    return Diagnostic(path, _span(tok), "error", msg, "syntax", hint)
 
 
 def decode(path: str, data: bytes) -> str:
