@@ -122,52 +122,66 @@ def _observe(sink, r: A.Reinforce, sig: SkillSig):
 
 
 def _action(sink, r: A.Reinforce, sig: SkillSig, observe, manifest):
-    others = [c for c in sig.calls if observe is None or c.name != observe.name]
-    span = r.span
-    if len(others) != 1:
-        sink.error(span, f"an RL hole chooses the arguments of one callee besides its observe "
-                   f"callee; {sig.name} calls " + (", ".join(c.name for c in others) or
-                                                    "none"), "rl-action",
-                   "split the choice of callee into a coded skill, or list one callee")
+    """The action callee and the box its arguments are chosen in, or (None, (), ())."""
+    c = _action_callee(sink, r, sig, observe)
+    if c is None:
         return None, (), ()
-    c = others[0]
-    enums = [f.name for f in c.params if f.type != REAL]
-    if enums or not c.params:
-        sink.error(span, f"{c.name} cannot be chosen continuously: " +
-                   (f"{_n(len(enums), 'argument')} " + ", ".join(f"'{e}'" for e in enums) +
-                    " of enum type" if enums else "it takes no arguments"), "rl-action",
-                   "an RL hole's actor outputs real numbers; choose enum values in a coded or "
-                   "imitation-learned skill" if enums else None)
-        return None, (), ()
-    ranges = [g for g in r.ranges if g.target.text == c.name]
     for g in r.ranges:
         if g.target.text != c.name:
             sink.error(g.target.span, f"range names {g.target.text}, not {sig.name}'s action "
                        f"callee {c.name}", "rl-range")
     spec_a = manifest.actions.get(c.name) if (manifest and c.kind == "action") else None
     bounds = [(a.min, a.max) for a in spec_a.args] if spec_a else None
+    ranges = [g for g in r.ranges if g.target.text == c.name]
     if ranges:
-        g = ranges[0]
-        low, high = _consts(sink, g.low), _consts(sink, g.high)
-        if low is None or high is None:
-            return None, (), ()
-        if len(low) != len(c.params) or len(high) != len(c.params):
-            sink.error(g.span, f"{c.name} takes {_n(len(c.params), 'argument')}, the range "
-                       f"gives {len(low)} low and {len(high)} high values", "rl-range")
-            return None, (), ()
-        for k, (lo, hi) in enumerate(zip(low, high)):
-            if not lo < hi:
-                sink.error(g.span, f"range of '{c.params[k].name}': low {lo:g} is not below "
-                           f"high {hi:g}", "rl-range")
-            elif bounds and not (bounds[k][0] <= lo and hi <= bounds[k][1]):
-                sink.error(g.span, f"range of '{c.params[k].name}' leaves the robot's range "
-                           f"[{bounds[k][0]:g}, {bounds[k][1]:g}]", "rl-range")
-        return c, tuple(low), tuple(high)
+        box = _given_range(sink, ranges[0], c, bounds)
+        return (c, *box) if box else (None, (), ())
     if bounds and all(math.isfinite(x) for b in bounds for x in b):
         return c, tuple(b[0] for b in bounds), tuple(b[1] for b in bounds)
-    sink.error(span, f"{c.name} has no range for its arguments: the actor needs one",
+    sink.error(r.span, f"{c.name} has no range for its arguments: the actor needs one",
                "rl-range", f"add 'range {c.name} (low, ...) (high, ...)' to the clause")
     return None, (), ()
+
+
+def _action_callee(sink, r: A.Reinforce, sig: SkillSig, observe):
+    """The one callee besides the observe callee, if its arguments are all real numbers."""
+    others = [c for c in sig.calls if observe is None or c.name != observe.name]
+    if len(others) != 1:
+        sink.error(r.span, f"an RL hole chooses the arguments of one callee besides its observe "
+                   f"callee; {sig.name} calls " + (", ".join(c.name for c in others) or
+                                                    "none"), "rl-action",
+                   "split the choice of callee into a coded skill, or list one callee")
+        return None
+    c = others[0]
+    enums = [f.name for f in c.params if f.type != REAL]
+    if enums or not c.params:
+        sink.error(r.span, f"{c.name} cannot be chosen continuously: " +
+                   (f"{_n(len(enums), 'argument')} " + ", ".join(f"'{e}'" for e in enums) +
+                    " of enum type" if enums else "it takes no arguments"), "rl-action",
+                   "an RL hole's actor outputs real numbers; choose enum values in a coded or "
+                   "imitation-learned skill" if enums else None)
+        return None
+    return c
+
+
+def _given_range(sink, g: A.RangeSpec, c, bounds):
+    """The clause's `range c (low...) (high...)` as (low, high), checked against the robot's
+    own bounds of the action's arguments when it has them; None when it is wrong."""
+    low, high = _consts(sink, g.low), _consts(sink, g.high)
+    if low is None or high is None:
+        return None
+    if len(low) != len(c.params) or len(high) != len(c.params):
+        sink.error(g.span, f"{c.name} takes {_n(len(c.params), 'argument')}, the range "
+                   f"gives {len(low)} low and {len(high)} high values", "rl-range")
+        return None
+    for k, (lo, hi) in enumerate(zip(low, high)):
+        if not lo < hi:
+            sink.error(g.span, f"range of '{c.params[k].name}': low {lo:g} is not below "
+                       f"high {hi:g}", "rl-range")
+        elif bounds and not (bounds[k][0] <= lo and hi <= bounds[k][1]):
+            sink.error(g.span, f"range of '{c.params[k].name}' leaves the robot's range "
+                       f"[{bounds[k][0]:g}, {bounds[k][1]:g}]", "rl-range")
+    return tuple(low), tuple(high)
 
 
 def _consts(sink, exprs):
@@ -185,26 +199,44 @@ def _consts(sink, exprs):
 
 
 def _goal(sink, r: A.Reinforce, sig: SkillSig, observe):
+    """(goal, achieved, unit): the goal's sources, the observed values compared with it, and
+    the one unit they share (None when they do not)."""
     obs = {f.name: (i, f) for i, f in enumerate(observe.returns)} if observe else {}
-    params = {f.name: (i, f) for i, f in enumerate(sig.params)}
-    goal, achieved, units = [], [], set()
-    for n in r.goal:
-        if n.text in params:
-            i, f = params[n.text]
-            goal.append((("arg", i), f, n))
-        elif n.text in obs:
-            i, f = obs[n.text]
-            goal.append((("obs", i), f, n))
-        else:
-            sink.error(n.span, f"goal names '{n.text}', neither an argument of {sig.name} nor "
-                       f"a value {r.observe.text if r.observe else 'its observe callee'} returns",
-                       "rl-goal", did_you_mean(n.text, list(params) + list(obs)))
+    goal = _goal_values(sink, r, sig, obs)
+    achieved = []
     for n in r.achieved:
         if n.text in obs:
             achieved.append((obs[n.text][0], obs[n.text][1], n))
         elif observe is not None:
             sink.error(n.span, f"achieved names '{n.text}', which {observe.name} does not "
                        "return", "rl-goal", did_you_mean(n.text, obs))
+    units = _goal_units(sink, r, goal)
+    if r.goal and r.achieved and len(goal) == len(r.goal) and len(achieved) == len(r.achieved):
+        _match_achieved(sink, r, goal, achieved)
+    unit = units.pop() if len(units) == 1 else None
+    return tuple(g[0] for g in goal), tuple((i, f) for i, f, _ in achieved), unit
+
+
+def _goal_values(sink, r: A.Reinforce, sig: SkillSig, obs):
+    """Each name in `goal (...)` as ((kind, index), field, name): an argument or observed value."""
+    params = {f.name: (i, f) for i, f in enumerate(sig.params)}
+    goal = []
+    for n in r.goal:
+        for kind, table in (("arg", params), ("obs", obs)):
+            if n.text in table:
+                i, f = table[n.text]
+                goal.append(((kind, i), f, n))
+                break
+        else:
+            sink.error(n.span, f"goal names '{n.text}', neither an argument of {sig.name} nor "
+                       f"a value {r.observe.text if r.observe else 'its observe callee'} returns",
+                       "rl-goal", did_you_mean(n.text, list(params) + list(obs)))
+    return goal
+
+
+def _goal_units(sink, r: A.Reinforce, goal) -> set:
+    """The units of the goal's values, refusing enum values and a mix of units."""
+    units = set()
     for (_, f, n) in goal:
         if f.type != REAL:
             sink.error(n.span, f"goal '{n.text}' is an enum value: a goal is reached within a "
@@ -215,16 +247,18 @@ def _goal(sink, r: A.Reinforce, sig: SkillSig, observe):
         sink.error(r.span, "the goal mixes units (" + ", ".join(sorted(u or "none" for u in
                    units)) + "): a distance over it means nothing", "rl-goal",
                    "make the goal one kind of quantity (e.g. positions in m)")
-    if r.goal and r.achieved and len(goal) == len(r.goal) and len(achieved) == len(r.achieved):
-        if len(goal) != len(achieved):
-            sink.error(r.span, f"the goal has {len(goal)} values, achieved {len(achieved)}",
-                       "rl-goal", "achieved lists one observed value per goal value")
-        for (_, gf, gn), (_, af, an) in zip(goal, achieved):
-            if gf.unit != af.unit:
-                sink.error(an.span, f"achieved '{an.text}' is in {af.unit or 'no unit'}, goal "
-                           f"'{gn.text}' in {gf.unit or 'no unit'}", "rl-goal")
-    unit = units.pop() if len(units) == 1 else None
-    return tuple(g[0] for g in goal), tuple((i, f) for i, f, _ in achieved), unit
+    return units
+
+
+def _match_achieved(sink, r: A.Reinforce, goal, achieved) -> None:
+    """`achieved` lists one observed value per goal value, in the same unit."""
+    if len(goal) != len(achieved):
+        sink.error(r.span, f"the goal has {len(goal)} values, achieved {len(achieved)}",
+                   "rl-goal", "achieved lists one observed value per goal value")
+    for (_, gf, gn), (_, af, an) in zip(goal, achieved):
+        if gf.unit != af.unit:
+            sink.error(an.span, f"achieved '{an.text}' is in {af.unit or 'no unit'}, goal "
+                       f"'{gn.text}' in {gf.unit or 'no unit'}", "rl-goal")
 
 
 def _within(sink, r: A.Reinforce, unit):

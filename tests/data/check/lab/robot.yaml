@@ -20,6 +20,8 @@ actions:
   Grip:
     args: [{name: close}]
   Noop: {}
+  Turn:
+    args: [{name: da, unit: rad, min: -1, max: 1}]
 tasks:
   fetch: {doc: bring a cup}
   sort: {doc: sort the dishes}
