@@ -130,9 +130,12 @@ def run_episode(program: Program, task: str, robot: Robot, options: RunOptions |
     name = robot.manifest.name if robot.manifest else "robot"
     user_code(f"robot {name}: reset({task!r})", robot.reset, task, opts.seed)
     teacher = _teacher(robot, opts) if isinstance(opts.teacher, str) else opts.teacher
+    who = f"robot {name}: " + _teacher_name(opts.teacher)
+    if teacher is not None:
+        teacher = _UserTeacher(teacher, who)
     bodies = opts.bodies or choose_bodies(program, teacher=teacher, policy=opts.policy,
                                           learned_all=opts.learned_all, compiled=opts.compiled)
-    m = _Machine(program, robot, bodies, opts, _budget(opts, robot, task))
+    m = _Machine(program, robot, bodies, opts, _budget(opts, robot, task), who)
     success = m.run(program.tasks[task])
     return Episode(task, opts.seed, success, m.steps, m.n_steps, m.n_actions,
                    time.perf_counter() - t0, float(getattr(robot, "sim_time", 0.0)),
@@ -158,6 +161,38 @@ def _teacher(robot: Robot, opts: RunOptions):
         raise
 
 
+def _teacher_name(teacher) -> str:
+    """How messages name a teacher: by the robot's name for it, else by its class."""
+    if isinstance(teacher, str):
+        return f"teacher {teacher!r}"
+    return f"teacher {type(teacher).__name__}" if teacher is not None else "teacher"
+
+
+class _UserTeacher:
+    """A robot's teacher whose ``body()`` is the author's code.  Its exception is kept, not
+    raised, until the machine runs that skill, so that it is reported with the hsl call
+    stack there (and a skill the run never reaches is no error)."""
+
+    def __init__(self, teacher, who: str):
+        self.teacher, self.who = teacher, who
+
+    def body(self, skill: str):
+        try:
+            return user_code(self.who, self.teacher.body, skill)
+        except HslRuntimeError as e:
+            return _Failed(e)
+
+
+@dataclass(frozen=True)
+class _Failed:
+    """The body of a skill whose teacher failed to give one: starting it raises the failure."""
+
+    error: HslRuntimeError
+
+    def start(self, args: tuple):
+        raise self.error
+
+
 def _budget(opts: RunOptions, robot: Robot, task: str) -> int:
     if opts.max_steps is not None:
         return opts.max_steps
@@ -169,9 +204,10 @@ class _Machine:
     """The explicit call stack of one episode."""
 
     def __init__(self, program: Program, robot: Robot, bodies: Bodies, opts: RunOptions,
-                 max_steps: int):
+                 max_steps: int, who: str):
         self.program, self.robot, self.bodies, self.opts = program, robot, bodies, opts
         self.max_steps = max_steps
+        self.who = who  # names the teacher in messages: "robot toy: teacher 'oracle'"
         self.max_depth = DEFAULT_MAX_DEPTH if opts.max_depth is None else opts.max_depth
         self.robot_name = robot.manifest.name if robot.manifest else "robot"
         self.steps: list[Step] = []
@@ -218,9 +254,13 @@ class _Machine:
         if len(self.stack) >= self.max_depth:
             raise HslRuntimeError(f"call depth limit of {self.max_depth} reached calling {name}",
                                   hint="deep recursion? or raise the limit", option="max_depth")
-        act = body.start(args) if kind != "teacher" else \
-            user_code(f"robot {self.robot_name}: the teacher's {name}", body.start, args)
-        self.stack.append(_Frame(name, info, args, act, coded, calls, kind))
+        frame = _Frame(name, info, args, None, coded, calls, kind)
+        if kind == "teacher":  # the author's code: on the stack first, so a failure shows it
+            self.stack.append(frame)
+            frame.act = user_code(self.who, body.start, args)
+        else:
+            frame.act = body.start(args)
+            self.stack.append(frame)
 
     def step(self, f: _Frame) -> None:
         """One skill step of the innermost frame."""
@@ -229,8 +269,7 @@ class _Machine:
             pre = None
         else:
             op = f.act.step(f.cnt, f.prev, f.ret) if f.kind != "teacher" else user_code(
-                f"robot {self.robot_name}: the teacher's {f.skill} step {f.cnt}", f.act.step,
-                f.cnt, f.prev, f.ret)
+                self.who, f.act.step, f.cnt, f.prev, f.ret)
             name, a, pre = _split(op, f)
         self.n_steps += 1
         if self.record is not None:
