@@ -125,32 +125,8 @@ def load_manifest(folder: str | Path) -> Manifest:
     the file are converted to SI."""
     folder = Path(folder)
     path = folder / MANIFEST
-    try:
-        text = path.read_text(encoding="utf-8")
-        raw = yaml.load(text, Loader=SAFE_LOADER)
-    except FileNotFoundError:
-        raise UsageError(f"{folder}: not a robot folder (no {MANIFEST})") from None
-    except (yaml.YAMLError, UnicodeDecodeError) as e:
-        raise _fail(path, f"not valid YAML: {e}") from None
-    if not isinstance(raw, dict):
-        raise _fail(path, "the manifest must be a mapping")
-    if raw.get("hsl_robot") != MANIFEST_VERSION:
-        raise _fail(path, f"'hsl_robot: {MANIFEST_VERSION}' (the format version) is missing")
-    check_manifest(raw, text, path)
-    enums = {}
-    for name, members in (raw.get("enums") or {}).items():
-        if not members:
-            raise _fail(path, f"enum {name}: needs a list of members")
-        enums[str(name)] = tuple(str(m) for m in members)
-    actions = {}
-    for name, spec in (raw.get("actions") or {}).items():
-        spec = spec or {}
-        args, rets = (tuple(_arg(path, f"action {name}", a, enums) for a in spec.get(k) or ())
-                      for k in ("args", "returns"))
-        actions[str(name)] = ActionSpec(str(name), args, rets, str(spec.get("doc", "")))
-    tasks = {str(name): TaskSpec(str(name), str((spec or {}).get("doc", "")),
-                                 int((spec or {}).get("max_steps", 100_000)))
-             for name, spec in (raw.get("tasks") or {}).items()}
+    raw = _read_manifest(folder, path)
+    enums, actions, tasks = _declared(raw, path)
     teachers = tuple(raw.get("teachers") or ())
     kind = raw.get("kind")
     if kind is not None:
@@ -168,6 +144,42 @@ def load_manifest(folder: str | Path) -> Manifest:
         adapter=str(raw.get("adapter") or ""), actions=actions, enums=enums, tasks=tasks,
         teachers=teachers, doc=str(raw.get("doc", "")),
         extra={k: raw[k] for k in EXTRA_KEYS if k in raw})
+
+
+def _read_manifest(folder: Path, path: Path) -> dict:
+    """The manifest's mapping, of this format version, its keys checked against the schema."""
+    try:
+        text = path.read_text(encoding="utf-8")
+        raw = yaml.load(text, Loader=SAFE_LOADER)
+    except FileNotFoundError:
+        raise UsageError(f"{folder}: not a robot folder (no {MANIFEST})") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        raise _fail(path, f"not valid YAML: {e}") from None
+    if not isinstance(raw, dict):
+        raise _fail(path, "the manifest must be a mapping")
+    if raw.get("hsl_robot") != MANIFEST_VERSION:
+        raise _fail(path, f"'hsl_robot: {MANIFEST_VERSION}' (the format version) is missing")
+    check_manifest(raw, text, path)
+    return raw
+
+
+def _declared(raw: dict, path: Path):
+    """(enums, actions, tasks) as the manifest declares them."""
+    enums = {}
+    for name, members in (raw.get("enums") or {}).items():
+        if not members:
+            raise _fail(path, f"enum {name}: needs a list of members")
+        enums[str(name)] = tuple(str(m) for m in members)
+    actions = {}
+    for name, spec in (raw.get("actions") or {}).items():
+        spec = spec or {}
+        args, rets = (tuple(_arg(path, f"action {name}", a, enums) for a in spec.get(k) or ())
+                      for k in ("args", "returns"))
+        actions[str(name)] = ActionSpec(str(name), args, rets, str(spec.get("doc", "")))
+    tasks = {str(name): TaskSpec(str(name), str((spec or {}).get("doc", "")),
+                                 int((spec or {}).get("max_steps", 100_000)))
+             for name, spec in (raw.get("tasks") or {}).items()}
+    return enums, actions, tasks
 
 
 def search_path(env: Mapping[str, str] | None = None) -> list[Path]:
