@@ -137,37 +137,53 @@ def from_state(d: dict, n_features: int | None = None):
 
 def _check_shapes(est) -> None:
     """Refuse a state whose arrays could not be used together (a crash at run time)."""
-    n, name = est.n_features_in_, type(est).__name__
-    if name in ("PolyClassifier", "PolyRegressor"):
-        if est.scale and (np.shape(getattr(est, "mean_", None)) != (n,)
-                          or np.shape(getattr(est, "scale_", None)) != (n,)
-                          or np.any(est.scale_ == 0)):
-            raise ValueError(f"{name}: scaling does not match {n} features")
-        p = est._expand(np.zeros((1, n))).shape[1]
-        if est.coef_.ndim != 2 or est.coef_.shape[1] != p \
-                or est.intercept_.shape != (est.coef_.shape[0],):
-            raise ValueError(f"{name}: coefficients do not match {p} expanded features")
-        if name == "PolyClassifier":
-            k = len(est.classes_)
-            if k < 1 or est.coef_.shape[0] != (1 if k <= 2 else k):
-                raise ValueError(f"{name}: coefficients do not match {k} classes")
-        elif est.n_outputs_ not in (0, est.coef_.shape[0]) or \
-                (est.n_outputs_ == 0 and est.coef_.shape[0] != 1):
-            raise ValueError(f"{name}: coefficients do not match the outputs")
-    elif name == "TableClassifier":
+    check = _SHAPES.get(type(est).__name__)
+    if check is not None:
+        check(est, est.n_features_in_, type(est).__name__)
+
+
+def _poly_shapes(est, n: int, name: str) -> None:
+    if est.scale and (np.shape(getattr(est, "mean_", None)) != (n,)
+                      or np.shape(getattr(est, "scale_", None)) != (n,)
+                      or np.any(est.scale_ == 0)):
+        raise ValueError(f"{name}: scaling does not match {n} features")
+    p = est._expand(np.zeros((1, n))).shape[1]
+    if est.coef_.ndim != 2 or est.coef_.shape[1] != p \
+            or est.intercept_.shape != (est.coef_.shape[0],):
+        raise ValueError(f"{name}: coefficients do not match {p} expanded features")
+    if name == "PolyClassifier":
         k = len(est.classes_)
-        if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
-                est.labels_.shape != (len(est.keys_),) or not isinstance(est.default_, int) \
-                or not 0 <= est.default_ < k or np.any((est.labels_ < 0) | (est.labels_ >= k)):
-            raise ValueError(f"{name}: table does not match {n} features and {k} classes")
-        est._make_index()
-    elif name == "TableRegressor":
-        m = est.values_.shape[1] if est.values_.ndim == 2 else -1
-        if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
-                est.values_.shape[0] != len(est.keys_) or est.default_.shape != (m,) \
-                or est.n_outputs_ not in (0, m) or (est.n_outputs_ == 0 and m != 1):
-            raise ValueError(f"{name}: table does not match {n} features")
-        est._make_index()
-    elif name == "Timed":
-        if not 0 <= est.column < n:
-            raise ValueError("Timed: counter column out of range")
+        if k < 1 or est.coef_.shape[0] != (1 if k <= 2 else k):
+            raise ValueError(f"{name}: coefficients do not match {k} classes")
+    elif est.n_outputs_ not in (0, est.coef_.shape[0]) or \
+            (est.n_outputs_ == 0 and est.coef_.shape[0] != 1):
+        raise ValueError(f"{name}: coefficients do not match the outputs")
+
+
+def _table_classifier_shapes(est, n: int, name: str) -> None:
+    k = len(est.classes_)
+    if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
+            est.labels_.shape != (len(est.keys_),) or not isinstance(est.default_, int) \
+            or not 0 <= est.default_ < k or np.any((est.labels_ < 0) | (est.labels_ >= k)):
+        raise ValueError(f"{name}: table does not match {n} features and {k} classes")
+    est._make_index()
+
+
+def _table_regressor_shapes(est, n: int, name: str) -> None:
+    m = est.values_.shape[1] if est.values_.ndim == 2 else -1
+    if est.keys_.ndim != 2 or est.keys_.shape[1] != n or \
+            est.values_.shape[0] != len(est.keys_) or est.default_.shape != (m,) \
+            or est.n_outputs_ not in (0, m) or (est.n_outputs_ == 0 and m != 1):
+        raise ValueError(f"{name}: table does not match {n} features")
+    est._make_index()
+
+
+def _timed_shapes(est, n: int, name: str) -> None:
+    if not 0 <= est.column < n:
+        raise ValueError("Timed: counter column out of range")
+
+
+# Per estimator class, the check that its fitted arrays fit together.
+_SHAPES = {"PolyClassifier": _poly_shapes, "PolyRegressor": _poly_shapes,
+           "TableClassifier": _table_classifier_shapes,
+           "TableRegressor": _table_regressor_shapes, "Timed": _timed_shapes}
