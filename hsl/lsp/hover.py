@@ -10,46 +10,70 @@ from .index import ACTION, ENUM, LOCAL, MEMBER, PARAM, RETURN, ROBOT, SKILL, TAS
 
 
 def hover_text(an: Analysis, occ: Occurrence) -> str | None:
-    sym = occ.symbol
-    m = an.manifest
-    if sym.kind == SKILL:
-        decl = _skill(an, sym.name)
-        return _skill_text(an, decl) if decl else None
-    if sym.kind == ACTION and m and sym.name in m.actions:
-        return _action_text(m.actions[sym.name], m.name)
-    if sym.kind == ENUM:
-        members = an.index.enums.get(sym.name, ())
-        where = "" if sym.span else f"\n\nfrom robot `{m.name}`" if m else ""
-        return _code(f"enum {sym.name} {{ {', '.join(members)} }}") + where
-    if sym.kind == MEMBER:
-        members = an.index.enums.get(sym.scope, ())
-        return _code(f"{sym.scope}.{sym.name}") + f"\n\nmember of enum `{sym.scope}` " \
-            f"({', '.join(members)})"
-    if sym.kind in (PARAM, RETURN):
-        decl = _skill(an, sym.scope)
-        fields = (decl.params if sym.kind == PARAM else decl.returns) if decl else ()
-        for p in fields:
-            if p.name.span == sym.span:
-                unit = f" {p.unit.text}" if p.unit else ""
-                return _code(f"({sym.kind}) {p.name.text}: {p.type.text}{unit}") + \
-                    f"\n\nof skill `{sym.scope}`"
-    if sym.kind == LOCAL:
-        return _code(f"(local) let {sym.name}") + f"\n\nin skill `{sym.scope}`, " \
-            f"declared on line {sym.span.line}"
-    if sym.kind == TASK:
-        parts = []
-        decl = next((d for d in an.module.tasks if d.name.text == sym.name), None) \
-            if an.module else None
-        if decl is not None:
-            parts.append(_code(_source_lines(an, decl.span.line, decl.span.line)))
-        if m and sym.name in m.tasks:
-            doc = m.tasks[sym.name].doc
-            parts.append(f"task of robot `{m.name}`" + (f": {doc}" if doc else ""))
-        return "\n\n".join(parts) or None
-    if sym.kind == ROBOT and m:
-        return _code(f"robot {m.name}") + (f"\n\n{m.doc.strip()}" if m.doc else "") + \
-            f"\n\nactions: {', '.join(m.actions)}"
+    hover = _BY_KIND.get(occ.symbol.kind)
+    return hover(an, occ.symbol, an.manifest) if hover else None
+
+
+def _hover_skill(an: Analysis, sym, m) -> str | None:
+    decl = _skill(an, sym.name)
+    return _skill_text(an, decl) if decl else None
+
+
+def _hover_action(an: Analysis, sym, m) -> str | None:
+    return _action_text(m.actions[sym.name], m.name) if m and sym.name in m.actions else None
+
+
+def _hover_enum(an: Analysis, sym, m) -> str:
+    members = an.index.enums.get(sym.name, ())
+    where = "" if sym.span else f"\n\nfrom robot `{m.name}`" if m else ""
+    return _code(f"enum {sym.name} {{ {', '.join(members)} }}") + where
+
+
+def _hover_member(an: Analysis, sym, m) -> str:
+    members = an.index.enums.get(sym.scope, ())
+    return _code(f"{sym.scope}.{sym.name}") + f"\n\nmember of enum `{sym.scope}` " \
+        f"({', '.join(members)})"
+
+
+def _hover_field(an: Analysis, sym, m) -> str | None:
+    decl = _skill(an, sym.scope)
+    fields = (decl.params if sym.kind == PARAM else decl.returns) if decl else ()
+    for p in fields:
+        if p.name.span == sym.span:
+            unit = f" {p.unit.text}" if p.unit else ""
+            return _code(f"({sym.kind}) {p.name.text}: {p.type.text}{unit}") + \
+                f"\n\nof skill `{sym.scope}`"
     return None
+
+
+def _hover_local(an: Analysis, sym, m) -> str:
+    return _code(f"(local) let {sym.name}") + f"\n\nin skill `{sym.scope}`, " \
+        f"declared on line {sym.span.line}"
+
+
+def _hover_task(an: Analysis, sym, m) -> str | None:
+    parts = []
+    decl = next((d for d in an.module.tasks if d.name.text == sym.name), None) \
+        if an.module else None
+    if decl is not None:
+        parts.append(_code(_source_lines(an, decl.span.line, decl.span.line)))
+    if m and sym.name in m.tasks:
+        doc = m.tasks[sym.name].doc
+        parts.append(f"task of robot `{m.name}`" + (f": {doc}" if doc else ""))
+    return "\n\n".join(parts) or None
+
+
+def _hover_robot(an: Analysis, sym, m) -> str | None:
+    if not m:
+        return None
+    return _code(f"robot {m.name}") + (f"\n\n{m.doc.strip()}" if m.doc else "") + \
+        f"\n\nactions: {', '.join(m.actions)}"
+
+
+# What a hover says, per kind of symbol.
+_BY_KIND = {SKILL: _hover_skill, ACTION: _hover_action, ENUM: _hover_enum,
+            MEMBER: _hover_member, PARAM: _hover_field, RETURN: _hover_field,
+            LOCAL: _hover_local, TASK: _hover_task, ROBOT: _hover_robot}
 
 
 def _skill(an: Analysis, name: str) -> A.SkillDecl | None:
