@@ -414,18 +414,38 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
     are still imported.  Without ``program`` the bundled sketch whose root skill starts the
     trace is used.  A trace already imported into ``out`` (same sha256) is not written again.
     """
-    from ..check import check_file  # the checker is a later phase than the format module
     from .record import versions
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"{out}: not a folder (the demonstrations go into a folder)")
-    files = find_traces(paths)
     traces: list[Trace | FileResult] = []
-    for f in files:
+    for f in find_traces(paths):
         try:
             traces.append(read_trace(f))
         except DataError as e:
             traces.append(FileResult(f, "failed", message=e.message))
+    chosen = _sketches_of(traces, program, robot_dir)
+    seen, old_sigs = existing_sources(out)
+    for p in {p.name: p for p in chosen.values() if p is not None}.values():
+        _refuse_another_sketch(out, p, old_sigs)
+    vers = versions()
+    results: list[FileResult] = []
+    for t in traces:
+        if isinstance(t, FileResult):
+            results.append(t)
+        elif chosen[t.path] is None:
+            results.append(FileResult(t.path, "failed", message=(
+                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
+                "--program FILE")))
+        else:
+            results.append(_import_one(t, chosen[t.path], out, seen, vers))
+    return results
+
+
+def _sketches_of(traces, program: Program | None, robot_dir) -> dict[Path, Program | None]:
+    """Per trace, the sketch it is a run of: ``program``, else the bundled sketch whose task
+    starts with the trace's root skill; all of them one sketch, or a usage error."""
+    from ..check import check_file  # the checker is a later phase than the format module
     programs = [program] if program else [check_file(sketch(n), robot_dir)
                                           for n in DEFAULT_SKETCHES if sketch(n).is_file()]
     if not programs:
@@ -444,41 +464,33 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
         raise UsageError(f"these traces belong to {len(names)} sketches ({', '.join(names)}); "
                          "import each into a folder of its own, e.g. the dishes and the "
                          "pyramid folders separately")
-    seen, old_sigs = existing_sources(out)
-    for p in {p.name: p for p in chosen.values() if p is not None}.values():
-        shared = set(old_sigs) & set(p.signatures)
-        problems = diff_signatures({k: p.signatures[k] for k in shared},
-                                   {k: old_sigs[k] for k in shared})
-        if problems:
-            more = f"; and {len(problems) - 2} more" if len(problems) > 2 else ""
-            raise UsageError(f"{out} already holds demonstrations of another sketch than "
-                             f"{p.name}: {'; '.join(problems[:2])}{more}")
-    vers = versions()
-    results: list[FileResult] = []
-    for t in traces:
-        if isinstance(t, FileResult):
-            results.append(t)
-            continue
-        p = chosen[t.path]
-        if p is None:
-            results.append(FileResult(t.path, "failed", message=(
-                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
-                "--program FILE")))
-            continue
-        if t.sha256 in seen:
-            results.append(FileResult(t.path, "duplicate", program=p.name,
-                                      message=f"same bytes as {seen[t.sha256]}"))
-            continue
-        try:
-            c = convert(t, p, vers)
-        except DataError as e:
-            results.append(FileResult(t.path, "failed", program=p.name, message=e.message))
-            continue
-        try:
-            dest = save(out, c.header, c.steps)
-        except OSError as e:
-            raise UsageError(f"{out}: cannot write ({e.strerror})") from None
-        seen[t.sha256] = dest.name
-        results.append(FileResult(t.path, "imported", dest, c.header.task, p.name,
-                                  len(c.steps), notes=c.notes))
-    return results
+    return chosen
+
+
+def _refuse_another_sketch(out: Path, p: Program, old_sigs) -> None:
+    """A folder holds the demonstrations of one sketch: refuse to add another's."""
+    shared = set(old_sigs) & set(p.signatures)
+    problems = diff_signatures({k: p.signatures[k] for k in shared},
+                               {k: old_sigs[k] for k in shared})
+    if problems:
+        more = f"; and {len(problems) - 2} more" if len(problems) > 2 else ""
+        raise UsageError(f"{out} already holds demonstrations of another sketch than "
+                         f"{p.name}: {'; '.join(problems[:2])}{more}")
+
+
+def _import_one(t: Trace, p: Program, out: Path, seen: dict[str, str], vers) -> FileResult:
+    """Convert and save one trace (unless the same bytes were imported before)."""
+    if t.sha256 in seen:
+        return FileResult(t.path, "duplicate", program=p.name,
+                          message=f"same bytes as {seen[t.sha256]}")
+    try:
+        c = convert(t, p, vers)
+    except DataError as e:
+        return FileResult(t.path, "failed", program=p.name, message=e.message)
+    try:
+        dest = save(out, c.header, c.steps)
+    except OSError as e:
+        raise UsageError(f"{out}: cannot write ({e.strerror})") from None
+    seen[t.sha256] = dest.name
+    return FileResult(t.path, "imported", dest, c.header.task, p.name, len(c.steps),
+                      notes=c.notes)
