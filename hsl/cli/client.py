@@ -113,20 +113,27 @@ def _progress(s: dict) -> str:
 
 def print_status(st: dict, policy_url: str) -> None:
     run = st["last_run"]
+    failed = bool(run and run["state"] == "failed")
     trained = f"trained on {st['trained_on']}" if st["trained_on"] is not None else "not trained"
     print(f"task {st['task']}: {st['demos']} demonstrations, {trained}; training {st['state']}")
-    if run and run["state"] == "failed":
+    if failed:
         print(f"last training failed: {run['error']}")
     pol = st["policy"]
     if pol:
         what = "every hole learned" if pol["all_learned"] else "not every hole learned"
         print(f"policy version {pol['version']} ({what}): {policy_url}")
     if not st["skills"]:
-        if run and run["state"] == "failed":
+        if failed:
             print("the last training failed")
         return
+    _print_skills(st["skills"])
+    print(_verdict(st, failed))
+
+
+def _print_skills(skills: list[dict]) -> None:
+    """One row per skill, then why each one not learned is not."""
     rows = [("skill", "hole", "learned", "model", "mode", "demos", "ops right", "off by")]
-    for s in st["skills"]:
+    for s in skills:
         acc = "-" if s["op_accuracy"] is None else f"{100 * s['op_accuracy']:.0f}%"
         demos = str(s["new_demos"]) + (f"+{s['past_demos']} past" if s["past_demos"] else "")
         rows.append((s["skill"], "yes" if s["hole"] else "no", "yes" if s["learned"] else "NO",
@@ -134,14 +141,16 @@ def print_status(st: dict, policy_url: str) -> None:
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
-    for s in st["skills"]:
+    for s in skills:
         if not s["learned"] and s["reason"]:
             print(f"{s['skill']}: {s['reason']}")
-    if run and run["state"] == "failed":
-        print("the last training failed: the table above is from an earlier run")
-    elif st["all_skills_learned"]:
-        print("every skill is learned")
-    elif st["all_learned"]:
-        print("every hole is learned (not every coded skill validates)")
-    else:
-        print("more demonstrations are needed")
+
+
+def _verdict(st: dict, failed: bool) -> str:
+    if failed:
+        return "the last training failed: the table above is from an earlier run"
+    if st["all_skills_learned"]:
+        return "every skill is learned"
+    if st["all_learned"]:
+        return "every hole is learned (not every coded skill validates)"
+    return "more demonstrations are needed"
