@@ -96,60 +96,31 @@ def load_policy(ref: str, program):
 
 
 def run(args) -> int:
-    if args.episodes < 1:
-        raise UsageError("--episodes must be at least 1")
-    program = check_file(args.program, args.robot)
-    if program.manifest is None:
-        raise UsageError(f"{args.program} names no robot ('robot NAME' at the top)")
-    if args.task not in program.tasks:
-        from ..errors import did_you_mean
-        hint = did_you_mean(args.task, program.tasks)
-        raise UsageError(f"{args.program} has no task '{args.task}'"
-                         + (f"; {hint}" if hint else f" (tasks: {', '.join(program.tasks)})"))
-    manifest = load_manifest(find_robot(program.manifest.name, args.robot))
-    if not manifest.runnable:
-        raise UsageError(f"robot {manifest.name} has no adapter: it describes recorded data "
-                         "and cannot be run")
+    program, manifest = _program_and_robot(args)
     policy = load_policy(args.policy, program) if args.policy else None
     if args.learned == "all" and policy is None:
         raise UsageError("--learned all needs --policy")
     options = _options(args.teacher_option)
     robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
                       manifest)
-    compiled = compile_program(program)
+    how = dict(teacher=args.teacher, policy=policy, learned_all=args.learned == "all",
+               trace=bool(args.trace), max_steps=args.max_steps, max_depth=args.max_depth,
+               teacher_options=options, compiled=compile_program(program))
     if args.frames and not args.trace:
         raise UsageError("--frames records pictures next to the traces: it needs --trace DIR")
-    grabber = None
-    if args.frames:
-        from ..demos.frames import FrameGrabber
-        robot = grabber = FrameGrabber(robot)
-    recorder = None
-    if args.render:
-        from ..render import Recorder
-        recorder = Recorder(robot, Path(args.render))
+    robot, grabber, recorder = _recording(args, robot)
     bar = Progress(args.episodes, "episodes", enabled=None if args.episodes > 1 else False)
     successes = failures = 0
     i = 0
     try:
         for i in range(args.episodes):
             seed = args.seed + i
-            target = recorder.robot if recorder is not None and i == 0 else robot
-            ep = run_episode(program, args.task, target, seed=seed, teacher=args.teacher,
-                             policy=policy, learned_all=args.learned == "all",
-                             trace=bool(args.trace), max_steps=args.max_steps,
-                             max_depth=args.max_depth, teacher_options=options,
-                             compiled=compiled)
-            if recorder is not None and i == 0:
+            first = recorder is not None and i == 0
+            ep = run_episode(program, args.task, recorder.robot if first else robot, seed=seed,
+                             **how)
+            if first:
                 recorder.finish()
-            saved = None
-            if args.trace:
-                saved = save_episode(args.trace, program, ep, args.teacher,
-                                     {"command": "hsl run"})
-                if grabber is not None:
-                    from ..demos import frames
-                    frames.save(saved, grabber.frames,
-                                frames.frame_steps(ep.steps, manifest.actions,
-                                                   len(grabber.frames)))
+            saved = _save(args, program, ep, manifest, grabber) if args.trace else None
             successes += ep.success
             failures += not ep.success
             if not args.quiet:
@@ -173,3 +144,44 @@ def run(args) -> int:
     print(f"{successes}/{total} episodes succeeded ({100.0 * successes / total:.0f}%)",
           file=sys.stderr if args.json else sys.stdout)
     return 0 if failures == 0 else 1
+
+
+def _program_and_robot(args):
+    """The checked program and its robot's manifest, refusing what cannot be run."""
+    if args.episodes < 1:
+        raise UsageError("--episodes must be at least 1")
+    program = check_file(args.program, args.robot)
+    if program.manifest is None:
+        raise UsageError(f"{args.program} names no robot ('robot NAME' at the top)")
+    if args.task not in program.tasks:
+        from ..errors import did_you_mean
+        hint = did_you_mean(args.task, program.tasks)
+        raise UsageError(f"{args.program} has no task '{args.task}'"
+                         + (f"; {hint}" if hint else f" (tasks: {', '.join(program.tasks)})"))
+    manifest = load_manifest(find_robot(program.manifest.name, args.robot))
+    if not manifest.runnable:
+        raise UsageError(f"robot {manifest.name} has no adapter: it describes recorded data "
+                         "and cannot be run")
+    return program, manifest
+
+
+def _recording(args, robot):
+    """(robot, frame grabber, video recorder): the robot wrapped for --frames and --render."""
+    grabber = recorder = None
+    if args.frames:
+        from ..demos.frames import FrameGrabber
+        robot = grabber = FrameGrabber(robot)
+    if args.render:
+        from ..render import Recorder
+        recorder = Recorder(robot, Path(args.render))
+    return robot, grabber, recorder
+
+
+def _save(args, program, ep, manifest, grabber) -> Path:
+    """Save an episode into --trace DIR, with its pictures under --frames."""
+    saved = save_episode(args.trace, program, ep, args.teacher, {"command": "hsl run"})
+    if grabber is not None:
+        from ..demos import frames
+        frames.save(saved, grabber.frames,
+                    frames.frame_steps(ep.steps, manifest.actions, len(grabber.frames)))
+    return saved
