@@ -57,6 +57,79 @@ def sketch():
 
 
 
+# ------------------------------------------------------------------- a user's own robot folder
+
+PLANE_MANIFEST = """\
+hsl_robot: 1
+name: plane
+adapter: plane.py:Plane
+actions:
+  Mark: {args: [{name: x, unit: m}], returns: [{name: x, unit: m}]}
+tasks:
+  draw: {max_steps: 100}
+teachers: [oracle]
+"""
+# Its adapter has a bug (a mark beyond 1 m) and its teacher raises where it is told to.
+PLANE_ADAPTER = """\
+class Plane:
+    def __init__(self, manifest, **options):
+        self.manifest, self.sim_time = manifest, 0.0
+
+    def reset(self, task, seed=None):
+        self.marks = []
+
+    def act(self, name, args):
+        if args[0] > 1:
+            return (self.marks[5],)  # raises: act
+        self.marks.append(args[0])
+        return args
+
+    def success(self):
+        return bool(self.marks)
+
+    def teacher(self, kind, seed=None, error=0.0, fault=""):
+        return Oracle(fault)
+
+    def close(self):
+        pass
+
+
+class Oracle:
+    def __init__(self, fault):
+        self.fault = fault
+
+    def body(self, skill):
+        return {"Draw": self}[skill + self.fault.replace("step", "")]  # raises: body
+
+    def start(self, args):
+        return self
+
+    def step(self, cnt, prev, ret):
+        if self.fault == "step" and cnt == 1:
+            return [][cnt]  # raises: step
+        return ("Mark", (0.1,)) if cnt == 0 else (None, ())
+"""
+
+
+@pytest.fixture
+def plane(tmp_path) -> Path:
+    """A user's robot folder, tmp_path/plane: robot ``plane`` (one action, Mark), its adapter
+    plane.py with a teacher 'oracle' whose option ``fault`` (body, step) makes it raise."""
+    folder = tmp_path / "plane"
+    folder.mkdir()
+    (folder / "robot.yaml").write_text(PLANE_MANIFEST)
+    (folder / "plane.py").write_text(PLANE_ADAPTER)
+    return folder
+
+
+@pytest.fixture
+def plane_raises_at():
+    """where -> the line of the plane robot's plane.py that raises there (act, body, step)."""
+    lines = PLANE_ADAPTER.splitlines()
+    return lambda where: next(i for i, text in enumerate(lines, 1)
+                              if text.endswith(f"# raises: {where}"))
+
+
 # ------------------------------------------------------------------- hsl installed from a wheel
 
 REPO = Path(__file__).resolve().parents[1]

@@ -4,44 +4,13 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import textwrap
 
 import pytest
 
 import hsl
 
-ROBOT = textwrap.dedent("""\
-    hsl_robot: 1
-    name: plane
-    adapter: plane.py:Plane
-    actions:
-      Mark: {args: [{name: x, unit: m}], returns: [{name: x, unit: m}]}
-    tasks:
-      draw: {max_steps: 100}
-    teachers: [oracle]
-    """)
-ADAPTER = textwrap.dedent("""\
-    class Plane:
-        def __init__(self, manifest, **options):
-            self.manifest, self.sim_time = manifest, 0.0
-
-        def reset(self, task, seed=None):
-            self.marks = []
-
-        def act(self, name, args):
-            return (self.marks[5],)  # a bug in the adapter: IndexError
-
-        def success(self):
-            return True
-
-        def teacher(self, kind, seed=None, error=0.0):
-            return None
-
-        def close(self):
-            pass
-    """)
 SKETCH = "robot plane\ntask draw = Draw()\nskill Draw() calls Mark model linear {\n" \
-         "    let x = Mark(2 cm)\n}\n"
+         "    let x = Mark(2 m)\n}\n"
 
 
 def test_the_documented_names_are_the_public_surface():
@@ -73,26 +42,24 @@ def test_record_learn_and_run_through_the_api(tmp_path):
 
 
 @pytest.fixture
-def plane(tmp_path):
-    folder = tmp_path / "plane"
-    folder.mkdir()
-    (folder / "robot.yaml").write_text(ROBOT)
-    (folder / "plane.py").write_text(ADAPTER)
-    (tmp_path / "draw.hsl").write_text(SKETCH)
-    return folder
+def draw(plane):
+    """The user's robot of tests/conftest.py, and a sketch whose Mark(2 m) meets its bug."""
+    (plane.parent / "draw.hsl").write_text(SKETCH)
+    return plane.parent / "draw.hsl"
 
 
-def test_an_exception_in_a_users_adapter_is_their_error_with_the_hsl_stack(plane):
-    program = hsl.load_program(plane.parent / "draw.hsl", plane)
+def test_an_exception_in_a_users_adapter_is_their_error_with_the_hsl_stack(plane, draw,
+                                                                          plane_raises_at):
+    program = hsl.load_program(draw, plane)
     ep = hsl.run_episode(program, "draw", hsl.open_robot("plane", plane))
     assert not ep.success
     assert "robot plane: act('Mark') raised IndexError" in ep.error.message
-    assert "plane.py:9" in ep.error.message
+    assert f"plane.py:{plane_raises_at('act')}" in ep.error.message
     assert "in Draw()" in ep.error.render()
 
 
-def test_teachers_and_their_options_are_checked(plane):
-    program = hsl.load_program(plane.parent / "draw.hsl", plane)
+def test_teachers_and_their_options_are_checked(plane, draw):
+    program = hsl.load_program(draw, plane)
     robot = hsl.open_robot("plane", plane)
     with pytest.raises(hsl.HslError, match="robot plane has no teacher 'human'"):
         hsl.run_episode(program, "draw", robot, teacher="human")

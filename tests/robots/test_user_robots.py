@@ -1,4 +1,5 @@
-"""A user's own robot folder: found, checked and refused with the reason."""
+"""A user's own robot folder (the `plane` fixture, tests/conftest.py): found, checked and
+refused with the reason."""
 
 from __future__ import annotations
 
@@ -8,32 +9,6 @@ from hsl.check import check_source
 from hsl.cli.main import main
 from hsl.errors import DataError, UsageError
 from hsl.robot import find_robot, load_manifest, open_robot
-
-MANIFEST = """\
-hsl_robot: 1
-name: plane
-adapter: plane.py:Plane
-actions:
-  Mark: {args: [{name: x, unit: m}]}
-tasks:
-  draw: {max_steps: 100}
-teachers: [oracle]
-"""
-ADAPTER = """\
-class Plane:
-    def __init__(self, manifest, **options):
-        self.manifest = manifest
-"""
-
-
-@pytest.fixture
-def plane(tmp_path):
-    folder = tmp_path / "robots" / "plane"
-    folder.mkdir(parents=True)
-    (folder / "robot.yaml").write_text(MANIFEST)
-    (folder / "plane.py").write_text(ADAPTER)
-    return folder
-
 
 @pytest.mark.parametrize("what, reason", [
     ("missing", "no such robot folder"), ("empty", "an empty folder"),
@@ -66,7 +41,7 @@ def test_the_search_path_finds_a_users_robots_by_name(plane, monkeypatch):
     (7, ("max_steps", "max_step"), "unknown key 'max_step' in tasks.draw"),
     (4, ("actions:", "actoins:"), "unknown key 'actoins'")])
 def test_a_misspelled_manifest_key_is_refused_with_file_and_line(plane, line, edit, message):
-    (plane / "robot.yaml").write_text(MANIFEST.replace(*edit))
+    (plane / "robot.yaml").write_text((plane / "robot.yaml").read_text().replace(*edit))
     with pytest.raises(DataError) as e:
         load_manifest(plane)
     assert f"robot.yaml:{line}: error: {message}" in e.value.message
