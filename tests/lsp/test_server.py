@@ -219,13 +219,18 @@ def test_formatting_gives_the_canonical_text(client, doc):
     assert apply(messy, edits) == format_source(messy) == format_source(text)
 
 
+def _actions_for(client, uri: str, bad: str, code: str) -> list[dict]:
+    """The code actions offered for the first diagnostic ``code`` of the text ``bad``."""
+    diags = client.change(uri, bad, next(_versions))
+    err = next(d for d in diags if d["code"] == code)
+    return client.request("textDocument/codeAction", {
+        "textDocument": {"uri": uri}, "range": err["range"], "context": {"diagnostics": [err]}})
+
+
 def test_quick_fix_did_you_mean(client, doc):
     uri, text = doc
     bad = text.replace("    MoveHome()\n    let n", "    MoveHom()\n    let n", 1)
-    diags = client.change(uri, bad, next(_versions))
-    err = next(d for d in diags if d["code"] == "unknown-name")
-    actions = client.request("textDocument/codeAction", {
-        "textDocument": {"uri": uri}, "range": err["range"], "context": {"diagnostics": [err]}})
+    actions = _actions_for(client, uri, bad, "unknown-name")
     (fix,) = [a for a in actions if a["title"] == "Change to 'MoveHome'"]
     assert fix["kind"] == "quickfix" and fix["isPreferred"]
     assert apply(bad, fix["edit"]["changes"][uri]) == text
@@ -234,10 +239,7 @@ def test_quick_fix_did_you_mean(client, doc):
 def test_quick_fix_adds_a_callee_to_calls(client, doc):
     uri, text = doc
     bad = text.replace("calls MoveDish, MoveHome", "calls MoveDish", 1)
-    diags = client.change(uri, bad, next(_versions))
-    err = next(d for d in diags if d["code"] == "not-callable")
-    actions = client.request("textDocument/codeAction", {
-        "textDocument": {"uri": uri}, "range": err["range"], "context": {"diagnostics": [err]}})
+    actions = _actions_for(client, uri, bad, "not-callable")
     (fix,) = [a for a in actions if "calls" in a["title"]]
     assert fix["title"] == "Add MoveHome to the 'calls' list of MoveDishes"
     fixed = apply(bad, fix["edit"]["changes"][uri])
