@@ -48,7 +48,8 @@ def test_trace_show_prints_table_ii_with_units(tmp_path, capsys):
           "--trace", str(tmp_path)])
     (path,) = tmp_path.iterdir()
     capsys.readouterr()
-    assert main(["trace", "show", str(path), "--skill", "Step"]) == 0
+    # a wide table whatever the terminal (pytest-xdist's workers say COLUMNS=80)
+    assert main(["trace", "show", str(path), "--skill", "Step", "--width", "160"]) == 0
     out = capsys.readouterr().out
     header = [c.strip() for c in out.splitlines()[2].split("|")]
     assert header == ["Active skill (arguments)", "Step", "Prev. callee (returns)",
