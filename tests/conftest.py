@@ -16,6 +16,14 @@ from hsl.check import check_source
 from hsl.robot import open_robot
 
 
+def pytest_collection_modifyitems(items):
+    """The files holding a test marked slow run first.  With the two workers of pytest-xdist
+    (pyproject.toml: a file to a worker), starting the longest files first ends both workers
+    at about the same time instead of leaving one to finish a long file alone."""
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)  # stable: the rest keep their order
+
+
 @pytest.fixture
 def toy():
     robot = open_robot("toy")

@@ -6,7 +6,10 @@ from __future__ import annotations
 import json
 import subprocess
 
+import pytest
 
+
+@pytest.mark.slow
 def test_quick_pyramid_writes_results_plots_and_report(installed_hsl, tmp_path):
     def hsl(*args):
         r = subprocess.run([str(installed_hsl), *args], cwd=tmp_path, capture_output=True,
