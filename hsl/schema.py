@@ -2,16 +2,19 @@
 
 A misspelled key (``actoins:``, ``max_step:``) is refused with its file and line, instead of
 surfacing later as "unknown action".  pydantic models with ``extra="forbid"`` state the keys
-and their types; it is imported on first use.  The meaning of the values (units, enum types,
+and their types; it is imported on first use, and a manifest that passed once unchanged is not
+checked again (hsl.cache), so `hsl check` does not pay for pydantic on every run.  The meaning of the values (units, enum types,
 adapters) is checked where they are used (hsl.robot, hsl.demos.format).
 """
 
 from __future__ import annotations
 
+import hashlib
 from functools import cache
 from pathlib import Path
 from typing import Any
 
+from . import cache as user_cache
 from .errors import DataError, did_you_mean
 
 
@@ -73,6 +76,9 @@ def _models():
 
 def check_manifest(raw: dict, text: str, path: Path) -> None:
     """Refuse a manifest with an unknown key or a value of the wrong type: DataError."""
+    stamp, digest = _passed_stamp(path, text)
+    if stamp is not None and _read(stamp) == digest:
+        return  # this very text, under this very schema, passed before
     from pydantic import ValidationError
     manifest, _, keys, _ = _models()
     try:
@@ -82,6 +88,29 @@ def check_manifest(raw: dict, text: str, path: Path) -> None:
         line = _yaml_line(text, err["loc"])
         raise DataError(f"{path}:{line}: error: {_message(err, keys)}" if line else
                         f"{path}: error: {_message(err, keys)}") from None
+    if stamp is not None:
+        user_cache.write_text(stamp, digest)
+
+
+def _passed_stamp(path: Path, text: str) -> tuple[Path | None, str]:
+    """The cache file noting the last text of ``path`` that passed, and this text's digest.
+
+    The digest covers this module's source, so a changed schema checks every manifest
+    again; one file per manifest keeps the folder's size bounded by the manifests used."""
+    h = hashlib.sha256(Path(__file__).read_bytes())
+    h.update(text.encode("utf-8"))
+    folder = user_cache.cache_dir()
+    if folder is None:
+        return None, h.hexdigest()
+    where = hashlib.sha256(str(Path(path).resolve()).encode("utf-8")).hexdigest()[:16]
+    return folder / f"manifest-{where}.passed", h.hexdigest()
+
+
+def _read(path: Path) -> str | None:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
 
 
 def check_header(obj: dict, where: str) -> None:

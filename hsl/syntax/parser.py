@@ -5,7 +5,6 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
-import os
 import re
 import sys
 from pathlib import Path
@@ -14,6 +13,7 @@ from lark import __version__ as lark_version
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, \
     UnexpectedInput, UnexpectedToken
 
+from ..cache import cache_dir
 from ..errors import Diagnostic, HslSyntaxError, Span, did_you_mean
 from ..units import SUFFIXES, to_si
 from . import ast as A
@@ -45,14 +45,11 @@ def _table_cache(grammar: str) -> str | bool:
     Building the tables is most of the start-up time of `hsl check`.  The file is in the
     user's own cache folder (not a shared temporary one, since lark reads it with pickle);
     lark rebuilds the tables whenever the grammar's hash in the file differs."""
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    folder = os.path.join(base, "hsl")
-    try:
-        os.makedirs(folder, mode=0o700, exist_ok=True)
-    except OSError:
+    folder = cache_dir()
+    if folder is None:
         return False
     digest = hashlib.sha256(grammar.encode("utf-8")).hexdigest()[:16]
-    return os.path.join(folder, f"grammar-{digest}-lark{lark_version}-py{sys.version_info[0]}"
+    return str(folder / f"grammar-{digest}-lark{lark_version}-py{sys.version_info[0]}"
                         f"{sys.version_info[1]}.cache")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +16,8 @@ ROOT = Path(__file__).resolve().parents[2]
 TABLE = str(ROOT / "programs" / "table.hsl")
 # Libraries that take a second or more to import between them; no sketch-editing command needs one.
 HEAVY = ("sklearn", "scipy", "mujoco", "matplotlib", "numpy", "PIL", "joblib", "fastapi")
+# Imported only to check a manifest not seen unchanged before (hsl.schema), or to edit.
+NOT_FOR_A_KNOWN_MANIFEST = ("pydantic", "pygls", "lsprotocol")
 
 PROBE = """
 import json, sys
@@ -28,10 +31,12 @@ print(json.dumps({"code": code, "loaded": loaded}), file=sys.stderr)
 """
 
 
-def _probe(*argv: str) -> dict:
-    src = PROBE.replace("json.loads(HEAVY)", f"json.loads({json.dumps(json.dumps(HEAVY))})")
+def _probe(*argv: str, cache: Path | None = None) -> dict:
+    watched = HEAVY + NOT_FOR_A_KNOWN_MANIFEST
+    src = PROBE.replace("json.loads(HEAVY)", f"json.loads({json.dumps(json.dumps(watched))})")
+    env = {**os.environ, **({"XDG_CACHE_HOME": str(cache)} if cache else {})}
     r = subprocess.run([sys.executable, "-c", src, *argv], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+                       cwd=ROOT, timeout=120, env=env)
     return json.loads(r.stderr.strip().splitlines()[-1])
 
 
@@ -42,10 +47,12 @@ def _probe(*argv: str) -> dict:
     ["fmt", "--check", TABLE],
     ["graph", TABLE],
 ])
-def test_editing_commands_import_no_heavy_library(argv):
-    out = _probe(*argv)
-    assert out["code"] == 0
-    assert out["loaded"] == [], f"hsl {' '.join(argv)} imported {out['loaded']}"
+def test_editing_commands_import_no_heavy_library(argv, tmp_path):
+    first = _probe(*argv, cache=tmp_path)
+    assert first["code"] == 0
+    assert set(first["loaded"]) <= {"pydantic"}, f"hsl {' '.join(argv)} imported {first['loaded']}"
+    again = _probe(*argv, cache=tmp_path)  # the manifest passed the schema the first time
+    assert again["loaded"] == [], f"hsl {' '.join(argv)} imported {again['loaded']}"
 
 
 def test_learning_commands_still_get_their_libraries():
