@@ -23,7 +23,7 @@ from ..modelspec import resolve as resolve_model
 from ..robot import MANIFEST, Manifest, UnknownRobot, find_robot, known_robots, load_manifest
 from ..signature import REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
-from ..syntax.parser import decode, parse
+from ..syntax.parser import parse, read_source
 from ..units import SUFFIXES, si_unit
 from . import modules as M
 from .body import BodyContext, check_body, show_type
@@ -616,19 +616,6 @@ def check_source(text: str, path: str = "<string>",
         raise HslCheckError(f"{errors[0].path}:{errors[0].span}: {errors[0].message}{more}",
                             result.diagnostics, result.sources)
     return result.program
-
-
-def read_source(path: str | Path) -> str:
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise UsageError(f"{p}: no such file") from None
-    except IsADirectoryError:
-        raise UsageError(f"{p}: is a directory, not a sketch file") from None
-    except OSError as e:
-        raise UsageError(f"{p}: cannot read ({e.strerror})") from None
-    return decode(str(p), data)
 
 
 def check_file(path: str | Path, robot_dir: str | Path | None = None) -> Program:

@@ -8,10 +8,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..check import read_source
 from ..errors import HslError, UsageError
 from ..syntax.format import format_source
-from ..syntax.parser import decode
+from ..syntax.parser import decode, read_source
 
 
 def add_parser(sub) -> None:

@@ -14,7 +14,7 @@ from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, 
     UnexpectedInput, UnexpectedToken
 
 from ..cache import cache_dir
-from ..errors import Diagnostic, HslSyntaxError, Span, did_you_mean
+from ..errors import Diagnostic, HslSyntaxError, Span, UsageError, did_you_mean
 from ..units import SUFFIXES, to_si
 from . import ast as A
 
@@ -560,6 +560,20 @@ def decode(path: str, data: bytes) -> str:
     return text
 
 
+def read_source(path: str | Path) -> str:
+    """A sketch file's text, or a usage error saying why it cannot be read."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise UsageError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise UsageError(f"{p}: is a directory, not a sketch file") from None
+    except OSError as e:
+        raise UsageError(f"{p}: cannot read ({e.strerror})") from None
+    return decode(str(p), data)
+
+
 def parse(text: str, path: str = "<string>") -> A.Module:
     """Parse one sketch.  Raises HslSyntaxError carrying a rendered-ready diagnostic."""
     if "\x00" in text:
@@ -581,4 +595,4 @@ def parse(text: str, path: str = "<string>") -> A.Module:
     return A.Module(path, tuple(items))
 
 
-__all__ = ["parse", "decode", "SUFFIXES"]
+__all__ = ["parse", "decode", "read_source", "SUFFIXES"]

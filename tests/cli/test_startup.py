@@ -26,13 +26,14 @@ try:
     code = main(sys.argv[1:])
 except SystemExit as e:
     code = e.code
-loaded = sorted({m.split('.')[0] for m in sys.modules} & set(json.loads(HEAVY)))
+watched = set(json.loads(HEAVY))
+loaded = sorted({m for m in sys.modules if m in watched}
+                | {m.split('.')[0] for m in sys.modules} & watched)
 print(json.dumps({"code": code, "loaded": loaded}), file=sys.stderr)
 """
 
 
-def _probe(*argv: str, cache: Path | None = None) -> dict:
-    watched = HEAVY + NOT_FOR_A_KNOWN_MANIFEST
+def _probe(*argv: str, cache: Path | None = None, watched=HEAVY + NOT_FOR_A_KNOWN_MANIFEST) -> dict:
     src = PROBE.replace("json.loads(HEAVY)", f"json.loads({json.dumps(json.dumps(watched))})")
     env = {**os.environ, **({"XDG_CACHE_HOME": str(cache)} if cache else {})}
     r = subprocess.run([sys.executable, "-c", src, *argv], capture_output=True, text=True,
@@ -53,6 +54,13 @@ def test_editing_commands_import_no_heavy_library(argv, tmp_path):
     assert set(first["loaded"]) <= {"pydantic"}, f"hsl {' '.join(argv)} imported {first['loaded']}"
     again = _probe(*argv, cache=tmp_path)  # the manifest passed the schema the first time
     assert again["loaded"] == [], f"hsl {' '.join(argv)} imported {again['loaded']}"
+
+
+def test_fmt_reads_no_manifest_and_runs_no_checker():
+    # Formatting is a parse and a print: the checker, the robot manifest and YAML are not needed.
+    out = _probe("fmt", "--check", TABLE, watched=("hsl.check", "hsl.robot", "yaml"))
+    assert out["code"] == 0
+    assert out["loaded"] == []
 
 
 def test_learning_commands_still_get_their_libraries():
