@@ -4,7 +4,8 @@ A misspelled key (``actoins:``, ``max_step:``) is refused with its file and line
 surfacing later as "unknown action".  pydantic models with ``extra="forbid"`` state the keys
 and their types; it is imported on first use, and a manifest that passed once unchanged is
 not checked again (hsl.cache), so `hsl check` does not pay for pydantic on every run.  The
-meaning of the values (units, enum types, adapters) is checked where they are used (hsl.robot, hsl.demos.format).
+meaning of the values (units, enum types, adapters) is checked where they are used (hsl.robot,
+hsl.demos.format).
 """
 
 from __future__ import annotations
