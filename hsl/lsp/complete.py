@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 from ..modelspec import FAMILIES
 from ..signature import REAL
@@ -16,7 +17,7 @@ from ..syntax import ast as A
 from ..syntax.parser import RESERVED
 from .document import Analysis
 from .hover import action_signature
-from .index import ACTION, LOCAL, SKILL
+from .index import ACTION, CONST, LOCAL, SKILL
 
 KEYWORDS = RESERVED  # the parser's reserved words
 DECLARATIONS = ("robot", "enum", "task", "skill")
@@ -118,8 +119,10 @@ def _callees(an: Analysis) -> list[Item]:
         if sym.kind == ACTION and an.manifest and sym.name in an.manifest.actions:
             detail = action_signature(an.manifest.actions[sym.name])
         else:
-            decl = _skill_decl(an, sym.name)
-            detail = f"skill {sym.name}({_params(decl.params)})" if decl else "skill"
+            found = an.skill_decl(sym.name)
+            detail = f"skill {sym.name}({_params(found[0].params)})" if found else "skill"
+            if sym.path is not None:
+                detail += f" (from {Path(sym.path).name})"
         out.append(Item(sym.name, sym.kind, detail))
     return out
 
@@ -161,6 +164,9 @@ def _body(an: Analysis, skill: str, line: int) -> list[Item]:
                     and s.span.line < line and s.name not in seen:
                 seen.add(s.name)
                 out.append(Item(s.name, "variable", "local"))
+    for sym in an.index.of_kind(CONST):
+        where = f" (from {Path(sym.path).name})" if sym.path is not None else ""
+        out.append(Item(sym.name, "variable", "constant" + where))
     for e, members in an.index.enums.items():
         out.append(Item(e, "enum", f"enum {e} {{ {', '.join(members)} }}"))
     out.extend(Item(k, "keyword") for k in KEYWORDS)

@@ -18,12 +18,12 @@ from dataclasses import dataclass, field, fields, is_dataclass
 from functools import cached_property
 from pathlib import Path
 
-from ..check import Program, analyze
+from ..check import Definition, Program, analyze_modules
 from ..errors import Diagnostic, HslError, HslSyntaxError, Span
 from ..robot import MANIFEST, Manifest, find_robot, load_manifest
 from ..syntax import ast as A
 from ..syntax.parser import MAX_BYTES, parse
-from .index import Index, ManifestPlace, build_index, manifest_places
+from .index import IMPORTABLE, Index, ManifestPlace, Source, build_index, manifest_places
 
 # Words that start a top-level declaration (a piece may hold several declarations, so a word
 # missing here only makes pieces larger).
@@ -41,6 +41,9 @@ class Analysis:
     module: A.Module | None  # the last text that parsed (positions may lag behind `text`)
     manifest: Manifest | None
     places: dict[tuple, ManifestPlace] = field(default_factory=dict)
+    # Names the sketch imports, where they are defined, and the files that define them.
+    imported: dict[str, Definition] = field(default_factory=dict)
+    files: dict[str, Source] = field(default_factory=dict)  # by the definitions' path
 
     @cached_property
     def lines(self) -> list[str]:
@@ -50,7 +53,19 @@ class Analysis:
     @cached_property
     def index(self) -> Index:
         # Built on the first request that needs it, not on every keystroke's diagnostics.
-        return build_index(self.module, self.manifest, self.places)
+        return build_index(self.module, self.manifest, self.places, self.imported, self.files)
+
+    def skill_decl(self, name: str) -> tuple[A.SkillDecl, list[str]] | None:
+        """The declaration of a skill the sketch can see (its own or an imported one) and the
+        lines of the file that holds it."""
+        d = self.imported.get(name)
+        if d is not None and d.kind == "skill" and d.path in self.files:
+            src = self.files[d.path]
+            mod, lines = src.module, src.lines
+        else:
+            mod, lines = self.module, self.lines
+        decl = next((s for s in mod.skills if s.name.text == name), None) if mod else None
+        return (decl, lines) if decl is not None else None
 
 
 class Analyzer:
@@ -62,6 +77,7 @@ class Analyzer:
         self._pieces: dict[str, tuple[int, tuple]] = {}  # text -> (first line, items)
         self._robots: dict[str, tuple[tuple, Manifest | None, dict]] = {}
         self._last_module: A.Module | None = None
+        self._last_imports: tuple[dict, dict] = ({}, {})
 
     def update(self, text: str) -> Analysis:
         if len(text) > MAX_BYTES:  # as `hsl check` refuses such a file, so does the editor
@@ -77,10 +93,12 @@ class Analyzer:
         else:
             self._last_module = module
             try:
-                program, diags = analyze(text, self.path, self.robot_dir, module=module)
+                result = analyze_modules(text, self.path, self.robot_dir, module=module)
+                program = result.program
                 # An imported module's own diagnostics belong to that file; this one shows
                 # its import-error at the import.
-                diags = [d for d in diags if d.path == self.path]
+                diags = [d for d in result.diagnostics if d.path == self.path]
+                self._last_imports = _imports(result, self.path)
             except HslError as e:  # e.g. a robot folder that cannot be read
                 program, diags = None, list(e.diagnostics) or [Diagnostic(
                     self.path, Span.point(1, 1), "error", e.message, "usage")]
@@ -88,7 +106,8 @@ class Analyzer:
         manifest, places = self._robot(shown)
         if program is not None:
             manifest = program.manifest
-        return Analysis(text, self.path, diags, program, shown, manifest, places)
+        return Analysis(text, self.path, diags, program, shown, manifest, places,
+                        *self._last_imports)
 
     # ------------------------------------------------------------------ parsing
 
@@ -140,6 +159,21 @@ class Analyzer:
                 manifest = None
             cached = self._robots[name] = (stamp, manifest, manifest_places(folder / MANIFEST))
         return cached[1], cached[2]
+
+
+def _imports(result, path: str) -> tuple[dict[str, Definition], dict[str, Source]]:
+    """What the sketch imports (skills, enums, constants of other files), and those files."""
+    root = result.modules.get(path)
+    if root is None:
+        return {}, {}
+    imported, files = {}, {}
+    for name, d in root.definitions.items():
+        lib = result.modules.get(d.path)
+        if d.kind in IMPORTABLE and d.path != path and lib is not None:
+            imported[name] = d
+            if d.path not in files:
+                files[d.path] = Source(Path(lib.key), lib.text, lib.ast)
+    return imported, files
 
 
 @functools.cache

@@ -6,27 +6,32 @@ from ..robot import ActionSpec, ArgSpec
 from ..syntax import ast as A
 from ..units import show
 from .document import Analysis
-from .index import ACTION, ENUM, LOCAL, MEMBER, PARAM, RETURN, ROBOT, SKILL, TASK, Occurrence
+from .index import (ACTION, CONST, ENUM, LOCAL, MEMBER, PARAM, RETURN, ROBOT, SKILL, TASK,
+                    Occurrence, Symbol)
 
 
 def hover_text(an: Analysis, occ: Occurrence) -> str | None:
     sym = occ.symbol
     m = an.manifest
     if sym.kind == SKILL:
-        decl = _skill(an, sym.name)
-        return _skill_text(an, decl) if decl else None
+        found = an.skill_decl(sym.name)
+        return _skill_text(*found) + _origin(an, sym) if found else None
     if sym.kind == ACTION and m and sym.name in m.actions:
         return _action_text(m.actions[sym.name], m.name)
     if sym.kind == ENUM:
         members = an.index.enums.get(sym.name, ())
-        where = "" if sym.span else f"\n\nfrom robot `{m.name}`" if m else ""
+        where = _origin(an, sym) or ("" if sym.span else f"\n\nfrom robot `{m.name}`" if m
+                                     else "")
         return _code(f"enum {sym.name} {{ {', '.join(members)} }}") + where
+    if sym.kind == CONST:
+        return _const_text(an, sym)
     if sym.kind == MEMBER:
         members = an.index.enums.get(sym.scope, ())
         return _code(f"{sym.scope}.{sym.name}") + f"\n\nmember of enum `{sym.scope}` " \
             f"({', '.join(members)})"
     if sym.kind in (PARAM, RETURN):
-        decl = _skill(an, sym.scope)
+        found = an.skill_decl(sym.scope)
+        decl = found[0] if found else None
         fields = (decl.params if sym.kind == PARAM else decl.returns) if decl else ()
         for p in fields:
             if p.name.span == sym.span:
@@ -52,10 +57,25 @@ def hover_text(an: Analysis, occ: Occurrence) -> str | None:
     return None
 
 
-def _skill(an: Analysis, name: str) -> A.SkillDecl | None:
-    if an.module is None:
+def _origin(an: Analysis, sym: Symbol) -> str:
+    """Where an imported name comes from, as a line of hover text ("" for the sketch's own)."""
+    if sym.path is None or sym.path not in an.files:
+        return ""
+    return f"\n\nfrom `{an.files[sym.path].path.name}` ({sym.path})"
+
+
+def _const_text(an: Analysis, sym: Symbol) -> str | None:
+    if sym.path is not None:
+        src = an.files.get(sym.path)
+        mod, lines = (src.module, src.lines) if src else (None, [])
+    else:
+        mod, lines = an.module, an.lines
+    decl = next((c for c in mod.consts if c.name.text == sym.name), None) if mod else None
+    if decl is None:
         return None
-    return next((s for s in an.module.skills if s.name.text == name), None)
+    code, _, trailing = "\n".join(lines[decl.span.line - 1:decl.span.end_line]).partition("#")
+    doc = comment_above(lines, decl.span.line) or trailing.strip()
+    return _code(code.strip()) + (f"\n\n{doc}" if doc else "") + _origin(an, sym)
 
 
 def _code(text: str) -> str:
@@ -76,18 +96,18 @@ def comment_above(lines: list[str], line: int) -> str:
     return "\n".join(reversed(out)).strip()
 
 
-def header_text(an: Analysis, decl: A.SkillDecl) -> str:
+def header_text(lines: list[str], decl: A.SkillDecl) -> str:
     """A skill's header as written: signature with units, then its calls, model, tolerances."""
     body = decl.body.span
-    rows = an.lines[decl.span.line - 1:body.line]
+    rows = lines[decl.span.line - 1:body.line]
     if not rows:  # the text moved on since it last parsed
         return decl.name.text
     rows[-1] = rows[-1][:body.col - 1]  # what precedes the `{` or `?`
     return "\n".join(r.rstrip() for r in rows).strip()
 
 
-def _skill_text(an: Analysis, decl: A.SkillDecl) -> str:
-    parts = [_code(header_text(an, decl))]
+def _skill_text(decl: A.SkillDecl, lines: list[str]) -> str:
+    parts = [_code(header_text(lines, decl))]
     notes = []
     if decl.model is None:
         notes.append("model `quadratic` (the default)")
@@ -95,7 +115,7 @@ def _skill_text(an: Analysis, decl: A.SkillDecl) -> str:
         notes.append("a hole: filled by a teacher or a learned model")
     if notes:
         parts.append("; ".join(notes))
-    doc = comment_above(an.lines, decl.span.line)
+    doc = comment_above(lines, decl.span.line)
     if doc:
         parts.append(doc)
     return "\n\n".join(parts)

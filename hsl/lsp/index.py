@@ -3,17 +3,20 @@
 This is the one place the language server decides what a name means; hover, go to definition,
 find references, completion and code actions all ask it.  It follows the checker's rules
 (docs/language.md): a bare name in a body is a local, else a parameter, else an enum member;
-`Enum.member` is a member; a call names a skill or a robot action.
+`Enum.member` is a member; a call names a skill or a robot action.  A name the sketch imports
+(`from poses import DOWN`) is defined in the file it comes from, as the checker records it.
 """
 
 from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import yaml
 
+from ..check import Definition
 from ..errors import Span
 from ..robot import SAFE_LOADER, Manifest
 from ..signature import REAL
@@ -21,8 +24,13 @@ from ..syntax import ast as A
 
 # Kinds of symbol.  Definitions of "action", and of "enum"/"member"/"task" that only the robot
 # declares, live in the robot's manifest rather than in the sketch.
-SKILL, ACTION, ENUM, MEMBER, TASK, ROBOT, PARAM, RETURN, LOCAL = (
-    "skill", "action", "enum", "member", "task", "robot", "parameter", "return value", "local")
+SKILL, ACTION, ENUM, MEMBER, TASK, ROBOT, PARAM, RETURN, LOCAL, CONST = (
+    "skill", "action", "enum", "member", "task", "robot", "parameter", "return value", "local",
+    "constant")
+# What one file can import from another (the checker's Definition kinds), and what other files
+# can therefore name: the symbols whose references are looked for beyond one file.
+IMPORTABLE = {"skill": SKILL, "enum": ENUM, "const": CONST}
+SHARED = (SKILL, ENUM, MEMBER, CONST)
 
 
 @dataclass(frozen=True)
@@ -31,11 +39,34 @@ class Symbol:
     name: str
     scope: str = ""  # the enum of a member; the skill of a parameter or local
     span: Span | None = None  # where the sketch defines it; None: in the robot's manifest
+    path: str | None = None  # the file that defines it, when it is imported (a key of files)
 
     @property
     def key(self) -> tuple:
         # Locals of one skill may share a name in different blocks: their definitions differ.
         return (self.kind, self.scope, self.name, self.span if self.kind == LOCAL else None)
+
+
+@dataclass(frozen=True)
+class Source:
+    """A file the sketch imports from: where it is, its text and its syntax tree."""
+
+    path: Path  # resolved
+    text: str
+    module: A.Module
+
+    @cached_property
+    def lines(self) -> list[str]:
+        return [x[:-1] if x.endswith("\r") else x for x in self.text.split("\n")]
+
+
+@dataclass(frozen=True)
+class FilePlace:
+    """A definition in another file than the one being edited."""
+
+    path: Path
+    span: Span
+    lines: list[str]  # that file's, to convert the span to the client's positions
 
 
 @dataclass(frozen=True)
@@ -58,6 +89,7 @@ class Index:
     symbols: dict[tuple, Symbol] = field(default_factory=dict)  # every global symbol by key
     enums: dict[str, tuple[str, ...]] = field(default_factory=dict)
     manifest_places: dict[tuple, ManifestPlace] = field(default_factory=dict)
+    files: dict[str, Source] = field(default_factory=dict)
     _starts: list[tuple[int, int]] = field(default_factory=list)
 
     def finish(self) -> "Index":
@@ -79,7 +111,10 @@ class Index:
     def references(self, symbol: Symbol) -> list[Occurrence]:
         return [o for o in self.occurrences if o.symbol.key == symbol.key]
 
-    def definition(self, symbol: Symbol) -> Span | ManifestPlace | None:
+    def definition(self, symbol: Symbol) -> Span | FilePlace | ManifestPlace | None:
+        if symbol.path is not None and symbol.path in self.files:
+            src = self.files[symbol.path]
+            return FilePlace(src.path, symbol.span, src.lines)
         if symbol.span is not None:
             return symbol.span
         return self.manifest_places.get((symbol.kind, symbol.scope, symbol.name))
@@ -134,8 +169,17 @@ class _Builder:
                 if e.name in scope:
                     self.add(scope[e.name], e.span)
                     return
-            self.bare_member(e.name, e.span)
+            const = self.lookup(CONST, e.name)
+            if const is not None:
+                self.add(const, e.span)
+            else:
+                self.bare_member(e.name, e.span)
         elif t is A.Member:
+            record = next((sc[e.enum.text] for sc in reversed(scopes) if e.enum.text in sc),
+                          None)
+            if record is not None:  # `r.field` of a local r
+                self.add(record, e.enum.span)
+                return
             sym = self.lookup(ENUM, e.enum.text)
             if sym is not None:
                 self.add(sym, e.enum.span)
@@ -189,14 +233,18 @@ class _Builder:
 
     # ------------------------------------------------------------------ declarations
 
-    def globals(self, module: A.Module, manifest: Manifest | None) -> None:
-        """Every name the sketch can see and where it is defined.  Names a file imports would
-        be defined here too, with their file's path (then a definition needs a path as well as
-        a span), from what the checker records as each module's definitions."""
+    def globals(self, module: A.Module, manifest: Manifest | None,
+                imported: dict[str, Definition], files: dict[str, Source]) -> None:
+        """Every name the sketch can see and where it is defined: the robot's, the imported
+        ones (in their own files: the checker binds imports first), then the sketch's own."""
         ix = self.ix
         if manifest is not None:
             for e, members in manifest.enums.items():
                 ix.enums[e] = tuple(members)
+        for name, d in imported.items():
+            sym = self.define(Symbol(IMPORTABLE[d.kind], name, "", d.span, d.path))
+            if sym.kind == ENUM and d.path in files:
+                self.imported_members(files[d.path].module, sym)
         for e in module.enums:
             ix.enums.setdefault(e.name.text, tuple(m.text for m in e.members))
             sym = self.define(Symbol(ENUM, e.name.text, "", e.name.span))
@@ -213,14 +261,34 @@ class _Builder:
                 self.define(Symbol(ACTION, a))
             for t in manifest.tasks:
                 self.define(Symbol(TASK, t))
+        for c in module.consts:
+            self.define(Symbol(CONST, c.name.text, "", c.name.span))
         for s in module.skills:
             self.define(Symbol(SKILL, s.name.text, "", s.name.span))
         for t in module.tasks:
             self.define(Symbol(TASK, t.name.text, "", t.name.span))
 
+    def imported_members(self, lib: A.Module, enum: Symbol) -> None:
+        decl = next((e for e in lib.enums if e.name.text == enum.name), None)
+        if decl is None:
+            return
+        self.ix.enums.setdefault(enum.name, tuple(m.text for m in decl.members))
+        for m in decl.members:
+            self.define(Symbol(MEMBER, m.text, enum.name, m.span, enum.path))
+
     def module(self, module: A.Module, manifest: Manifest | None) -> None:
         for r in module.robots:
             self.add(Symbol(ROBOT, r.name.text), r.name.span)
+        for imp in module.imports:
+            for n in imp.names or ():
+                sym = next((x for x in (self.lookup(k, n.text) for k in IMPORTABLE.values())
+                            if x is not None and x.path is not None), None)
+                if sym is not None:
+                    self.add(sym, n.span)
+        for c in module.consts:
+            sym = self.lookup(CONST, c.name.text)
+            self.add(sym, c.name.span, sym.span == c.name.span)
+            self.expr(c.value, [])
         for t in module.tasks:
             self.add(self.lookup(TASK, t.name.text), t.name.span, True)
             self.callee(t.root.callee)
@@ -246,18 +314,23 @@ class _Builder:
         for tol in s.tolerances:
             if tol.target.text != "return":
                 self.callee(tol.target)
+            for v in tol.values:
+                self.expr(v, [])
         if isinstance(s.body, A.Block):
             self.block(name, s.body, [params])
 
 
 def build_index(module: A.Module | None, manifest: Manifest | None,
-                places: dict[tuple, ManifestPlace] | None = None) -> Index:
-    """Resolve every name of ``module``; ``places``: where the manifest defines its names."""
-    ix = Index(manifest_places=places or {})
+                places: dict[tuple, ManifestPlace] | None = None,
+                imported: dict[str, Definition] | None = None,
+                files: dict[str, Source] | None = None) -> Index:
+    """Resolve every name of ``module``; ``places``: where the manifest defines its names;
+    ``imported``: the names it imports, defined in ``files``."""
+    ix = Index(manifest_places=places or {}, files=files or {})
     if module is None:
         return ix.finish()
     b = _Builder(ix)
-    b.globals(module, manifest)
+    b.globals(module, manifest, imported or {}, ix.files)
     b.module(module, manifest)
     return ix.finish()
 

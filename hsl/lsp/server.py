@@ -7,6 +7,8 @@ lsprotocol types.  What a name means is decided in hsl.lsp.index, what is wrong 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from lsprotocol import types as T
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
@@ -19,7 +21,9 @@ from .complete import Item, complete
 from .document import Analysis, Analyzer
 from .fixes import fixes_for
 from .hover import hover_text
-from .index import ACTION, ENUM, LOCAL, MEMBER, PARAM, RETURN, SKILL, TASK, ManifestPlace
+from .index import (ACTION, CONST, ENUM, LOCAL, MEMBER, PARAM, RETURN, SKILL, TASK, FilePlace,
+                    ManifestPlace)
+from .workspace import Sketches, origin
 
 SEVERITY = {"error": T.DiagnosticSeverity.Error, "warning": T.DiagnosticSeverity.Warning,
             "note": T.DiagnosticSeverity.Information}
@@ -32,13 +36,14 @@ COMPLETION_KIND = {"skill": T.CompletionItemKind.Function, "action": T.Completio
 SYMBOL_KIND = {SKILL: T.SymbolKind.Function, TASK: T.SymbolKind.Event, ENUM: T.SymbolKind.Enum,
                MEMBER: T.SymbolKind.EnumMember, PARAM: T.SymbolKind.Variable,
                RETURN: T.SymbolKind.Variable, LOCAL: T.SymbolKind.Variable,
-               ACTION: T.SymbolKind.Method}
+               ACTION: T.SymbolKind.Method, CONST: T.SymbolKind.Constant}
 
 
 class Positions:
     """Conversions between hsl spans and a client's positions for one analysed text."""
 
     def __init__(self, server: LanguageServer, lines: list[str]):
+        self.server = server
         self.codec = server.workspace.position_codec
         self.lines = lines
 
@@ -67,6 +72,7 @@ class HslLanguageServer(LanguageServer):
         self.robot_dir = robot_dir
         self.analyzers: dict[str, Analyzer] = {}
         self.analyses: dict[str, Analysis] = {}
+        self.sketches = Sketches(robot_dir)  # the workspace's saved files, for references
 
     def analyse(self, uri: str, text: str, version: int | None) -> Analysis:
         an = self.analyzers.get(uri)
@@ -78,6 +84,12 @@ class HslLanguageServer(LanguageServer):
         self.text_document_publish_diagnostics(
             T.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diags))
         return result
+
+    def roots(self) -> list[Path]:
+        """The workspace's folders (or the one root of a client that names no folders)."""
+        folders = [to_fs_path(f.uri) for f in self.workspace.folders.values()]
+        folders = [f for f in folders if f] or [self.workspace.root_path]
+        return [Path(f) for f in folders if f]
 
     def current(self, uri: str) -> tuple[Analysis, Positions] | None:
         an = self.analyses.get(uri)
@@ -98,6 +110,8 @@ def _location(an: Analysis, uri: str, pos: Positions,
               where: Span | ManifestPlace | None) -> T.Location | None:
     if isinstance(where, Span):
         return T.Location(uri, pos.range(where))
+    if isinstance(where, FilePlace):
+        return T.Location(where.path.as_uri(), Positions(pos.server, where.lines).range(where.span))
     if isinstance(where, ManifestPlace):
         p = T.Position(where.line - 1, where.col - 1)
         return T.Location(from_fs_path(str(where.path)), T.Range(p, p))
@@ -179,7 +193,13 @@ def make_server(robot_dir: str | None = None) -> HslLanguageServer:
         if occ is None:
             return None
         keep_decl = params.context.include_declaration
-        return [T.Location(uri, pos.range(o.span)) for o in an.index.references(occ.symbol)
+        target = origin(occ.symbol, an.index, an.path)
+        if target is None:  # named in this file only
+            return [T.Location(uri, pos.range(o.span)) for o in an.index.references(occ.symbol)
+                    if keep_decl or not o.is_definition]
+        opened = {u: server.current(u)[0] for u in server.analyses}
+        return [T.Location(u, Positions(server, a.lines).range(o.span))
+                for u, a, o in server.sketches.references(target, opened, server.roots())
                 if keep_decl or not o.is_definition]
 
     @ls.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
