@@ -140,3 +140,25 @@ def test_completion_offers_imported_skills_and_constants(client, opened):
     line, char = where(text, "MoveArm(FOLDED)", offset=8)
     got = _labels(client.at("textDocument/completion", uri, line, char))
     assert "DOWN" in got and "poses.hsl" in got["DOWN"]
+
+
+def test_an_imported_enum_and_its_members_lead_to_their_module(client, tmp_path):
+    lib = tmp_path / "ways.hsl"
+    lib.write_text("robot toy\n\nenum Way { back, ahead }\n")
+    main = tmp_path / "main.hsl"
+    text = ("robot toy\n\nfrom ways import Way\n\ntask reach = Go()\n\n"
+            "skill Go()\n    calls Move\n{\n    let s = Way.ahead\n    Move(1 m)\n}\n")
+    main.write_text(text)
+    uri = main.as_uri()
+    client.open(uri, text)
+    try:
+        loc = client.at("textDocument/definition", uri, *where(text, "Way.ahead", offset=5))
+        assert loc["uri"] == lib.as_uri()
+        assert rng(loc) == _span_of(lib, "ahead", 0, len("ahead"))
+        loc = client.at("textDocument/definition", uri, *where(text, "Way.ahead"))
+        assert rng(loc) == _span_of(lib, "Way", 0, len("Way"))
+        value = client.at("textDocument/hover", uri, *where(text, "Way.ahead"))[
+            "contents"]["value"]
+        assert "enum Way { back, ahead }" in value and "ways.hsl" in value
+    finally:
+        client.notify("textDocument/didClose", {"textDocument": {"uri": uri}})

@@ -243,3 +243,14 @@ def test_quick_fix_adds_a_callee_to_calls(client, doc):
     fixed = apply(bad, fix["edit"]["changes"][uri])
     assert fixed == text
     assert client.change(uri, fixed, next(_versions)) == []
+
+
+def test_definition_and_references_of_a_constant(client, doc):
+    uri, text = doc
+    loc = client.at("textDocument/definition", uri, *where(text, "MoveArm(HOVER", offset=9))
+    line, char = where(text, "const HOVER", offset=6)
+    assert loc["uri"] == uri and rng(loc) == (line, char, line, char + len("HOVER"))
+    refs = client.at("textDocument/references", uri, line, char + 1,
+                     context={"includeDeclaration": True})
+    assert {r["uri"] for r in refs} == {uri}
+    assert len(refs) == text.count("HOVER")
