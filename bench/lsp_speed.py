@@ -3,6 +3,9 @@
     python bench/lsp_speed.py              # both, in one run
     python bench/lsp_speed.py --runs 20 --changes 20 --json out.json
 
+The first start-up of each command writes the user's cache (the parser's tables, a note that
+the robot's manifest passed its schema); the median is of runs that find it.
+
 Targets: diagnostics published within 50 ms of a change to a 1,000-line sketch (median of 20
 changes), and `hsl --help`, `hsl check`, `hsl fmt`, `hsl graph` on a bundled program within
 0.4 s of wall time each, shown beside `python -c pass` on the same machine.
@@ -19,6 +22,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -62,22 +66,39 @@ def diagnostics_latency(changes: int) -> dict:
             first = client.open(uri, text)
             opened = time.perf_counter() - t
             assert first == [], first
-            spots = [m.start() for m in re.finditer(r"(?<=MoveBaseAbs\()\d", text)]
+            # the segment number MoveToDish is called with: a plain real, any digit checks
+            spots = [m.start(1) for m in re.finditer(r"MoveToDish\d*\(\w+, \w+, (\d)\)", text)]
+            assert spots, "no number to change in the sketch"
             version, typing, newline = 1, [], []
+            cpu0 = _process_cpu(client.proc.pid)
             for i in range(changes):
                 pos = spots[(i * 7919) % len(spots)]  # spread over the whole file
                 text = text[:pos] + str((int(text[pos]) + 1) % 10) + text[pos + 1:]
                 version += 1
                 typing.append(_timed(client, uri, text, version))
+            cpu1 = _process_cpu(client.proc.pid)
             for i in range(changes):
                 line_start = text.rfind("\n", 0, spots[(i * 7919) % len(spots)]) + 1
                 text = text[:line_start] + "    # a note\n" + text[line_start:]
                 version += 1
                 newline.append(_timed(client, uri, text, version))
+            cpu2 = _process_cpu(client.proc.pid)
         finally:
             client.close()
+    per_change = (None if cpu0 is None else
+                  ((cpu1 - cpu0) * 1000 / changes, (cpu2 - cpu1) * 1000 / changes))
     return {"lines": text.count("\n"), "open_ms": opened * 1000,
-            "change_in_line_ms": _summary(typing), "change_adding_line_ms": _summary(newline)}
+            "change_in_line_ms": _summary(typing), "change_adding_line_ms": _summary(newline),
+            "server_cpu_per_change_ms": per_change}
+
+
+def _process_cpu(pid: int) -> float | None:
+    """User + system CPU seconds of a running process (Linux), or None elsewhere."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def _timed(client: LspClient, uri: str, text: str, version: int) -> float:
@@ -103,14 +124,24 @@ def startup(runs: int) -> dict:
                 f"hsl graph {table}": cli + ["graph", table]}
     out = {}
     for name, argv in commands.items():
-        times = []
+        times, cpu = [], []
         for _ in range(runs):
+            before = _children_cpu()
             t = time.perf_counter()
             r = subprocess.run(argv, cwd=ROOT, capture_output=True)
             times.append(time.perf_counter() - t)
+            cpu.append(_children_cpu() - before)
             assert r.returncode == 0, (name, r.stderr.decode()[-500:])
-        out[name] = _summary([x * 1000 for x in times])
+        out[name] = {**_summary([x * 1000 for x in times]),
+                     "cpu_median": statistics.median(cpu) * 1000}
     return out
+
+
+def _children_cpu() -> float:
+    # CPU time (user + system) of finished child processes: on a shared machine it varies
+    # far less with the load than wall time does.
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def main() -> int:
@@ -123,16 +154,18 @@ def main() -> int:
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     lsp = diagnostics_latency(args.changes)
     print(f"hsl lsp, a {lsp['lines']}-line sketch: open -> diagnostics {lsp['open_ms']:.0f} ms")
-    for key, label in (("change_in_line_ms", "change within a line"),
-                       ("change_adding_line_ms", "change adding a line")):
+    cpu = lsp["server_cpu_per_change_ms"] or (None, None)
+    for (key, label), c in zip((("change_in_line_ms", "change within a line"),
+                                ("change_adding_line_ms", "change adding a line")), cpu):
         s = lsp[key]
         print(f"  {label:22s} median {s['median']:6.1f} ms  min {s['min']:6.1f}  "
-              f"max {s['max']:6.1f}  (n={s['n']}; target: median <= 50 ms)")
+              f"max {s['max']:6.1f}  (n={s['n']}; target: median <= 50 ms)"
+              + (f"  server CPU {c:.1f} ms a change" if c is not None else ""))
     start = startup(args.runs)
     print(f"start-up, wall time over {args.runs} runs (target: <= 400 ms each):")
     for name, s in start.items():
         print(f"  {name:40s} median {s['median']:6.0f} ms  min {s['min']:6.0f}  "
-              f"max {s['max']:6.0f}")
+              f"max {s['max']:6.0f}  (CPU median {s['cpu_median']:4.0f} ms)")
     if args.json:
         Path(args.json).write_text(json.dumps({"load_average": os.getloadavg()[0], "lsp": lsp,
                                                "startup": start}, indent=1))
