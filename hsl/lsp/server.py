@@ -197,9 +197,9 @@ def make_server(robot_dir: str | None = None) -> HslLanguageServer:
         if target is None:  # named in this file only
             return [T.Location(uri, pos.range(o.span)) for o in an.index.references(occ.symbol)
                     if keep_decl or not o.is_definition]
-        opened = {u: server.current(u)[0] for u in server.analyses}
         return [T.Location(u, Positions(server, a.lines).range(o.span))
-                for u, a, o in server.sketches.references(target, opened, server.roots())
+                for u, a, o in server.sketches.references(target, dict(server.analyses),
+                                                          server.roots())
                 if keep_decl or not o.is_definition]
 
     @ls.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)

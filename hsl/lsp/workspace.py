@@ -19,7 +19,10 @@ from .index import SHARED, Index, Occurrence, Symbol
 
 # Folders never searched: tools' and packagers' trees, not anybody's sketches.
 SKIPPED = {"node_modules", "__pycache__", "build", "dist", "site-packages"}
-MAX_FILES = 2000  # a workspace with more sketches than this is searched in part
+# A workspace larger than this (a home folder opened whole) is searched in part, so that a
+# request answers in a bounded time.
+MAX_FILES = 2000
+MAX_FOLDERS = 20_000
 SUFFIX = ".hsl"
 
 Origin = tuple[str, str, str, str]  # kind, scope, name, resolved path of the defining file
@@ -44,13 +47,15 @@ def origin(sym: Symbol, index: Index, path: str) -> Origin | None:
 
 def sketches(roots: Iterable[Path]) -> list[Path]:
     """The ``.hsl`` files under ``roots``, hidden and tool folders left out, at most
-    MAX_FILES."""
+    MAX_FILES of them from at most MAX_FOLDERS folders."""
     out: list[Path] = []
+    folders = 0
     for root in roots:
         for folder, dirs, files in os.walk(root):
             dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in SKIPPED)
             out.extend(Path(folder, f) for f in sorted(files) if f.endswith(SUFFIX))
-            if len(out) >= MAX_FILES:
+            folders += 1
+            if len(out) >= MAX_FILES or folders >= MAX_FOLDERS:
                 return out[:MAX_FILES]
     return out
 
