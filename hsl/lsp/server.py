@@ -134,6 +134,9 @@ def _symbols(an: Analysis, pos: Positions) -> list[T.DocumentSymbol]:
                                  pos.range(m.span)) for m in e.members]
         out.append(T.DocumentSymbol(e.name.text, T.SymbolKind.Enum, pos.range(e.name.span),
                                     pos.range(e.name.span), children=kids))
+    for c in an.module.consts:
+        out.append(T.DocumentSymbol(c.name.text, T.SymbolKind.Constant, pos.range(c.span),
+                                    pos.range(c.name.span)))
     for t in an.module.tasks:
         out.append(T.DocumentSymbol(t.name.text, T.SymbolKind.Event, pos.range(t.name.span),
                                     pos.range(t.name.span), detail=f"= {t.root.callee.text}(...)"))

@@ -161,13 +161,15 @@ def test_references_of_a_local_stay_in_its_skill(client, doc):
                      where(text, "n = n + 1")[0]}
 
 
-def test_outline_lists_tasks_and_skills(client, doc):
-    uri, _ = doc
+def test_outline_lists_constants_tasks_and_skills(client, doc):
+    uri, text = doc
     syms = client.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
-    names = [s["name"] for s in syms]
+    consts = [s["name"] for s in syms if s["kind"] == 14]  # SymbolKind.Constant
+    assert consts[:2] == ["HOVER", "PLATE_GRASP"] and len(consts) == text.count("\nconst ")
+    names = [s["name"] for s in syms if s["kind"] != 14]
     assert names[:3] == ["clear_table", "set_table", "MoveDishes"]
     assert "MoveToLoc" in names and len(names) == 10
-    move = syms[names.index("MoveToLoc")]
+    move = next(s for s in syms if s["name"] == "MoveToLoc")
     assert [c["name"] for c in move["children"]] == ["d", "c", "px", "py"]
 
 
