@@ -118,3 +118,18 @@ class LspClient:
         except Exception:
             self.proc.kill()
             self.proc.wait()
+
+
+def where(text: str, needle: str, nth: int = 0, offset: int = 0) -> tuple[int, int]:
+    """0-based (line, character) of the nth occurrence of needle, plus offset characters."""
+    i = -1
+    for _ in range(nth + 1):
+        i = text.index(needle, i + 1)
+    i += offset
+    line = text.count("\n", 0, i)
+    return line, i - (text.rfind("\n", 0, i) + 1)
+
+
+def rng(d: dict) -> tuple:
+    r = d["range"]
+    return (r["start"]["line"], r["start"]["character"], r["end"]["line"], r["end"]["character"])

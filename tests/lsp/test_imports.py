@@ -8,8 +8,7 @@ import pytest
 
 pytest.importorskip("pygls", reason="the lsp extra is not installed: pip install 'hsl[lsp]'")
 
-from lspclient import ROOT, LspClient  # noqa: E402
-from test_server import rng, where  # noqa: E402
+from lspclient import ROOT, rng, where  # noqa: E402
 
 PROGRAMS = ROOT / "programs"
 SKILLS = ROOT / "robots" / "fetch" / "skills.hsl"
@@ -18,14 +17,6 @@ POSES = ROOT / "robots" / "hsr" / "poses.hsl"
 # own, which is another skill).
 FETCH = ("push.hsl", "push_gap.hsl", "push_gate.hsl", "pick_and_place.hsl",
          "pick_and_place_table.hsl", "pick_and_place_wall.hsl")
-
-
-@pytest.fixture(scope="module")
-def client():
-    c = LspClient()
-    c.initialize()
-    yield c
-    c.close()
 
 
 @pytest.fixture

@@ -8,21 +8,13 @@ import pytest
 
 pytest.importorskip("pygls", reason="the lsp extra is not installed: pip install 'hsl[lsp]'")
 
-from lspclient import ROOT, LspClient  # noqa: E402
+from lspclient import ROOT, rng, where  # noqa: E402
 
 from hsl.syntax.format import format_source  # noqa: E402
 
 TABLE = ROOT / "programs" / "table.hsl"
 MANIFEST = ROOT / "robots" / "hsr" / "robot.yaml"
 _versions = itertools.count(2)
-
-
-@pytest.fixture(scope="module")
-def client():
-    c = LspClient()
-    c.initialize()
-    yield c
-    c.close()
 
 
 @pytest.fixture
@@ -33,21 +25,6 @@ def doc(client, tmp_path):
     assert client.open(uri, text) == []
     yield uri, text
     client.notify("textDocument/didClose", {"textDocument": {"uri": uri}})
-
-
-def where(text: str, needle: str, nth: int = 0, offset: int = 0) -> tuple[int, int]:
-    """0-based (line, character) of the nth occurrence of needle, plus offset characters."""
-    i = -1
-    for _ in range(nth + 1):
-        i = text.index(needle, i + 1)
-    i += offset
-    line = text.count("\n", 0, i)
-    return line, i - (text.rfind("\n", 0, i) + 1)
-
-
-def rng(d: dict) -> tuple:
-    r = d["range"]
-    return (r["start"]["line"], r["start"]["character"], r["end"]["line"], r["end"]["character"])
 
 
 def apply(text: str, edits: list[dict]) -> str:
