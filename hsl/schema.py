@@ -19,6 +19,10 @@ from . import cache as user_cache
 from .errors import DataError, did_you_mean
 
 
+# Manifests remembered as passed (the newest); one more checks the oldest again, nothing worse.
+MAX_STAMPS = 256
+
+
 @cache
 def _models():
     from pydantic import BaseModel, ConfigDict, Field
@@ -90,14 +94,17 @@ def check_manifest(raw: dict, text: str, path: Path) -> None:
         raise DataError(f"{path}:{line}: error: {_message(err, keys)}" if line else
                         f"{path}: error: {_message(err, keys)}") from None
     if stamp is not None:
+        new = not stamp.exists()
         user_cache.write_text(stamp, digest)
+        if new:
+            user_cache.prune(stamp.parent, "manifest-*.passed", MAX_STAMPS)
 
 
 def _passed_stamp(path: Path, text: str) -> tuple[Path | None, str]:
     """The cache file noting the last text of ``path`` that passed, and this text's digest.
 
     The digest covers this module's source, so a changed schema checks every manifest
-    again; one file per manifest keeps the folder's size bounded by the manifests used."""
+    again; one file per manifest, at most MAX_STAMPS of them, bounds the folder's size."""
     h = hashlib.sha256(Path(__file__).read_bytes())
     h.update(text.encode("utf-8"))
     folder = user_cache.cache_dir()

@@ -59,3 +59,14 @@ def test_without_a_cache_folder_every_manifest_is_checked(plane, tmp_path, monke
     (plane / "robot.yaml").write_text(MANIFEST.replace("name:", "nme:"))
     with pytest.raises(DataError, match="unknown key 'nme'"):
         load_manifest(plane)
+
+
+def test_only_the_newest_passes_are_remembered(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(schema, "MAX_STAMPS", 2)
+    for i in range(4):
+        folder = tmp_path / f"plane{i}"
+        folder.mkdir()
+        (folder / "robot.yaml").write_text(MANIFEST)
+        load_manifest(folder)
+    assert len(list((tmp_path / "cache" / "hsl").glob("manifest-*.passed"))) == 2
