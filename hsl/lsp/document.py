@@ -23,7 +23,8 @@ from ..errors import Diagnostic, HslError, HslSyntaxError, Span
 from ..robot import MANIFEST, Manifest, find_robot, load_manifest
 from ..syntax import ast as A
 from ..syntax.parser import MAX_BYTES, parse
-from .index import IMPORTABLE, Index, ManifestPlace, Source, build_index, manifest_places
+from .index import (IMPORTABLE, Index, ManifestPlace, Source, build_index, manifest_places,
+                    text_lines)
 
 # Words that start a top-level declaration (a piece may hold several declarations, so a word
 # missing here only makes pieces larger).
@@ -47,8 +48,7 @@ class Analysis:
 
     @cached_property
     def lines(self) -> list[str]:
-        # Lines as the parser counts them (and LSP clients do): ended by "\n" only.
-        return [x[:-1] if x.endswith("\r") else x for x in self.text.split("\n")]
+        return text_lines(self.text)
 
     @cached_property
     def index(self) -> Index:

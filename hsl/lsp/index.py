@@ -57,7 +57,12 @@ class Source:
 
     @cached_property
     def lines(self) -> list[str]:
-        return [x[:-1] if x.endswith("\r") else x for x in self.text.split("\n")]
+        return text_lines(self.text)
+
+
+def text_lines(text: str) -> list[str]:
+    """Lines as the parser counts them (and LSP clients do): ended by "\\n" only."""
+    return [x[:-1] if x.endswith("\r") else x for x in text.split("\n")]
 
 
 @dataclass(frozen=True)
