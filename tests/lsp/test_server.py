@@ -8,21 +8,13 @@ import pytest
 
 pytest.importorskip("pygls", reason="the lsp extra is not installed: pip install 'hsl[lsp]'")
 
-from lspclient import ROOT, LspClient  # noqa: E402
+from lspclient import ROOT, rng, where  # noqa: E402
 
 from hsl.syntax.format import format_source  # noqa: E402
 
 TABLE = ROOT / "programs" / "table.hsl"
 MANIFEST = ROOT / "robots" / "hsr" / "robot.yaml"
 _versions = itertools.count(2)
-
-
-@pytest.fixture(scope="module")
-def client():
-    c = LspClient()
-    c.initialize()
-    yield c
-    c.close()
 
 
 @pytest.fixture
@@ -33,21 +25,6 @@ def doc(client, tmp_path):
     assert client.open(uri, text) == []
     yield uri, text
     client.notify("textDocument/didClose", {"textDocument": {"uri": uri}})
-
-
-def where(text: str, needle: str, nth: int = 0, offset: int = 0) -> tuple[int, int]:
-    """0-based (line, character) of the nth occurrence of needle, plus offset characters."""
-    i = -1
-    for _ in range(nth + 1):
-        i = text.index(needle, i + 1)
-    i += offset
-    line = text.count("\n", 0, i)
-    return line, i - (text.rfind("\n", 0, i) + 1)
-
-
-def rng(d: dict) -> tuple:
-    r = d["range"]
-    return (r["start"]["line"], r["start"]["character"], r["end"]["line"], r["end"]["character"])
 
 
 def apply(text: str, edits: list[dict]) -> str:
@@ -161,13 +138,15 @@ def test_references_of_a_local_stay_in_its_skill(client, doc):
                      where(text, "n = n + 1")[0]}
 
 
-def test_outline_lists_tasks_and_skills(client, doc):
-    uri, _ = doc
+def test_outline_lists_constants_tasks_and_skills(client, doc):
+    uri, text = doc
     syms = client.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
-    names = [s["name"] for s in syms]
+    consts = [s["name"] for s in syms if s["kind"] == 14]  # SymbolKind.Constant
+    assert consts[:2] == ["HOVER", "PLATE_GRASP"] and len(consts) == text.count("\nconst ")
+    names = [s["name"] for s in syms if s["kind"] != 14]
     assert names[:3] == ["clear_table", "set_table", "MoveDishes"]
     assert "MoveToLoc" in names and len(names) == 10
-    move = syms[names.index("MoveToLoc")]
+    move = next(s for s in syms if s["name"] == "MoveToLoc")
     assert [c["name"] for c in move["children"]] == ["d", "c", "px", "py"]
 
 
@@ -245,3 +224,14 @@ def test_quick_fix_adds_a_callee_to_calls(client, doc):
     fixed = apply(bad, fix["edit"]["changes"][uri])
     assert fixed == text
     assert client.change(uri, fixed, next(_versions)) == []
+
+
+def test_definition_and_references_of_a_constant(client, doc):
+    uri, text = doc
+    loc = client.at("textDocument/definition", uri, *where(text, "MoveArm(HOVER", offset=9))
+    line, char = where(text, "const HOVER", offset=6)
+    assert loc["uri"] == uri and rng(loc) == (line, char, line, char + len("HOVER"))
+    refs = client.at("textDocument/references", uri, line, char + 1,
+                     context={"includeDeclaration": True})
+    assert {r["uri"] for r in refs} == {uri}
+    assert len(refs) == text.count("HOVER")
