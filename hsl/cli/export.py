@@ -8,9 +8,9 @@ import sys
 def add_parser(sub) -> None:
     p = sub.add_parser("export",
                        description="Flatten a demonstration set into one row per robot "
-                       "action (observation, action, reward, termination), keeping the "
-                       "hierarchy (skill stack, step counters, the leaf skill's inputs) as "
-                       "extra fields. See docs/export.md.")
+                       "action (observation, action, reward, termination, the frames 'hsl run "
+                       "--frames' recorded), keeping the hierarchy (skill stack, step "
+                       "counters, every skill step) as extra fields. See docs/export.md.")
     formats = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
     m = formats.add_parser("minari", help="a Minari dataset (gymnasium's offline-RL format)",
                            description="Create Minari dataset NAME under "
@@ -27,6 +27,8 @@ def add_parser(sub) -> None:
     for q in (m, le):
         q.add_argument("--task", metavar="NAME", help="only demonstrations of this task")
         q.add_argument("--robot", metavar="DIR", help="robot folder (default: bundled)")
+        q.add_argument("--no-frames", action="store_true",
+                       help="leave out the frames recorded with the demonstrations")
         q.set_defaults(func=run)
 
 
@@ -47,6 +49,7 @@ def _gym_env(args, robot: str, task: str):
 
 def run(args) -> int:
     from ..datasets.episodes import flatten, vocabulary
+    from ..datasets.pictures import set_frames
     from ..demos.format import load_set
     from ..errors import UsageError
     demos = load_set(args.demos, task=args.task)
@@ -58,6 +61,8 @@ def run(args) -> int:
                          "export one sketch's at a time (--task)")
     voc = vocabulary(demos)
     episodes = [flatten(d, voc) for d in demos]
+    for ep, frames in zip(episodes, set_frames(demos, voc.actions, not args.no_frames)):
+        ep.frames = frames
     rows = sum(e.n for e in episodes)
     if args.format == "minari":
         from ..datasets import minari_io
@@ -68,5 +73,7 @@ def run(args) -> int:
     else:
         from ..datasets import lerobot_io
         where = lerobot_io.write(args.out, episodes, voc)
-    print(f"exported {len(episodes)} episodes ({rows:,} actions) to {where}", file=sys.stderr)
+    pictures = " with frames" if episodes[0].frames is not None else ""
+    print(f"exported {len(episodes)} episodes ({rows:,} actions){pictures} to {where}",
+          file=sys.stderr)
     return 0

@@ -9,11 +9,13 @@ def add_parsers(formats) -> None:
     for fmt, what, src in (("minari", "a Minari dataset", "NAME"),
                            ("lerobot", "a LeRobot v3 dataset folder", "DIR")):
         p = formats.add_parser(
-            fmt, help=f"{what} (action-level episodes) for a sketch's leaf skills",
-            description=f"Turn {what} into demonstrations of the leaf skills of --program "
-            "(skills whose every callee is an action): datasets hsl exported give back "
-            "every step of those skills; others become one activation of --skill per "
-            "episode, calling --action. Exit 0 when every episode imported, 1 otherwise.")
+            fmt, help=f"{what} (action-level episodes) as demonstrations of a sketch",
+            description=f"Turn {what} into demonstrations of --program. A dataset hsl "
+            "exported gives back every recorded demonstration whole (every skill's steps, "
+            "the header, the frames), for a sketch whose skills match; a dataset recorded "
+            "elsewhere (observations and actions only) becomes one activation per episode of "
+            "a leaf skill (--skill) calling one action (--action). Exit 0 when every episode "
+            "imported, 1 otherwise.")
         p.add_argument("source", metavar=src)
         p.add_argument("--program", required=True, metavar="FILE", help="the sketch")
         p.add_argument("-o", "--out", required=True, metavar="DIR",
@@ -26,9 +28,35 @@ def add_parsers(formats) -> None:
         p.set_defaults(func=run)
 
 
+def _builder(args, program, voc):
+    """episode, where -> Demo, for this dataset and sketch; UsageError when none can be made."""
+    from ..datasets.rebuild import leaf_problem, rebuild, rebuild_leaf, sketch_problems
+    from ..errors import DataError, UsageError
+    source = {"kind": f"{args.format} import", "dataset": str(args.source)}
+    if voc.hierarchical:
+        problems = sketch_problems(voc, program.signatures)
+        if problems:
+            raise DataError(f"{args.source}: recorded with a different sketch "
+                            f"({voc.program}): " + "; ".join(problems))
+        if args.skill or args.action:
+            print("hsl: the dataset carries its skill steps; --skill and --action are not "
+                  "needed and not used", file=sys.stderr)
+        return lambda ep, where: rebuild(ep, voc, source, where), voc.actions
+    why = leaf_problem(program.signatures, args.skill, args.action, voc.widths)
+    if why:
+        raise UsageError(
+            f"{args.source} was not exported by hsl: it holds no skill steps, only an "
+            "observation and an action per row, so it can fill only a leaf skill that takes "
+            "no arguments, returns nothing and calls actions only (one activation per "
+            f"episode, calling one action at every row): {why}")
+    return (lambda ep, where: rebuild_leaf(ep, program.signatures, args.skill, args.action,
+                                           program.name, program.robot or "", source, where),
+            [args.action])
+
+
 def run(args) -> int:
     from ..check import check_file
-    from ..datasets.episodes import rebuild
+    from ..datasets.pictures import save_frames
     from ..demos.format import save
     from ..errors import DataError
     program = check_file(args.program, args.robot)
@@ -36,20 +64,20 @@ def run(args) -> int:
         from ..datasets.minari_io import read
     else:
         from ..datasets.lerobot_io import read
-    episodes, voc = read(args.source, args.action)
-    source = {"kind": f"{args.format} import", "dataset": str(args.source)}
+    episodes, voc = read(args.source)
+    build, actions = _builder(args, program, voc)
     done, failed = 0, 0
-    for ep in episodes:
+    for j, ep in enumerate(episodes):
         try:
-            demo = rebuild(ep, voc, program.signatures, program.name, program.robot or "",
-                           source, args.skill)
+            demo = build(ep, f"{args.source}: episode {j}")
         except DataError as e:
             print(f"error: {e}", file=sys.stderr)
             failed += 1
             continue
-        if demo.steps:
-            save(args.out, demo.header, demo.steps)
-            done += 1
+        path = save(args.out, demo.header, demo.steps)
+        if ep.frames is not None:
+            save_frames(path, demo, ep.frames, actions)
+        done += 1
     print(f"imported {done} episode{'s' * (done != 1)} into {args.out}"
           + (f"; {failed} could not be imported" if failed else ""))
     return 1 if failed else 0

@@ -1,9 +1,9 @@
 """Demonstrations as action-level episodes, the shape offline-RL and robot-learning tools read.
 
 A demonstration records skill steps; other tools expect one row per robot action.
-:func:`flatten` turns a demonstration set into such rows and keeps the hierarchy as extra
-columns; :func:`rebuild` turns rows back into skill steps of a sketch's leaf skills (skills
-whose every callee is an action).  Both formats (Minari, LeRobot) store the same table.
+:func:`flatten` turns a demonstration into such rows and keeps the hierarchy as extra columns,
+so that :mod:`hsl.datasets.rebuild` can give back every skill step.  Both formats (Minari,
+LeRobot) store the same table.
 
 Per action row (N rows per episode):
 
@@ -14,27 +14,35 @@ Per action row (N rows per episode):
   and ``final_obs`` are what the last action returned.
 * ``reward``: 1 on the last action of a successful demonstration, else 0;
   ``terminated`` / ``truncated``: the last action of a successful / failed one.
-* the hierarchy, for the leaf skill that chose the action: ``stack`` (indices into
-  ``skills``, root first, -1-padded), ``counters`` (each stack skill's step counter), ``args``
-  (the leaf's arguments), ``prev`` / ``ret`` (its previous callee, an index into ``callees``,
-  and what that returned), ``returns`` / ``return_values`` (whether the leaf returned right
-  after this action, and what).
+* the hierarchy when the action was chosen: ``stack`` (the active skills, indices into
+  ``skills``, root first, -1-padded) and ``counters`` (each one's step counter); for the leaf
+  skill that chose it, ``args`` (its arguments), ``prev`` / ``ret`` (its previous callee, an
+  index into ``callees``, and what that returned), ``returns`` / ``return_values`` (whether
+  it returned right after this action, and what).
+* ``steps``: every skill step since the previous action, up to and including the step that
+  chose this one (``widths["steps"]`` rows of ``widths["step"]`` numbers, see
+  :func:`encode_step`; unused rows have skill -1).  ``final_steps`` holds the steps after the
+  last action (the skills returning).  Together they are the whole demonstration.
+
+``frames`` (when the demonstration has them): N + 1 pictures, frame ``k`` taken after ``k``
+actions, so frame ``t`` is what the robot looked like when action ``t`` was chosen.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
 
-from ..demos.format import Demo, Header, Step
+from ..demos.format import Demo, Step
 from ..errors import DataError
 from ..signature import Field, SkillSig
 
-INT_COLUMNS = ("action_id", "obs_id", "prev")
-MATRIX_COLUMNS = ("action", "obs", "stack", "counters", "args", "ret", "return_values")
+# The numbers of one encoded skill step, before its args, ret and op_args (-1: none)
+STEP_HEAD = ("skill", "depth", "cnt", "prev", "op")
+# per-episode header fields kept so that an import gives back the recorded header
+HEADER_KEYS = ("task", "seed", "teacher", "outcome", "versions", "source")
 
 
 @dataclass
@@ -47,6 +55,9 @@ class Episode:
     task: str
     seed: int | None
     success: bool
+    final_steps: np.ndarray | None = None  # (steps, step) numbers; None: not an hsl export
+    header: dict = field(default_factory=dict)  # HEADER_KEYS of the demonstration
+    frames: np.ndarray | None = None  # (N + 1, height, width, 3) uint8
 
     @property
     def n(self) -> int:
@@ -63,18 +74,27 @@ class Vocabulary:
     widths: dict[str, int] = field(default_factory=dict)
     program: str = ""
     robot: str = ""
+    signatures: dict[str, SkillSig] = field(default_factory=dict)
+
+    @property
+    def hierarchical(self) -> bool:
+        """Whether the episodes carry their skill steps (datasets hsl wrote)."""
+        return bool(self.signatures) and "step" in self.widths
 
     def to_json(self) -> dict:
         return {"actions": self.actions, "skills": self.skills, "callees": self.callees,
-                "widths": self.widths, "program": self.program, "robot": self.robot}
+                "widths": self.widths, "program": self.program, "robot": self.robot,
+                "signatures": {k: v.to_json() for k, v in sorted(self.signatures.items())}}
 
     @staticmethod
     def from_json(d: dict) -> "Vocabulary":
         try:
             return Vocabulary(list(d["actions"]), list(d["skills"]), list(d["callees"]),
                               {k: int(v) for k, v in dict(d["widths"]).items()},
-                              str(d.get("program", "")), str(d.get("robot", "")))
-        except (KeyError, TypeError, ValueError) as e:
+                              str(d.get("program", "")), str(d.get("robot", "")),
+                              {k: SkillSig.from_json(v)
+                               for k, v in dict(d.get("signatures") or {}).items()})
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
             raise DataError(f"dataset metadata: malformed hsl vocabulary ({e})") from None
 
 
@@ -91,7 +111,8 @@ def _encode(values: Sequence, fields: Sequence[Field], enums: dict, width: int,
     return out
 
 
-def _decode(row: np.ndarray, fields: Sequence[Field], enums: dict, where: str) -> tuple:
+def decode(row: np.ndarray, fields: Sequence[Field], enums: dict, where: str) -> tuple:
+    """Values of ``fields`` from their numbers (enum members from member indices)."""
     out = []
     for i, f in enumerate(fields):
         v = float(row[i]) if i < len(row) else 0.0
@@ -106,9 +127,31 @@ def _decode(row: np.ndarray, fields: Sequence[Field], enums: dict, where: str) -
     return tuple(out)
 
 
+def _is_action(sig: SkillSig, op: str | None) -> bool:
+    callee = sig.callee(op) if op else None
+    return callee is not None and callee.kind == "action"
+
+
+def _action_steps(demo: Demo) -> list[int]:
+    """Indices of the steps whose operation is a robot action."""
+    sigs = demo.header.signatures
+    return [i for i, s in enumerate(demo.steps)
+            if s.skill in sigs and _is_action(sigs[s.skill], s.op)]
+
+
+def _blocks(demo: Demo) -> list[list[Step]]:
+    """The steps up to each action (one block per action), then the steps after the last."""
+    out, start = [], 0
+    for i in _action_steps(demo):
+        out.append(demo.steps[start:i + 1])
+        start = i + 1
+    return out + [demo.steps[start:]]
+
+
 def vocabulary(demos: Sequence[Demo]) -> Vocabulary:
     actions, skills, callees = set(), set(), set()
-    w = {"action": 0, "obs": 0, "stack": 1, "args": 0, "ret": 0, "return_values": 0}
+    w = {"action": 0, "obs": 0, "stack": 1, "args": 0, "ret": 0, "return_values": 0,
+         "op_args": 0, "steps": 1}
     for d in demos:
         for s, sig in d.header.signatures.items():
             skills.add(s)
@@ -119,13 +162,50 @@ def vocabulary(demos: Sequence[Demo]) -> Vocabulary:
                     w["action"] = max(w["action"], len(c.params))
                     w["obs"] = max(w["obs"], len(c.returns))
                 w["ret"] = max(w["ret"], len(c.returns))
+                w["op_args"] = max(w["op_args"], len(c.params))
             w["args"] = max(w["args"], len(sig.params))
             w["return_values"] = max(w["return_values"], len(sig.returns))
+            w["op_args"] = max(w["op_args"], len(sig.returns))
         w["stack"] = max([w["stack"]] + [s.depth + 1 for s in d.steps])
+        w["steps"] = max([w["steps"]] + [len(b) for b in _blocks(d)])
     w["counters"] = w["stack"]
+    w["step"] = len(STEP_HEAD) + w["args"] + w["ret"] + w["op_args"]
     first = demos[0].header if demos else None
     return Vocabulary(sorted(actions), sorted(skills), sorted(callees), w,
-                      first.program if first else "", first.robot if first else "")
+                      first.program if first else "", first.robot if first else "",
+                      dict(first.signatures) if first else {})
+
+
+def encode_step(st: Step, voc: Vocabulary, where: str) -> np.ndarray:
+    """One skill step as ``widths["step"]`` numbers: skill, depth, cnt, prev, op (indices into
+    ``skills`` and ``callees``; -1: none, and op -1 is the skill returning), then its
+    arguments, what its previous callee returned and the operation's arguments (on a return:
+    the returned values), each zero-padded to its width."""
+    sig = voc.signatures.get(st.skill)
+    if sig is None:
+        raise DataError(f"{where}: skill {st.skill} is not in the header's signatures")
+    enums, w = sig.enum_members, voc.widths
+    prev = sig.callee(st.prev) if st.prev else None
+    callee = sig.callee(st.op) if st.op else None
+    for name, c in ((st.prev, prev), (st.op, callee)):
+        if name and c is None:
+            raise DataError(f"{where}: {st.skill} does not call {name}")
+    head = [voc.skills.index(st.skill), st.depth, st.cnt,
+            voc.callees.index(st.prev) if st.prev else -1,
+            voc.callees.index(st.op) if st.op else -1]
+    return np.concatenate([
+        np.array(head, float), _encode(st.args, sig.params, enums, w["args"], where),
+        _encode(st.ret, prev.returns if prev else (), enums, w["ret"], where),
+        _encode(st.op_args, callee.params if callee else sig.returns, enums, w["op_args"],
+                where)])
+
+
+def encode_block(steps: Sequence[Step], voc: Vocabulary, where: str) -> np.ndarray:
+    out = np.zeros((voc.widths["steps"], voc.widths["step"]))
+    out[:, 0] = -1
+    for k, st in enumerate(steps):
+        out[k] = encode_step(st, voc, where)
+    return out
 
 
 def flatten(demo: Demo, voc: Vocabulary) -> Episode:
@@ -152,9 +232,9 @@ def flatten(demo: Demo, voc: Vocabulary) -> Episode:
                 r["returns"] = True
                 r["return_values"] = _encode(st.op_args, sig.returns, enums,
                                              voc.widths["return_values"], where)
-        callee = sig.callee(st.op) if st.op else None
-        if callee is None or callee.kind != "action":
+        if not _is_action(sig, st.op):
             continue
+        callee = sig.callee(st.op)
         names = [voc.skills.index(s) for s, _ in stack]
         rows.append({
             "action_id": voc.actions.index(callee.name),
@@ -171,79 +251,16 @@ def flatten(demo: Demo, voc: Vocabulary) -> Episode:
         pending[st.skill] = len(rows) - 1
     if not rows:
         raise DataError(f"{demo.name}: no actions recorded: nothing to export")
+    blocks = [encode_block(b, voc, demo.name) for b in _blocks(demo)]
     success = bool(demo.header.outcome.get("success"))
     n = len(rows)
     cols = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    cols["steps"] = np.array(blocks[:-1])
     cols["reward"] = np.zeros(n)
     cols["reward"][-1] = 1.0 if success else 0.0
     cols["terminated"] = np.zeros(n, bool)
     cols["truncated"] = np.zeros(n, bool)
     (cols["terminated"] if success else cols["truncated"])[-1] = True
-    return Episode(cols, last_obs[0], last_obs[1], demo.header.task, demo.header.seed, success)
-
-
-def leaf_skills(signatures: dict[str, SkillSig], actions: Sequence[str]) -> list[str]:
-    """Skills of a sketch whose every callee is one of ``actions``."""
-    return sorted(s for s, sig in signatures.items()
-                  if sig.calls and all(c.kind == "action" and c.name in actions
-                                       for c in sig.calls))
-
-
-def rebuild(ep: Episode, voc: Vocabulary, signatures: dict[str, SkillSig], program: str,
-            robot: str, source: dict, skill: str | None = None) -> Demo:
-    """Skill steps of the sketch's leaf skills from one episode's action rows.
-
-    With the hierarchy columns (datasets hsl wrote) every step of every leaf skill comes
-    back exactly; without them (``skill`` names the leaf), the rows become one activation of
-    ``skill`` that must take no arguments, its returns read from the observations.
-    """
-    c = ep.columns
-    leaves = leaf_skills(signatures, voc.actions)
-    hier = "stack" in c
-    steps: list[Step] = []
-    for t in range(ep.n):
-        where = f"episode {ep.task}-{ep.seed}: action {t + 1}"
-        name = voc.actions[int(c["action_id"][t])]
-        leaf = voc.skills[int([k for k in c["stack"][t] if k >= 0][-1])] if hier else skill
-        if hier and leaf not in leaves:
-            continue  # a skill that also calls skills: its other steps are not action rows
-        if leaf not in leaves:
-            raise DataError(f"{where}: skill {leaf} of the dataset is not a skill of this "
-                            f"sketch that calls only the dataset's actions "
-                            f"({', '.join(leaves) or 'none'})")
-        sig = signatures[leaf]
-        enums = sig.enum_members
-        callee = sig.callee(name)
-        if callee is None:
-            raise DataError(f"{where}: {leaf} does not call {name}")
-        if hier:
-            depth = int((c["stack"][t] >= 0).sum()) - 1
-            cnt = int(c["counters"][t][depth])
-            prev = voc.callees[int(c["prev"][t])] if c["prev"][t] >= 0 else None
-            pc = sig.callee(prev) if prev else None
-            args = _decode(c["args"][t], sig.params, enums, where)
-            ret = _decode(c["ret"][t], pc.returns, enums, where) if pc else ()
-        else:
-            if sig.params:
-                raise DataError(f"{where}: {leaf} takes arguments the dataset does not record")
-            depth, cnt, args = 0, t, ()
-            prev = voc.actions[int(c["action_id"][t - 1])] if t else None
-            pc = sig.callee(prev) if prev else None
-            ret = _decode(c["obs"][t], pc.returns, enums, where) if pc else ()
-        steps.append(Step(leaf, args, cnt, prev, ret, name,
-                          _decode(c["action"][t], callee.params, enums, where), depth))
-        back = bool(c["returns"][t]) if hier else t == ep.n - 1
-        if back:
-            obs = (_decode(c["obs"][t + 1] if t + 1 < ep.n else ep.final_obs, callee.returns,
-                           enums, where))
-            values = (_decode(c["return_values"][t], sig.returns, enums, where) if hier
-                      else ())
-            if not hier and sig.returns:
-                raise DataError(f"{where}: {leaf} returns values the dataset does not record")
-            steps.append(Step(leaf, args, cnt + 1, name, obs, None, values, depth))
-    task = re.sub(r"[^A-Za-z0-9_.-]", "_", ep.task) or "imported"  # it names the file
-    header = Header(program=program, signatures=signatures, robot=robot, task=task,
-                    seed=ep.seed, outcome={"success": ep.success, "steps": len(steps),
-                                           "actions": ep.n},
-                    teacher=None, source=source)
-    return Demo(header, steps)
+    h = demo.header
+    return Episode(cols, last_obs[0], last_obs[1], h.task, h.seed, success, blocks[-1],
+                   {k: getattr(h, k) for k in HEADER_KEYS})

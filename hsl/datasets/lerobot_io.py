@@ -7,13 +7,16 @@ Written with pyarrow alone (LeRobot's own package needs torch).  Layout::
     meta/tasks.parquet                       task_index, task
     meta/episodes/chunk-000/file-000.parquet one row per episode: length, tasks, row range
     data/chunk-000/file-000.parquet          one row per action, every episode
+    videos/observation.images.main/chunk-000/file-000.mp4   the frames, where recorded
 
 Columns per action: ``observation.state`` (what the last action returned), ``action`` (its
 arguments), the standard ``timestamp``, ``frame_index``, ``episode_index``, ``index``,
 ``task_index``, ``next.reward``, ``next.done``, and hsl's own: ``observation.id``,
 ``action.id``, ``next.terminated`` and the hierarchy as ``hsl.*`` (see hsl.datasets.episodes).
-Reals are float64 so that a round trip gives back the recorded numbers exactly.  hsl
-demonstrations record no camera frames, so the dataset has no video features.
+Reals are float64 so that a round trip gives back the recorded numbers exactly.  Frames
+(``hsl run --frames``) are the video feature ``observation.images.main`` (the robot's default
+camera), one frame per row: the picture when the row's action was chosen; the picture after
+the last action has no row, so LeRobot does not keep it.
 """
 
 from __future__ import annotations
@@ -26,11 +29,14 @@ import numpy as np
 
 from ..demos.format import write_atomic
 from ..errors import DataError, UsageError
-from .episodes import Episode, Vocabulary
+from .episodes import HEADER_KEYS, Episode, Vocabulary
+from .pictures import read_video, write_video
 
 VERSION = "v3.0"
 DATA = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 EPISODES = "meta/episodes/chunk-000/file-000.parquet"
+VIDEO = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
+CAMERA = "observation.images.main"
 FPS = 1  # actions have no fixed rate: one "frame" per action, timestamps count actions
 # column -> episodes' column, dtype
 COLUMNS = {"observation.state": ("obs", "float64"), "observation.id": ("obs_id", "int64"),
@@ -39,7 +45,7 @@ COLUMNS = {"observation.state": ("obs", "float64"), "observation.id": ("obs_id",
            "hsl.stack": ("stack", "int64"), "hsl.counters": ("counters", "int64"),
            "hsl.args": ("args", "float64"), "hsl.prev": ("prev", "int64"),
            "hsl.ret": ("ret", "float64"), "hsl.returns": ("returns", "bool"),
-           "hsl.return_values": ("return_values", "float64")}
+           "hsl.return_values": ("return_values", "float64"), "hsl.steps": ("steps", "float64")}
 
 
 def _pa():
@@ -62,7 +68,7 @@ def features(voc: Vocabulary) -> dict:
     w = voc.widths
     shapes = {"obs": w["obs"], "action": w["action"], "stack": w["stack"],
               "counters": w["counters"], "args": w["args"], "ret": w["ret"],
-              "return_values": w["return_values"]}
+              "return_values": w["return_values"], "steps": w["steps"] * w["step"]}
     out = {name: {"dtype": dt, "shape": [shapes.get(key, 1)], "names": None}
            for name, (key, dt) in COLUMNS.items()}
     for name in ("timestamp",):
@@ -71,6 +77,11 @@ def features(voc: Vocabulary) -> dict:
         out[name] = {"dtype": "int64", "shape": [1], "names": None}
     out["next.done"] = {"dtype": "bool", "shape": [1], "names": None}
     return out
+
+
+def _video_feature(frames: np.ndarray, info: dict) -> dict:
+    return {"dtype": "video", "shape": list(frames.shape[1:]),
+            "names": ["height", "width", "channels"], "info": info}
 
 
 def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> Path:
@@ -82,28 +93,45 @@ def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> P
     cols: dict[str, list] = {k: [] for k in COLUMNS}
     extra: dict[str, list] = {"timestamp": [], "frame_index": [], "episode_index": [],
                               "task_index": [], "next.done": []}
+    with_frames = bool(episodes) and episodes[0].frames is not None
     ep_rows, start = [], 0
     for i, ep in enumerate(episodes):
         for name, (key, _) in COLUMNS.items():
-            cols[name].append(ep.columns[key])
+            cols[name].append(ep.columns[key].reshape(ep.n, -1) if key == "steps"
+                              else ep.columns[key])
         extra["frame_index"].append(np.arange(ep.n))
         extra["timestamp"].append(np.arange(ep.n, dtype=np.float32) / FPS)
         extra["episode_index"].append(np.full(ep.n, i))
         extra["task_index"].append(np.full(ep.n, tasks.index(ep.task)))
         extra["next.done"].append(ep.columns["terminated"] | ep.columns["truncated"])
-        ep_rows.append({"episode_index": i, "tasks": [ep.task], "length": ep.n,
-                        "data/chunk_index": 0, "data/file_index": 0,
-                        "dataset_from_index": start, "dataset_to_index": start + ep.n,
-                        "meta/episodes/chunk_index": 0, "meta/episodes/file_index": 0,
-                        "hsl/seed": ep.seed, "hsl/success": ep.success,
-                        "hsl/final_obs_id": ep.final_obs_id,
-                        "hsl/final_obs": [float(x) for x in ep.final_obs]})
+        row = {"episode_index": i, "tasks": [ep.task], "length": ep.n,
+               "data/chunk_index": 0, "data/file_index": 0,
+               "dataset_from_index": start, "dataset_to_index": start + ep.n,
+               "meta/episodes/chunk_index": 0, "meta/episodes/file_index": 0,
+               "hsl/seed": ep.seed, "hsl/success": ep.success,
+               "hsl/final_obs_id": ep.final_obs_id,
+               "hsl/final_obs": [float(x) for x in ep.final_obs],
+               "hsl/final_steps": [float(x) for x in ep.final_steps.reshape(-1)],
+               "hsl/header": json.dumps({k: ep.header.get(k) for k in HEADER_KEYS},
+                                        sort_keys=True)}
+        if with_frames:  # the rows' frames, one after another in one video file
+            row.update({f"videos/{CAMERA}/chunk_index": 0, f"videos/{CAMERA}/file_index": 0,
+                        f"videos/{CAMERA}/from_timestamp": start / FPS,
+                        f"videos/{CAMERA}/to_timestamp": (start + ep.n) / FPS})
+        ep_rows.append(row)
         start += ep.n
     data = {name: np.concatenate(v) for name, v in cols.items()}
     data.update({k: np.concatenate(v) for k, v in extra.items()})
     data["index"] = np.arange(start)
     feats = features(voc)
     table = pa.table({k: _column(pa, data[k], feats[k]["dtype"]) for k in feats})
+    stats = {k: _stats(data[k]) for k in feats}
+    if with_frames:
+        video = np.concatenate([ep.frames[:ep.n] for ep in episodes])
+        info = write_video(root / VIDEO.format(video_key=CAMERA, chunk_index=0, file_index=0),
+                           video, FPS)
+        feats[CAMERA] = _video_feature(video, info)
+        stats[CAMERA] = _image_stats(video)
     (root / "data" / "chunk-000").mkdir(parents=True, exist_ok=True)
     (root / "meta" / "episodes" / "chunk-000").mkdir(parents=True, exist_ok=True)
     pq.write_table(table, root / DATA.format(chunk_index=0, file_index=0))
@@ -111,12 +139,12 @@ def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> P
     pq.write_table(pa.table({"task_index": pa.array(range(len(tasks)), pa.int64()),
                              "task": pa.array(tasks, pa.string())}),
                    root / "meta" / "tasks.parquet")
-    stats = {k: _stats(data[k]) for k in feats}
     info = {"codebase_version": VERSION, "robot_type": voc.robot or None,
             "total_episodes": len(episodes), "total_frames": start, "total_tasks": len(tasks),
             "chunks_size": 1000, "data_files_size_in_mb": 100, "video_files_size_in_mb": 500,
             "fps": FPS, "splits": {"train": f"0:{len(episodes)}"}, "data_path": DATA,
-            "video_path": None, "features": feats, "hsl": voc.to_json()}
+            "video_path": VIDEO if with_frames else None, "features": feats,
+            "hsl": voc.to_json()}
     write_atomic(root / "meta" / "stats.json", json.dumps(stats, indent=1).encode())
     write_atomic(root / "meta" / "info.json", json.dumps(info, indent=1).encode())
     return root
@@ -128,40 +156,82 @@ def _stats(v: np.ndarray) -> dict:
             "std": x.std(0).tolist(), "count": [len(x)]}
 
 
-def read(folder: str | Path, action: str | None = None) -> tuple[list[Episode], Vocabulary]:
+def _image_stats(frames: np.ndarray) -> dict:
+    """Per channel, of values scaled to [0, 1], shaped (3, 1, 1) as LeRobot keeps them."""
+    x = frames.reshape(-1, 3).astype(np.float64) / 255.0
+    def shaped(a):
+        return [[[float(c)]] for c in a]
+    return {"min": shaped(x.min(0)), "max": shaped(x.max(0)), "mean": shaped(x.mean(0)),
+            "std": shaped(x.std(0)), "count": [len(frames)]}
+
+
+def _frames(root: Path, info: dict, eps_meta: list[dict]) -> list[np.ndarray | None]:
+    """Each episode's rows' frames from the camera stream hsl writes (None: no stream)."""
+    feat = info.get("features", {}).get(CAMERA)
+    if not feat or feat.get("dtype") != "video" or not info.get("video_path"):
+        return [None] * len(eps_meta)
+    fps = float(feat.get("info", {}).get("video.fps", info.get("fps", FPS)))
+    h, w = (int(x) for x in feat["shape"][:2])
+    files: dict[tuple, np.ndarray] = {}
+    out = []
+    try:
+        spans = [(int(m[f"videos/{CAMERA}/chunk_index"]), int(m[f"videos/{CAMERA}/file_index"]),
+                  round(m[f"videos/{CAMERA}/from_timestamp"] * fps),
+                  round(m[f"videos/{CAMERA}/to_timestamp"] * fps)) for m in eps_meta]
+    except (KeyError, TypeError, ValueError) as e:
+        raise DataError(f"{root}: episodes metadata lacks the video fields ({e})") from None
+    ends: dict[tuple, int] = {}
+    for c, f, _, b in spans:
+        ends[c, f] = max(ends.get((c, f), 0), b)
+    for c, f, a, b in spans:
+        if (c, f) not in files:
+            path = root / info["video_path"].format(video_key=CAMERA, chunk_index=c,
+                                                    file_index=f)
+            files[c, f] = read_video(path, ends[c, f], (h, w))
+        out.append(files[c, f][a:b])
+    return out
+
+
+def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
     """Episodes of a LeRobot v3 dataset; one recorded elsewhere (``observation.state`` and
-    ``action`` only) is read as calls of ``action`` returning the state."""
+    ``action`` only) has no hierarchy: its vocabulary names no action or skill."""
     pa, pq = _pa()
     root = Path(folder)
     try:
         info = json.loads((root / "meta" / "info.json").read_text())
     except (OSError, ValueError) as e:
         raise DataError(f"{root}: not a LeRobot dataset (meta/info.json: {e})") from None
-    if not str(info.get("codebase_version", "")).startswith("v3"):
+    if not isinstance(info, dict) or not str(info.get("codebase_version", "")).startswith("v3"):
         raise DataError(f"{root}: LeRobot format {info.get('codebase_version')} is not "
                         "supported (this hsl reads v3.x)")
     ours = "hsl" in info
-    if not ours and not action:
-        raise UsageError(f"{root}: this LeRobot dataset was not written by hsl: name the "
-                         "sketch's action its actions are (--action NAME)")
     files = sorted((root / "data").glob("chunk-*/file-*.parquet"))
-    table = pa.concat_tables([pq.read_table(f) for f in files]) if files else None
-    if table is None or not table.num_rows:
-        raise DataError(f"{root}: no data files")
-    data = {name: np.asarray(table.column(name).to_pylist()) for name in table.column_names
-            if name in COLUMNS or name in ("episode_index", "task_index", "next.done")}
-    eps_meta = pq.read_table(sorted((root / "meta" / "episodes").glob("*/*.parquet"))[0])\
-        .to_pylist()
-    tasks = dict(zip(*[pq.read_table(root / "meta" / "tasks.parquet").column(c).to_pylist()
-                       for c in ("task_index", "task")]))
+    try:
+        table = pa.concat_tables([pq.read_table(f) for f in files]) if files else None
+        if table is None or not table.num_rows:
+            raise DataError(f"{root}: no data files")
+        data = {name: np.asarray(table.column(name).to_pylist())
+                for name in table.column_names
+                if name in COLUMNS or name in ("episode_index", "task_index", "next.done")}
+        eps_meta = pq.read_table(sorted((root / "meta" / "episodes").glob("*/*.parquet"))[0])\
+            .to_pylist()
+        tasks = dict(zip(*[pq.read_table(root / "meta" / "tasks.parquet").column(c).to_pylist()
+                           for c in ("task_index", "task")]))
+    except (OSError, IndexError, KeyError, pa.ArrowException) as e:
+        raise DataError(f"{root}: not a readable LeRobot dataset ({e})") from None
     if ours:
         voc = Vocabulary.from_json(info["hsl"])
     else:
-        voc = Vocabulary([action], [], [], {"obs": info["features"]["observation.state"]
-                                            ["shape"][0],
-                                            "action": info["features"]["action"]["shape"][0]})
+        try:
+            voc = Vocabulary([], [], [], {k: int(info["features"][name]["shape"][0])
+                                          for k, name in (("obs", "observation.state"),
+                                                          ("action", "action"))})
+        except (KeyError, TypeError, ValueError, IndexError):
+            raise DataError(f"{root}: this LeRobot dataset has no 1-D observation.state and "
+                            "action features: hsl imports only those") from None
     episodes = []
-    for m in eps_meta:
+    for m, frames in zip(eps_meta, _frames(root, info, eps_meta) if ours
+                         else [None] * len(eps_meta)):
         rows = data["episode_index"] == m["episode_index"]
         n = int(rows.sum())
         cols = {key: data[name][rows] for name, (key, _) in COLUMNS.items() if name in data}
@@ -173,6 +243,13 @@ def read(folder: str | Path, action: str | None = None) -> tuple[list[Episode], 
         cols["truncated"] = done & ~cols["terminated"]
         task = tasks.get(int(data["task_index"][rows][0]), "") if "task_index" in data else ""
         final = np.asarray(m.get("hsl/final_obs") or cols["obs"][-1])
+        try:
+            header = json.loads(m["hsl/header"]) if ours and m.get("hsl/header") else {}
+        except ValueError as e:
+            raise DataError(f"{root}: episode {m['episode_index']}: malformed hsl/header "
+                            f"({e})") from None
+        steps = np.asarray(m["hsl/final_steps"]) if ours and m.get("hsl/final_steps") else None
         episodes.append(Episode(cols, int(m.get("hsl/final_obs_id", 0)), final, task,
-                                m.get("hsl/seed"), bool(m.get("hsl/success", done[-1]))))
+                                m.get("hsl/seed"), bool(m.get("hsl/success", done[-1])),
+                                steps, header, frames))
     return episodes, voc

@@ -1,9 +1,11 @@
 """Minari datasets (gymnasium's offline-RL format) from and to action-level episodes.
 
 Observations and actions are Dict spaces: ``{"id", "values"}`` (which action's returns, -1:
-none yet) and ``{"id", "args"}``; the hierarchy goes into the per-step ``infos`` (Minari
-stores N+1 infos per episode, one for the reset; the reset's row repeats the first action's).
-The vocabulary is in the dataset's description metadata as JSON.  For a robot backed by a
+none yet; plus ``"image"``, the frame, where the demonstrations have frames) and ``{"id",
+"args"}``.  The hierarchy goes into the per-step ``infos``: Minari stores N + 1 per episode,
+and ``infos[t]`` belongs with ``observations[t]``, how action ``t`` was chosen; ``infos[N]``
+holds the steps after the last action (its other fields repeat the last action's).  The
+vocabulary and each episode's header are in the dataset's description metadata as JSON.  For a robot backed by a
 gymnasium environment the environment spec is recorded, so ``recover_environment()`` works.
 """
 
@@ -20,7 +22,7 @@ import numpy as np
 from ..errors import DataError, UsageError
 from .episodes import Episode, Vocabulary
 
-HIER = ("stack", "counters", "args", "prev", "ret", "returns", "return_values")
+HIER = ("stack", "counters", "args", "prev", "ret", "returns", "return_values", "steps")
 MARK = "hsl-vocabulary:"
 
 
@@ -33,11 +35,14 @@ def _need():
     return minari, gymnasium
 
 
-def _spaces(voc: Vocabulary):
+def _spaces(voc: Vocabulary, image: tuple | None):
     from gymnasium import spaces
     k, w = len(voc.actions), voc.widths
-    obs = spaces.Dict({"id": spaces.Discrete(k + 1, start=-1),
-                       "values": spaces.Box(-np.inf, np.inf, (w["obs"],), np.float64)})
+    obs = {"id": spaces.Discrete(k + 1, start=-1),
+           "values": spaces.Box(-np.inf, np.inf, (w["obs"],), np.float64)}
+    if image is not None:
+        obs["image"] = spaces.Box(0, 255, image, np.uint8)
+    obs = spaces.Dict(obs)
     act = spaces.Dict({"id": spaces.Discrete(k),
                        "args": spaces.Box(-np.inf, np.inf, (w["action"],), np.float64)})
     return obs, act
@@ -76,23 +81,27 @@ def write(name: str, episodes: Sequence[Episode], voc: Vocabulary, *, gym_env=No
     """Create Minari dataset ``name`` (under $MINARI_DATASETS_PATH) from the episodes."""
     minari, _ = _need()
     from minari.data_collector.episode_buffer import EpisodeBuffer
-    obs_space, act_space = _spaces(voc)
+    image = episodes[0].frames.shape[1:] if episodes and episodes[0].frames is not None \
+        else None
+    obs_space, act_space = _spaces(voc, image)
     buffers = []
     for i, ep in enumerate(episodes):
         c = ep.columns
-        obs_id = np.append(c["obs_id"], ep.final_obs_id).astype(np.int64)
-        obs_val = np.vstack([c["obs"].reshape(ep.n, -1), ep.final_obs.reshape(1, -1)])
+        obs = {"id": np.append(c["obs_id"], ep.final_obs_id).astype(np.int64),
+               "values": np.vstack([c["obs"].reshape(ep.n, -1), ep.final_obs.reshape(1, -1)])}
+        if image is not None:
+            obs["image"] = ep.frames
         # 2-D even for one value per step: Minari's arrow storage cannot decode 0-d infos
-        infos = {k: np.concatenate([c[k][:1], c[k]]).reshape(ep.n + 1, -1) for k in HIER}
+        infos = {k: np.concatenate([c[k], c[k][-1:]]).reshape(ep.n + 1, -1) for k in HIER}
+        infos["steps"][-1] = ep.final_steps.reshape(-1)
         buffers.append(EpisodeBuffer(
-            id=i, seed=ep.seed, observations={"id": obs_id, "values": obs_val},
+            id=i, seed=ep.seed, observations=obs,
             actions={"id": c["action_id"].astype(np.int64),
                      "args": c["action"].reshape(ep.n, -1)},
             rewards=list(c["reward"]), terminations=list(c["terminated"]),
             truncations=list(c["truncated"]), infos=infos))
-    meta = json.dumps({**voc.to_json(), "tasks": [ep.task for ep in episodes],
-                       "success": [ep.success for ep in episodes],
-                       "seeds": [ep.seed for ep in episodes]}, separators=(",", ":"))
+    meta = json.dumps({**voc.to_json(), "episodes": [ep.header for ep in episodes],
+                       "success": [ep.success for ep in episodes]}, separators=(",", ":"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # advice on optional metadata
         try:
@@ -106,17 +115,20 @@ def write(name: str, episodes: Sequence[Episode], voc: Vocabulary, *, gym_env=No
     return Path(ds.spec.data_path).parent
 
 
-def read(name: str, action: str | None = None) -> tuple[list[Episode], Vocabulary]:
+def read(name: str) -> tuple[list[Episode], Vocabulary]:
     """Episodes and vocabulary of a local Minari dataset; one recorded elsewhere (flat Box
-    spaces) is read as calls of ``action`` returning the observation."""
+    spaces) has no hierarchy: its vocabulary names no action or skill."""
     minari, _ = _need()
     try:
         ds = minari.load_dataset(name)
-    except (FileNotFoundError, ValueError) as e:
+    except (FileNotFoundError, ValueError, KeyError) as e:
         raise DataError(f"minari dataset {name}: {e}") from None
     text = str(ds.storage.metadata.get("description") or "")
-    meta = json.loads(text.split(MARK, 1)[1]) if MARK in text else None
-    voc = Vocabulary.from_json(meta) if meta else _foreign_vocabulary(ds, action)
+    try:
+        meta = json.loads(text.split(MARK, 1)[1]) if MARK in text else None
+    except ValueError as e:
+        raise DataError(f"minari dataset {name}: malformed hsl metadata ({e})") from None
+    voc = Vocabulary.from_json(meta) if meta else _foreign_vocabulary(ds)
     episodes = []
     for j, e in enumerate(ds.iterate_episodes()):
         obs, act = e.observations, e.actions
@@ -128,27 +140,36 @@ def read(name: str, action: str | None = None) -> tuple[list[Episode], Vocabular
                 "obs_id": np.asarray(obs["id"][:n]), "obs": np.asarray(obs["values"][:n]),
                 "reward": np.asarray(e.rewards), "terminated": np.asarray(e.terminations),
                 "truncated": np.asarray(e.truncations)}
+        header, final_steps = {}, None
         if meta is not None:
-            cols.update({k: np.asarray(e.infos[k][1:]) for k in HIER})
+            try:
+                cols.update({k: np.asarray(e.infos[k][:n]) for k in HIER})
+                final_steps = np.asarray(e.infos["steps"][n])
+                header = dict(meta["episodes"][j])
+                success = bool(meta["success"][j])
+            except (KeyError, IndexError, TypeError, ValueError) as err:
+                raise DataError(f"minari dataset {name}: episode {j}: incomplete hsl "
+                                f"fields ({err})") from None
             for k in ("prev", "returns"):
                 cols[k] = cols[k].reshape(n)
-        task = meta["tasks"][j] if meta else name
-        success = bool(meta["success"][j]) if meta else bool(cols["terminated"][-1])
-        seed = meta["seeds"][j] if meta else None
-        episodes.append(Episode(cols, int(obs["id"][n]), np.asarray(obs["values"][n]), task,
-                                seed, success))
+        else:
+            success = bool(cols["terminated"][-1])
+        frames = np.asarray(obs["image"]) if isinstance(obs, dict) and "image" in obs else None
+        episodes.append(Episode(cols, int(obs["id"][n]), np.asarray(obs["values"][n]),
+                                str(header.get("task", name)), header.get("seed"), success,
+                                final_steps, header, frames))
     return episodes, voc
 
 
-def _foreign_vocabulary(ds, action) -> Vocabulary:
+def _foreign_vocabulary(ds) -> Vocabulary:
     from gymnasium import spaces
-    if not (isinstance(ds.action_space, spaces.Box) and
-            isinstance(ds.observation_space, spaces.Box)):
-        raise DataError("this Minari dataset's spaces are not flat boxes: give it the "
-                        "layout hsl writes (an observation and action Dict of id and values)")
-    if not action:
-        raise UsageError("this Minari dataset was not written by hsl: name the sketch's "
-                         "action its actions are (--action NAME)")
-    return Vocabulary([action], [], [], {"action": ds.action_space.shape[0],
-                                      "obs": ds.observation_space.shape[0]})
+    flat = [isinstance(s, spaces.Box) and len(s.shape) == 1
+            for s in (ds.action_space, ds.observation_space)]
+    if not all(flat):
+        raise DataError("this Minari dataset was not written by hsl and its observation and "
+                        "action spaces are not flat boxes: hsl can import such a dataset only "
+                        f"as rows of numbers (observation space {ds.observation_space}, "
+                        f"action space {ds.action_space})")
+    return Vocabulary([], [], [], {"action": ds.action_space.shape[0],
+                                   "obs": ds.observation_space.shape[0]})
 

@@ -1,4 +1,4 @@
-"""hsl -> Minari -> hsl and hsl -> LeRobot -> hsl give back the same actions and leaf steps."""
+"""hsl -> Minari -> hsl and hsl -> LeRobot -> hsl give back the same demonstrations, whole."""
 
 import json
 from pathlib import Path
@@ -8,7 +8,7 @@ import pytest
 
 from hsl.check import check_file
 from hsl.cli.main import main
-from hsl.datasets.episodes import flatten, leaf_skills, vocabulary
+from hsl.datasets.episodes import flatten, vocabulary
 from hsl.demos.format import load_set
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,9 +30,22 @@ def _actions(demos):
     return out
 
 
-def _leaf_steps(demos, signatures):
-    leaves = leaf_skills(signatures, ["Move", "Sense"])
-    return sorted(tuple(s for s in d.steps if s.skill in leaves) for d in demos)
+def _same_demonstrations(back: Path, orig: Path) -> None:
+    """The imported folder holds the recorded demonstrations: same files (their names digest
+    the steps), same steps, same header but for the import's own source."""
+    a, b = load_set(orig), load_set(back)
+    assert [d.path.name for d in b] == [d.path.name for d in a]
+    for x, y in zip(a, b):
+        assert y.steps == x.steps
+        assert y.path.read_text().splitlines()[1:] == x.path.read_text().splitlines()[1:]
+        hx, hy = x.header.to_json(), y.header.to_json()
+        assert hy.pop("source")["recorded"] == hx.pop("source")
+        assert hy == hx
+
+
+def _digest(demos: Path, out: Path) -> str:
+    assert main(["learn", str(REACH), "--demos", str(demos), "-o", str(out), "-q"]) == 0
+    return json.loads(out.read_text())["digest"]
 
 
 def test_flatten_keeps_every_action_and_the_hierarchy(demos):
@@ -57,12 +70,14 @@ def test_minari_round_trip(demos, tmp_path, monkeypatch):
     ds = minari.load_dataset("hsl/reach-v0")
     assert ds.total_episodes == 4
     assert ds.total_steps == sum(len(a) for a in _actions(load_set(demos)))
+    # every skill step is in the infos: the ones leading to each action, then the returns
+    ep = next(ds.iterate_episodes())
+    assert ep.infos["steps"].shape[0] == ep.actions["id"].shape[0] + 1
     assert main(["import", "minari", "hsl/reach-v0", "--program", str(REACH),
                  "-o", str(tmp_path / "back")]) == 0
-    program = check_file(REACH)
-    back = load_set(tmp_path / "back", expect=program.signatures)
-    orig = load_set(demos)
-    assert _leaf_steps(back, program.signatures) == _leaf_steps(orig, program.signatures)
+    _same_demonstrations(tmp_path / "back", demos)
+    # learning from the imported set is learning from the recorded one
+    assert _digest(tmp_path / "back", tmp_path / "b.json") == _digest(demos, tmp_path / "a.json")
 
 
 def test_minari_records_the_gymnasium_environment(demos, tmp_path, monkeypatch):
@@ -85,6 +100,7 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
     assert info["total_frames"] == n and info["splits"] == {"train": "0:4"}
     data = pq.read_table(out / info["data_path"].format(chunk_index=0, file_index=0))
     # every feature is a column of that dtype and shape; the standard ones are there
+    assert info["video_path"] is None  # these demonstrations have no frames
     for name, f in info["features"].items():
         col = data.schema.field(name).type
         width = getattr(col, "list_size", 1)
@@ -101,10 +117,8 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
     assert set(stats) == set(info["features"])
     assert main(["import", "lerobot", str(out), "--program", str(REACH),
                  "-o", str(tmp_path / "back")]) == 0
-    program = check_file(REACH)
-    back = load_set(tmp_path / "back", expect=program.signatures)
-    assert _leaf_steps(back, program.signatures) == _leaf_steps(load_set(demos),
-                                                                program.signatures)
+    _same_demonstrations(tmp_path / "back", demos)
+    assert _digest(tmp_path / "back", tmp_path / "b.json") == _digest(demos, tmp_path / "a.json")
 
 
 def test_importing_a_missing_dataset_is_a_clear_error(tmp_path, capsys):
@@ -176,3 +190,114 @@ def test_a_fetch_variant_environment_is_recovered(demos, tmp_path, monkeypatch):
     obs, _ = env.reset(seed=0)
     assert env.spec.id == "hsl/FetchPushGate-v0" and obs["observation"].shape == (25,)
     env.close()
+
+
+NEST = """robot toy
+task reach = Outer()
+
+skill Outer()
+    calls Idle, Go
+{
+    Idle()
+    Go(1.5)
+    Idle()
+    Go(0.5)
+    Idle()
+}
+
+# returns at once: its activations choose no action, before, between and after the actions
+skill Idle()
+    calls Sense
+    model linear
+{
+}
+
+skill Go(dx: real m) -> (x: real m)
+    calls Move
+{
+    let x = Move(dx)
+    return x
+}
+"""
+
+
+def test_skills_that_choose_no_action_come_back_too(tmp_path, monkeypatch):
+    pytest.importorskip("minari")
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    sketch = tmp_path / "nest.hsl"
+    sketch.write_text(NEST)
+    # exit 1: the goal is not reached, a failed demonstration (saved, exported as truncated)
+    assert main(["run", str(sketch), "reach", "--trace", str(tmp_path / "d"), "-q"]) == 1
+    (demo,) = load_set(tmp_path / "d")
+    assert [s.skill for s in demo.steps].count("Idle") == 3
+    for fmt, out in (("minari", "hsl/nest-v0"), ("lerobot", str(tmp_path / "le"))):
+        assert main(["export", fmt, str(tmp_path / "d"), "-o", out]) == 0
+        assert main(["import", fmt, out, "--program", str(sketch),
+                     "-o", str(tmp_path / f"back-{fmt}")]) == 0
+        _same_demonstrations(tmp_path / f"back-{fmt}", tmp_path / "d")
+
+
+def test_a_dataset_of_another_sketch_is_refused_clearly(demos, tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    assert main(["export", "lerobot", str(demos), "-o", str(tmp_path / "le")]) == 0
+    other = tmp_path / "other.hsl"
+    other.write_text(REACH.read_text().replace("calls Move, Sense", "calls Move"))
+    capsys.readouterr()
+    assert main(["import", "lerobot", str(tmp_path / "le"), "--program", str(other),
+                 "-o", str(tmp_path / "back")]) == 1
+    err = capsys.readouterr().err
+    assert "recorded with a different sketch" in err and "skill Step changed" in err
+    assert "Traceback" not in err and not (tmp_path / "back").exists()
+
+
+def test_an_edited_action_column_is_caught(demos, tmp_path, capsys):
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    out = tmp_path / "le"
+    assert main(["export", "lerobot", str(demos), "-o", str(out)]) == 0
+    data = out / "data" / "chunk-000" / "file-000.parquet"
+    t = pq.read_table(data)
+    ids = t.column("action.id").to_pylist()
+    ids[0] = 1 - ids[0]  # the first action relabelled: Move <-> Sense
+    pq.write_table(t.set_column(t.schema.get_field_index("action.id"), "action.id",
+                                pa.array(ids, pa.int64())), data)
+    capsys.readouterr()
+    assert main(["import", "lerobot", str(out), "--program", str(REACH),
+                 "-o", str(tmp_path / "back")]) == 1
+    err = capsys.readouterr().err
+    assert "episode 0: action 1: the action column" in err and "Traceback" not in err
+    assert len(load_set(tmp_path / "back")) == 3  # the other episodes are imported
+
+
+def test_a_foreign_dataset_gets_a_diagnostic_naming_what_it_can_fill(tmp_path, monkeypatch,
+                                                                     capsys):
+    pq = pytest.importorskip("pyarrow.parquet")
+    pa = pytest.importorskip("pyarrow")
+    sketch = tmp_path / "go.hsl"
+    sketch.write_text(GO)
+    root = tmp_path / "le"
+    (root / "meta" / "episodes" / "chunk-000").mkdir(parents=True)
+    (root / "data" / "chunk-000").mkdir(parents=True)
+    feats = {"observation.state": {"dtype": "float32", "shape": [1]},
+             "action": {"dtype": "float32", "shape": [1]}}
+    (root / "meta" / "info.json").write_text(json.dumps(
+        {"codebase_version": "v3.0", "fps": 10, "features": feats}))
+    vec = pa.list_(pa.float32(), 1)
+    pq.write_table(pa.table({"observation.state": pa.array([[0.0], [0.5]], vec),
+                             "action": pa.array([[0.5], [0.25]], vec),
+                             "episode_index": [0, 0], "task_index": [0, 0]}),
+                   root / "data" / "chunk-000" / "file-000.parquet")
+    pq.write_table(pa.table({"episode_index": [0], "length": [2]}),
+                   root / "meta" / "episodes" / "chunk-000" / "file-000.parquet")
+    pq.write_table(pa.table({"task_index": [0], "task": ["go"]}), root / "meta" / "tasks.parquet")
+    capsys.readouterr()
+    argv = ["import", "lerobot", str(root), "--program", str(sketch), "-o", str(tmp_path / "b")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "was not exported by hsl: it holds no skill steps" in err
+    assert "Go (calls Move)" in err and "Traceback" not in err
+    assert main(argv + ["--skill", "Go", "--action", "Sense"]) == 2
+    assert "Go does not call Sense" in capsys.readouterr().err
+    assert main(argv + ["--skill", "Go", "--action", "Move"]) == 0
+    (demo,) = load_set(tmp_path / "b")
+    assert [s.op for s in demo.steps] == ["Move", "Move", None]
