@@ -56,6 +56,7 @@ def run(args) -> int:
     size = QUICK if args.quick else FULL
     suffix = " --quick" if args.quick else ""
     if not args.report_only:
+        jobs = args.jobs  # as given: on a cluster the session widens it to every worker
         with cluster_session(args):  # learning and episodes run there
             # absolute: on a cluster, workers record episodes there from their own folder
             out = Path(args.out).resolve() / ("quick" if args.quick else "full")
@@ -66,7 +67,7 @@ def run(args) -> int:
                 t0 = time.perf_counter()
                 res = EXPERIMENTS[n].run(ctx)
                 res.update({"experiment": n, "title": EXPERIMENTS[n].title,
-                            "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
+                            "command": f"hsl experiment {n}{suffix} --jobs {jobs}",
                             "size": size_json(size),
                             "size_name": "quick" if args.quick else "full",
                             "seconds": round(time.perf_counter() - t0, 1)})
