@@ -4,6 +4,7 @@ Written with pyarrow alone (LeRobot's own package needs torch).  Layout::
 
     meta/info.json                           codebase_version, fps, features, path templates
     meta/stats.json                          min, max, mean, std, count per numeric feature
+    meta/hsl.json                            hsl's vocabulary: names, widths, signatures
     meta/tasks.parquet                       task_index, task
     meta/episodes/chunk-000/file-000.parquet one row per episode: length, tasks, row range
     data/chunk-000/file-000.parquet          one row per action, every episode
@@ -37,6 +38,7 @@ DATA = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 EPISODES = "meta/episodes/chunk-000/file-000.parquet"
 VIDEO = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
 CAMERA = "observation.images.main"
+VOCABULARY = "meta/hsl.json"
 FPS = 1  # actions have no fixed rate: one "frame" per action, timestamps count actions
 # column -> episodes' column, dtype
 COLUMNS = {"observation.state": ("obs", "float64"), "observation.id": ("obs_id", "int64"),
@@ -48,6 +50,12 @@ COLUMNS = {"observation.state": ("obs", "float64"), "observation.id": ("obs_id",
            "hsl.return_values": ("return_values", "float64"), "hsl.steps": ("steps", "float64")}
 
 
+# the columns with several values per row (their features' shapes say how many)
+MATRICES = {name for name, (key, _) in COLUMNS.items()
+            if key in ("obs", "action", "stack", "counters", "args", "ret", "return_values",
+                       "steps")}
+
+
 def _pa():
     try:
         import pyarrow as pa
@@ -57,11 +65,29 @@ def _pa():
     return pa, pq
 
 
-def _column(pa, values: np.ndarray, dtype: str):
-    if values.ndim == 1:
-        return pa.array(values, type=pa.from_numpy_dtype(np.dtype(dtype)))
-    flat = pa.array(values.reshape(-1).astype(dtype))
-    return pa.FixedSizeListArray.from_arrays(flat, values.shape[1])
+def _column(pa, values: np.ndarray, feature: dict):
+    """A feature's column: shape [1] is a scalar per row (as LeRobot declares it), shape [k]
+    a fixed-size list of k."""
+    dtype, (width,) = feature["dtype"], feature["shape"]
+    if width == 1:
+        return pa.array(values.reshape(-1), type=pa.from_numpy_dtype(np.dtype(dtype)))
+    flat = pa.array(values.reshape(-1).astype(dtype), type=pa.from_numpy_dtype(np.dtype(dtype)))
+    return pa.FixedSizeListArray.from_arrays(flat, width)
+
+
+def _tasks_table(pa, tasks: list[str]):
+    """meta/tasks.parquet as LeRobot writes it with pandas: the task strings are the index
+    (pandas' metadata says so), task_index the column."""
+    meta = {"index_columns": ["task"], "column_indexes": [],
+            "columns": [{"name": "task_index", "field_name": "task_index",
+                         "pandas_type": "int64", "numpy_type": "int64", "metadata": None},
+                        {"name": "task", "field_name": "task", "pandas_type": "unicode",
+                         "numpy_type": "object", "metadata": None}],
+            "creator": {"library": "pyarrow", "version": pa.__version__},
+            "pandas_version": "2.2.0"}
+    table = pa.table({"task_index": pa.array(range(len(tasks)), pa.int64()),
+                      "task": pa.array(tasks, pa.string())})
+    return table.replace_schema_metadata({"pandas": json.dumps(meta)})
 
 
 def features(voc: Vocabulary) -> dict:
@@ -124,7 +150,7 @@ def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> P
     data.update({k: np.concatenate(v) for k, v in extra.items()})
     data["index"] = np.arange(start)
     feats = features(voc)
-    table = pa.table({k: _column(pa, data[k], feats[k]["dtype"]) for k in feats})
+    table = pa.table({k: _column(pa, data[k], feats[k]) for k in feats})
     stats = {k: _stats(data[k]) for k in feats}
     if with_frames:
         video = np.concatenate([ep.frames[:ep.n] for ep in episodes])
@@ -136,15 +162,14 @@ def write(folder: str | Path, episodes: Sequence[Episode], voc: Vocabulary) -> P
     (root / "meta" / "episodes" / "chunk-000").mkdir(parents=True, exist_ok=True)
     pq.write_table(table, root / DATA.format(chunk_index=0, file_index=0))
     pq.write_table(pa.Table.from_pylist(ep_rows), root / EPISODES)
-    pq.write_table(pa.table({"task_index": pa.array(range(len(tasks)), pa.int64()),
-                             "task": pa.array(tasks, pa.string())}),
-                   root / "meta" / "tasks.parquet")
+    pq.write_table(_tasks_table(pa, tasks), root / "meta" / "tasks.parquet")
     info = {"codebase_version": VERSION, "robot_type": voc.robot or None,
             "total_episodes": len(episodes), "total_frames": start, "total_tasks": len(tasks),
             "chunks_size": 1000, "data_files_size_in_mb": 100, "video_files_size_in_mb": 500,
             "fps": FPS, "splits": {"train": f"0:{len(episodes)}"}, "data_path": DATA,
-            "video_path": VIDEO if with_frames else None, "features": feats,
-            "hsl": voc.to_json()}
+            "video_path": VIDEO if with_frames else None, "features": feats}
+    # the vocabulary in a file of its own: LeRobot drops keys of info.json it does not know
+    write_atomic(root / VOCABULARY, json.dumps(voc.to_json(), indent=1).encode())
     write_atomic(root / "meta" / "stats.json", json.dumps(stats, indent=1).encode())
     write_atomic(root / "meta" / "info.json", json.dumps(info, indent=1).encode())
     return root
@@ -204,7 +229,7 @@ def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
     if not isinstance(info, dict) or not str(info.get("codebase_version", "")).startswith("v3"):
         raise DataError(f"{root}: LeRobot format {info.get('codebase_version')} is not "
                         "supported (this hsl reads v3.x)")
-    ours = "hsl" in info
+    ours = (root / VOCABULARY).is_file()
     files = sorted((root / "data").glob("chunk-*/file-*.parquet"))
     try:
         table = pa.concat_tables([pq.read_table(f) for f in files]) if files else None
@@ -213,6 +238,9 @@ def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
         data = {name: np.asarray(table.column(name).to_pylist())
                 for name in table.column_names
                 if name in COLUMNS or name in ("episode_index", "task_index", "next.done")}
+        for name in MATRICES & set(data):  # a feature of shape [1] is a scalar column
+            if data[name].ndim == 1:
+                data[name] = data[name].reshape(-1, 1)
         eps_meta = pq.read_table(sorted((root / "meta" / "episodes").glob("*/*.parquet"))[0])\
             .to_pylist()
         tasks = dict(zip(*[pq.read_table(root / "meta" / "tasks.parquet").column(c).to_pylist()
@@ -220,7 +248,10 @@ def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
     except (OSError, IndexError, KeyError, pa.ArrowException) as e:
         raise DataError(f"{root}: not a readable LeRobot dataset ({e})") from None
     if ours:
-        voc = Vocabulary.from_json(info["hsl"])
+        try:
+            voc = Vocabulary.from_json(json.loads((root / VOCABULARY).read_text()))
+        except (OSError, ValueError) as e:
+            raise DataError(f"{root / VOCABULARY}: not readable ({e})") from None
     else:
         try:
             voc = Vocabulary([], [], [], {k: int(info["features"][name]["shape"][0])

@@ -91,6 +91,7 @@ def test_minari_records_the_gymnasium_environment(demos, tmp_path, monkeypatch):
 
 
 def test_lerobot_round_trip_and_schema(demos, tmp_path):
+    pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")
     out = tmp_path / "le"
     assert main(["export", "lerobot", str(demos), "-o", str(out)]) == 0
@@ -103,8 +104,11 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
     assert info["video_path"] is None  # these demonstrations have no frames
     for name, f in info["features"].items():
         col = data.schema.field(name).type
-        width = getattr(col, "list_size", 1)
-        assert width == f["shape"][0], name
+        # LeRobot reads shape [1] as one value per row, [k] as a list of k
+        assert getattr(col, "list_size", 1) == f["shape"][0], name
+        assert (f["shape"] == [1]) == (getattr(col, "list_size", None) is None), name
+        value = getattr(col, "value_type", col)
+        assert value == pa.from_numpy_dtype(np.dtype(f["dtype"])), name
     assert {"observation.state", "action", "timestamp", "frame_index", "episode_index",
             "index", "task_index", "next.reward", "next.done"} <= set(data.column_names)
     assert data.column("index").to_pylist() == list(range(n))
@@ -113,6 +117,10 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
     assert eps.column("dataset_to_index").to_pylist()[-1] == n
     tasks = pq.read_table(out / "meta" / "tasks.parquet")
     assert tasks.column("task").to_pylist() == ["reach"]
+    # LeRobot reads the tasks with pandas, the task strings being the index
+    assert json.loads(tasks.schema.metadata[b"pandas"])["index_columns"] == ["task"]
+    assert "hsl" not in info  # LeRobot drops keys it does not know: the vocabulary is apart
+    assert json.loads((out / "meta" / "hsl.json").read_text())["actions"] == ["Move", "Sense"]
     stats = json.loads((out / "meta" / "stats.json").read_text())
     assert set(stats) == set(info["features"])
     assert main(["import", "lerobot", str(out), "--program", str(REACH),
