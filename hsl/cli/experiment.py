@@ -40,7 +40,12 @@ def run(args) -> int:
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
     from .cluster import session as cluster_session
     if len(args.names) == 1 and getattr(EXPERIMENTS.get(args.names[0]), "main", None):
-        return EXPERIMENTS[args.names[0]].main(args)
+        if args.report_only:
+            return EXPERIMENTS[args.names[0]].main(args)
+        with cluster_session(args) as c:  # its parallel training runs go there too
+            if c is not None:  # absolute: workers write policies there from their own folder
+                args.out = str(Path(args.out).resolve())
+            return EXPERIMENTS[args.names[0]].main(args)
     names = ([n for n, e in EXPERIMENTS.items() if e.main is None]
              if args.names in ([], ["all"]) else args.names)
     for n in names:
