@@ -309,3 +309,28 @@ def test_a_foreign_dataset_gets_a_diagnostic_naming_what_it_can_fill(tmp_path, m
     assert main(argv + ["--skill", "Go", "--action", "Move"]) == 0
     (demo,) = load_set(tmp_path / "b")
     assert [s.op for s in demo.steps] == ["Move", "Move", None]
+
+
+@pytest.mark.parametrize("where, value, message", [
+    (0, 99.0, "99.0 is no skill index"),  # the first step's skill
+    (2, 1e9, "counter 1000000000.0 is not a count"),
+    (5, float("nan"), "a value is not finite"),  # the first step's argument
+])
+def test_damaged_skill_steps_are_reported_not_imported(demos, tmp_path, capsys, where, value,
+                                                       message):
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    out = tmp_path / "le"
+    assert main(["export", "lerobot", str(demos), "-o", str(out)]) == 0
+    data = out / "data" / "chunk-000" / "file-000.parquet"
+    t = pq.read_table(data)
+    col = t.column("hsl.steps")
+    rows = col.to_pylist()
+    rows[0][where] = value
+    pq.write_table(t.set_column(t.schema.get_field_index("hsl.steps"), "hsl.steps",
+                                pa.array(rows, col.type)), data)
+    capsys.readouterr()
+    assert main(["import", "lerobot", str(out), "--program", str(REACH),
+                 "-o", str(tmp_path / "back")]) == 1
+    err = capsys.readouterr().err
+    assert "episode 0: action 1, step 1" in err and message in err and "Traceback" not in err
