@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import subprocess
 
+import pytest
+
 
 def test_quick_pyramid_writes_results_plots_and_report(installed_hsl, tmp_path):
     def hsl(*args):
@@ -37,3 +39,24 @@ def test_quick_pyramid_writes_results_plots_and_report(installed_hsl, tmp_path):
     (docs / "results.md").unlink()
     hsl("experiment", "pyramid", "--quick", "--report-only", "--docs", "docs")
     assert (docs / "results.md").read_text() == text
+    # on a Dask cluster (2 workers on loopback, reusing the recorded demonstrations) the
+    # fits and the held-out episodes run on the workers and give the same results
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as lc:
+        address = "dask://" + lc.scheduler_address.removeprefix("tcp://")
+        hsl("experiment", "pyramid", "--quick", "--jobs", "2", "--out", "out", "--docs",
+            "docs-dask", "--cluster", address)
+        ran = set(lc.scheduler.task_prefixes)
+    assert any("_fold" in p for p in ran) and any("_eval_chunk" in p for p in ran), ran
+    there = json.loads((tmp_path / "docs-dask" / "results" / "pyramid.json").read_text())
+    assert _untimed(there) == _untimed(res)
+
+
+def _untimed(x):
+    """Results without their timings, which differ run to run."""
+    if isinstance(x, dict):
+        return {k: _untimed(v) for k, v in x.items() if k != "seconds"}
+    if isinstance(x, list):
+        return [_untimed(v) for v in x]
+    return x
