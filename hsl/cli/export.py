@@ -33,17 +33,39 @@ def add_parser(sub) -> None:
 
 
 def _gym_env(args, robot: str, task: str):
-    """--env, else the manifest's `gymnasium` entry: one environment, or one per task."""
+    """--env, else the manifest's `gymnasium` entry (one environment, or one per task), else
+    the environment a gym-kind robot runs the task in."""
     if getattr(args, "env", None):
         return args.env
     from ..errors import HslError
     from ..robot import find_robot, load_manifest
     try:
-        env = load_manifest(find_robot(robot, args.robot)).extra.get("gymnasium")
+        folder = find_robot(robot, args.robot)
+        extra = load_manifest(folder).extra
     except HslError:
         return None  # a robot not installed here: no environment to record
+    env = extra.get("gymnasium")
+    if env is None and extra.get("kind") == "gym":
+        return _gym_kind_env(extra.get("gym") or {}, folder, task)
     if isinstance(env, dict) and "id" not in env:
         env = env.get(task)
+    return env
+
+
+def _gym_kind_env(section: dict, folder, task: str):
+    """A gym robot's environment of ``task`` (its manifest's `gym: tasks:`), as ``module:id``
+    when the folder's registering module has a name a fresh process can import: that of a
+    bundled robot, ``hsl.robots.NAME.MODULE``."""
+    from pathlib import Path
+
+    from ..bundled import ROBOTS_PACKAGE, robots_dir
+    entry = (section.get("tasks") or {}).get(task)
+    if not isinstance(entry, dict) or not entry.get("env"):
+        return None
+    env = {"id": str(entry["env"]), "kwargs": dict(entry.get("kwargs") or {})}
+    imports = list(section.get("imports") or ())
+    if imports and robots_dir() is not None and Path(folder).resolve().parent == robots_dir():
+        env["id"] = f"{ROBOTS_PACKAGE}.{Path(folder).name}.{Path(imports[0]).stem}:{env['id']}"
     return env
 
 

@@ -334,3 +334,25 @@ def test_damaged_skill_steps_are_reported_not_imported(demos, tmp_path, capsys, 
                  "-o", str(tmp_path / "back")]) == 1
     err = capsys.readouterr().err
     assert "episode 0: action 1, step 1" in err and message in err and "Traceback" not in err
+
+
+def test_a_gym_robot_records_the_environment_of_its_task(demos, tmp_path, monkeypatch):
+    import argparse
+    minari = pytest.importorskip("minari")
+    pytest.importorskip("gymnasium_robotics")
+    from hsl.cli.export import _gym_env
+    from hsl.datasets import minari_io
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    # the bundled fetch robot names each task's environment in its gym section; the module
+    # that registers the variants (and patches gymnasium-robotics for this mujoco) comes along
+    env = _gym_env(argparse.Namespace(env=None, robot=None), "fetch", "push")
+    assert env == {"id": "hsl.robots.fetch.envs:FetchPush-v4", "kwargs": {}}
+    assert _gym_env(argparse.Namespace(env=None, robot=None), "fetch", "push_gap")["id"] \
+        .endswith(":hsl/FetchPushGap-v0")
+    ds = load_set(demos)
+    voc = vocabulary(ds)
+    minari_io.write("hsl/reach-push-v0", [flatten(d, voc) for d in ds], voc, gym_env=env)
+    recovered = minari.load_dataset("hsl/reach-push-v0").recover_environment()
+    obs, _ = recovered.reset(seed=0)
+    assert recovered.spec.id == "FetchPush-v4" and obs["observation"].shape == (25,)
+    recovered.close()
