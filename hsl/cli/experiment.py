@@ -40,7 +40,12 @@ def run(args) -> int:
     from ..experiments.suite import EXPERIMENTS, FULL, QUICK, Context, size_json
     from .cluster import session as cluster_session
     if len(args.names) == 1 and getattr(EXPERIMENTS.get(args.names[0]), "main", None):
-        return EXPERIMENTS[args.names[0]].main(args)
+        if args.report_only:
+            return EXPERIMENTS[args.names[0]].main(args)
+        with cluster_session(args) as c:  # its parallel training runs go there too
+            if c is not None:  # absolute: workers write policies there from their own folder
+                args.out = str(Path(args.out).resolve())
+            return EXPERIMENTS[args.names[0]].main(args)
     names = ([n for n, e in EXPERIMENTS.items() if e.main is None]
              if args.names in ([], ["all"]) else args.names)
     for n in names:
@@ -56,6 +61,7 @@ def run(args) -> int:
     size = QUICK if args.quick else FULL
     suffix = " --quick" if args.quick else ""
     if not args.report_only:
+        jobs = args.jobs  # as given: on a cluster the session widens it to every worker
         with cluster_session(args):  # learning and episodes run there
             # absolute: on a cluster, workers record episodes there from their own folder
             out = Path(args.out).resolve() / ("quick" if args.quick else "full")
@@ -66,7 +72,7 @@ def run(args) -> int:
                 t0 = time.perf_counter()
                 res = EXPERIMENTS[n].run(ctx)
                 res.update({"experiment": n, "title": EXPERIMENTS[n].title,
-                            "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
+                            "command": f"hsl experiment {n}{suffix} --jobs {jobs}",
                             "size": size_json(size),
                             "size_name": "quick" if args.quick else "full",
                             "seconds": round(time.perf_counter() - t0, 1)})

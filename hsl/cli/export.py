@@ -8,9 +8,9 @@ import sys
 def add_parser(sub) -> None:
     p = sub.add_parser("export",
                        description="Flatten a demonstration set into one row per robot "
-                       "action (observation, action, reward, termination), keeping the "
-                       "hierarchy (skill stack, step counters, the leaf skill's inputs) as "
-                       "extra fields. See docs/export.md.")
+                       "action (observation, action, reward, termination, the frames 'hsl run "
+                       "--frames' recorded), keeping the hierarchy (skill stack, step "
+                       "counters, every skill step) as extra fields. See docs/export.md.")
     formats = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
     m = formats.add_parser("minari", help="a Minari dataset (gymnasium's offline-RL format)",
                            description="Create Minari dataset NAME under "
@@ -27,26 +27,51 @@ def add_parser(sub) -> None:
     for q in (m, le):
         q.add_argument("--task", metavar="NAME", help="only demonstrations of this task")
         q.add_argument("--robot", metavar="DIR", help="robot folder (default: bundled)")
+        q.add_argument("--no-frames", action="store_true",
+                       help="leave out the frames recorded with the demonstrations")
         q.set_defaults(func=run)
 
 
 def _gym_env(args, robot: str, task: str):
-    """--env, else the manifest's `gymnasium` entry: one environment, or one per task."""
+    """--env, else the manifest's `gymnasium` entry (one environment, or one per task), else
+    the environment a gym-kind robot runs the task in."""
     if getattr(args, "env", None):
         return args.env
     from ..errors import HslError
     from ..robot import find_robot, load_manifest
     try:
-        env = load_manifest(find_robot(robot, args.robot)).extra.get("gymnasium")
+        folder = find_robot(robot, args.robot)
+        extra = load_manifest(folder).extra
     except HslError:
         return None  # a robot not installed here: no environment to record
+    env = extra.get("gymnasium")
+    if env is None and extra.get("kind") == "gym":
+        return _gym_kind_env(extra.get("gym") or {}, folder, task)
     if isinstance(env, dict) and "id" not in env:
         env = env.get(task)
     return env
 
 
+def _gym_kind_env(section: dict, folder, task: str):
+    """A gym robot's environment of ``task`` (its manifest's `gym: tasks:`), as ``module:id``
+    when the folder's registering module has a name a fresh process can import: that of a
+    bundled robot, ``hsl.robots.NAME.MODULE``."""
+    from pathlib import Path
+
+    from ..bundled import ROBOTS_PACKAGE, robots_dir
+    entry = (section.get("tasks") or {}).get(task)
+    if not isinstance(entry, dict) or not entry.get("env"):
+        return None
+    env = {"id": str(entry["env"]), "kwargs": dict(entry.get("kwargs") or {})}
+    imports = list(section.get("imports") or ())
+    if imports and robots_dir() is not None and Path(folder).resolve().parent == robots_dir():
+        env["id"] = f"{ROBOTS_PACKAGE}.{Path(folder).name}.{Path(imports[0]).stem}:{env['id']}"
+    return env
+
+
 def run(args) -> int:
     from ..datasets.episodes import flatten, vocabulary
+    from ..datasets.pictures import set_frames
     from ..demos.format import load_set
     from ..errors import UsageError
     demos = load_set(args.demos, task=args.task)
@@ -58,6 +83,8 @@ def run(args) -> int:
                          "export one sketch's at a time (--task)")
     voc = vocabulary(demos)
     episodes = [flatten(d, voc) for d in demos]
+    for ep, frames in zip(episodes, set_frames(demos, voc.actions, not args.no_frames)):
+        ep.frames = frames
     rows = sum(e.n for e in episodes)
     if args.format == "minari":
         from ..datasets import minari_io
@@ -68,5 +95,7 @@ def run(args) -> int:
     else:
         from ..datasets import lerobot_io
         where = lerobot_io.write(args.out, episodes, voc)
-    print(f"exported {len(episodes)} episodes ({rows:,} actions) to {where}", file=sys.stderr)
+    pictures = " with frames" if episodes[0].frames is not None else ""
+    print(f"exported {len(episodes)} episodes ({rows:,} actions){pictures} to {where}",
+          file=sys.stderr)
     return 0
