@@ -19,6 +19,7 @@ class Learner:
     doc: str
     encoding: str  # enum features: "onehot", or "index" (category codes read as numbers)
     fold_by: str  # cross-validation folds group rows by "demo" or by "step"
+    rule: str  # the validation rule it uses unless told otherwise (hsl.learn.rules)
     # Output models train on the steps the chooser *predicted* for an operation, regressing
     # one padded output vector (the authors' code), instead of the steps that chose it.
     shared_outputs: bool = False
@@ -44,9 +45,10 @@ AUTHORS_CUTOFF = 2.0 ** -52  # float64 machine epsilon
 
 LEARNERS: dict[str, Learner] = {lr.name: lr for lr in (
     Learner("hsl", "one-hot enums, folds by demonstration, output models on the true steps",
-            encoding="onehot", fold_by="demo"),
+            encoding="onehot", fold_by="demo", rule="determined"),
     Learner("hilmt", "the authors' method: folds by step, raw features, argument models on "
-            "predicted steps", encoding="index", fold_by="step", shared_outputs=True),
+            "predicted steps", encoding="index", fold_by="step", rule="pooled",
+            shared_outputs=True),
 )}
 
 

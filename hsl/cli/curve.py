@@ -35,7 +35,7 @@ def run(args) -> int:
     with cluster_session(args, args.quiet):
         res = curve(program, new, past, mode=args.mode, orders=args.orders, seed=args.seed,
                     learner=args.learner, jobs=args.jobs, folds=args.folds, skills=skills,
-                    progress=say)
+                    progress=say, rules=[args.rule] if args.rule else None)
     if args.json:
         print(json.dumps(to_json(res), indent=1))
     else:

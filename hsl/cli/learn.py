@@ -50,6 +50,10 @@ def add_common(p) -> None:
     from ..learners import LEARNERS
     p.add_argument("--learner", choices=list(LEARNERS), default="hsl",
                    help="; ".join(f"{lr.name}: {lr.doc}" for lr in LEARNERS.values()))
+    from ..learn.rules import RULES
+    p.add_argument("--rule", choices=list(RULES), default=None,
+                   help="validation rule (default: the learner's own; hsl: determined, "
+                   "hilmt: pooled): " + "; ".join(f"{r.name}: {r.doc}" for r in RULES.values()))
     p.add_argument("--skills", metavar="A,B", help="learn only these skills")
     p.add_argument("--folds", type=int, default=20, metavar="K",
                    help="cross-validation folds (default 20; fewer demonstrations: one each)")
@@ -104,7 +108,7 @@ def _learn(args, program, new, past, skills, say):
             + (f", {len(past)} past" if past else "") + f", learner {args.learner}, "
             f"mode {args.mode}, {args.folds} folds, {args.jobs} job{'s' * (args.jobs != 1)}")
     res = learn(program, new, past, mode=args.mode, learner=args.learner, jobs=args.jobs,
-                folds=args.folds, seed=args.seed, skills=skills, progress=say)
+                folds=args.folds, seed=args.seed, skills=skills, progress=say, rule=args.rule)
     return res
 
 
@@ -133,6 +137,14 @@ def _finish(args, program, res) -> int:
     return 1 if failed else 0
 
 
+def print_evidence(reports) -> None:
+    """Per skill, the weakest evidence behind its yes, or why not."""
+    rule = next((r.rule for r in reports.values() if r.rule), "")
+    print(f"\nvalidation rule: {rule}" if rule else "")
+    for s, r in reports.items():
+        print(f"  {s}: " + (r.evidence or "validated" if r.validated else f"NO: {r.reason}"))
+
+
 def _rmse(c) -> str:
     ok = "<=" if c.rmse <= c.tolerance else ">"
     return f"{c.name} {show(c.rmse, c.unit)} {ok} {show(c.tolerance, c.unit)}"
@@ -151,6 +163,7 @@ def print_table(reports, verbose: bool = False) -> None:
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+    print_evidence(reports)
     if not verbose:
         return
     for s, r in reports.items():

@@ -34,11 +34,14 @@ class Study:
     label: str  # e.g. "hsl / per-skill"
     learner: str
     mode: str
+    rule: str = "pooled"  # the validation rule behind ``counts`` (hsl.learn.rules)
     counts: list[int | None] = field(default_factory=list)
     per_skill: dict[str, dict] = field(default_factory=dict)
     skills_vs_demos: list[list[float]] = field(default_factory=list)  # [n, mean validated]
     success: Rate | None = None  # policies at each order's count, pooled over episodes
     blockers: dict[str, int] = field(default_factory=dict)
+    # The same study judged under other rules in the same run (same orders, same fits).
+    also: list["Study"] = field(default_factory=list)
 
     @property
     def done(self) -> list[int]:
@@ -46,23 +49,41 @@ class Study:
 
     def to_json(self) -> dict:
         done = self.done
-        return {"label": self.label, "learner": self.learner, "mode": self.mode,
-                "counts": self.counts, "mean": float(np.mean(done)) if done else None,
-                "sem": sem(done) if len(done) > 1 else None,
-                "failed_orders": sum(c is None for c in self.counts),
-                "per_skill": self.per_skill, "skills_vs_demos": self.skills_vs_demos,
-                "success": self.success.to_json() if self.success else None,
-                "blockers": self.blockers}
+        out = {"label": self.label, "learner": self.learner, "mode": self.mode,
+               "rule": self.rule, "counts": self.counts,
+               "mean": float(np.mean(done)) if done else None,
+               "sem": sem(done) if len(done) > 1 else None,
+               "failed_orders": sum(c is None for c in self.counts),
+               "per_skill": self.per_skill, "skills_vs_demos": self.skills_vs_demos,
+               "success": self.success.to_json() if self.success else None,
+               "blockers": self.blockers}
+        if self.also:
+            out["also"] = [a.to_json() for a in self.also]
+        return out
 
 
 def run_study(label: str, program: Program, program_ref, task: str, new: Sequence[Demo],
               past: Sequence[Demo] = (), *, learner: str = "hsl", mode: str = "auto",
               orders: int = 10, seed: int = 0, eval_episodes: int = 10, jobs: int = 1,
-              learned_all: bool = True, log: Callable[[str], None] = lambda s: None) -> Study:
-    """Curve + success of the policy each order ends with (held-out seeds, all skills learned)."""
+              learned_all: bool = True, log: Callable[[str], None] = lambda s: None,
+              rules: Sequence[str] | None = None) -> Study:
+    """Curve + success of the policy each order ends with (held-out seeds, all skills learned),
+    under each of ``rules`` (default: the learner's own rule; the first is the study, the
+    others its ``also``).  Policies are fitted and run once per distinct (count, modes)."""
     c = curve(program, new, past, mode=mode, orders=orders, seed=seed, learner=learner,
-              jobs=jobs)
-    st = Study(label, learner, mode)
+              jobs=jobs, rules=rules)
+    rates: dict[tuple, Rate] = {}
+    studies = [_judged(label, c.under(r), program, program_ref, task, new, past, learner, mode,
+                       seed, eval_episodes, jobs, learned_all, log, rates)
+               for r in c.by_rule]
+    studies[0].also = studies[1:]
+    return studies[0]
+
+
+def _judged(label, c, program, program_ref, task, new, past, learner, mode, seed,
+            eval_episodes, jobs, learned_all, log, rates: dict) -> Study:
+    """One rule's study of curve ``c``; ``rates`` caches success by (order, count, modes)."""
+    st = Study(label, learner, mode, c.rule)
     st.counts = [o.count for o in c.orders]
     for s in c.skills:
         firsts = [o.first[s][0] for o in c.orders]
@@ -77,22 +98,25 @@ def run_study(label: str, program: Program, program_ref, task: str, new: Sequenc
                      for o in c.orders]
         # [k, mean over orders, standard deviation over orders]: the plots draw the band
         st.skills_vs_demos.append([k, float(np.mean(validated)), float(np.std(validated))])
-    log(f"{label}: {_fmt_counts(st)}")
+    log(f"{label} [{c.rule}]: {_fmt_counts(st)}")
     if eval_episodes > 0:
         by_name = {d.name: d for d in new}
         fallback = mode if mode != "auto" else "new"
         ok = eps = errors = 0
         for i, o in enumerate(c.orders):
             k = o.count if o.count is not None else n
-            subset = [by_name[name] for name in o.order[:k]]
             modes = {s: (o.first[s][1] or fallback) for s in c.skills}
-            policy = fit(program, subset, past, modes, learner=learner, seed=seed)
-            seeds = range(EVAL_SEED + i * eval_episodes, EVAL_SEED + (i + 1) * eval_episodes)
-            r = success_rate(program_ref, task, seeds, policy=policy,
-                             learned_all=learned_all, jobs=jobs)
+            key = (i, k, tuple(sorted(modes.items())))
+            if key not in rates:
+                subset = [by_name[name] for name in o.order[:k]]
+                policy = fit(program, subset, past, modes, learner=learner, seed=seed)
+                seeds = range(EVAL_SEED + i * eval_episodes, EVAL_SEED + (i + 1) * eval_episodes)
+                rates[key] = success_rate(program_ref, task, seeds, policy=policy,
+                                          learned_all=learned_all, jobs=jobs)
+            r = rates[key]
             ok, eps, errors = ok + r.successes, eps + r.episodes, errors + r.errors
         st.success = Rate(ok, eps, errors)
-        log(f"{label}: success {ok}/{eps} held-out episodes")
+        log(f"{label} [{c.rule}]: success {ok}/{eps} held-out episodes")
     return st
 
 

@@ -57,6 +57,26 @@ def _skill_cell(d: dict | None) -> str:
     return f"{text}; {modes}" if modes else text
 
 
+# The rules as the report names them (hsl.learn.rules); a study without a rule predates them
+# and was judged by the pooled rule.
+RULE_NAMES = {"determined": "rule: determined", "pooled": "rule: pooled, the paper's"}
+
+
+def _rule_name(rule: str) -> str:
+    return RULE_NAMES.get(rule, rule)
+
+
+def _rules(run: dict) -> list[str]:
+    """The rules any study of ``run`` was judged by, the first study's first."""
+    out: list[str] = []
+    for st in run["studies"]:
+        for j in [st, *st.get("also", [])]:
+            r = j.get("rule", "pooled")
+            if r not in out:
+                out.append(r)
+    return out
+
+
 def plot_run(run: dict, path: Path) -> Path | None:
     """Skills validated, and success rate, against new demonstrations, per study."""
     try:
@@ -109,14 +129,21 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
                + (f", {run['past_demos']} of {run['past_task']}" if run.get("past_task") else "")
                + f"; {len(run['studies'][0]['counts'])} random orders.")
     out.append("")
-    out.append("| learner / mode | demonstrations until every skill validates | paper | "
-               "success of the learned policy (held-out) |")
-    out.append("|---|---|---|---|")
+    rules = _rules(run)
+    out.append("| learner / mode | " + " | ".join(
+        f"demonstrations until every skill validates ({_rule_name(r)}) | success of that "
+        f"policy ({_rule_name(r)}, held-out)" for r in rules) + " | paper |")
+    out.append("|---|" + "---|---|" * len(rules) + "---|")
     for st in run["studies"]:
         paper = PAPER.get((task, st["label"]), "")
         if not paper and st["label"] in ("hsl", "hsl / per-skill") and not past:
             paper = PAPER.get((task, "hsl"), "")
-        out.append(f"| {st['label']} | {_count(st)} | {paper or '–'} | {_rate(st['success'])} |")
+        judged = {j.get("rule", "pooled"): j for j in [st, *st.get("also", [])]}
+        cells = [f"{_count(judged[r])} | {_rate(judged[r]['success'])}" if r in judged
+                 else "– | –" for r in rules]
+        label = st["label"] + (" (its own rule)" if len(judged) == 1 and len(rules) > 1
+                               else "")
+        out.append(f"| {label} | " + " | ".join(cells) + f" | {paper or '–'} |")
     if run.get("flat"):
         f = run["flat"]
         pts = ", ".join(f"{n}: {100 * r:.0f}%" for n, r in f["success_vs_demos"])
@@ -124,11 +151,13 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
                 else f"does not reach {100 * (f['target_rate'] or 0):.0f}% with up to "
                      f"{max((n for n, _ in f['success_vs_demos']), default=0)}")
         cap = f" (episodes capped at {f['max_steps']} steps)" if f.get("max_steps") else ""
-        out.append(f"| flat behaviour cloning{cap} | {need} | – | {pts} |")
+        out.append(f"| flat behaviour cloning{cap} | {need} | {pts} |"
+                   + " – | – |" * (len(rules) - 1) + " – |")
     out.append("")
     studies = run["studies"]
     out.append("Per skill: mean demonstrations until it first validated (orders where it never "
-               "did), and the data mode it validated with.")
+               "did), and the data mode it validated with, under each study's first rule "
+               f"({_rule_name(studies[0].get('rule', 'pooled'))} for hsl).")
     out.append("")
     out.append("| skill | " + " | ".join(st["label"] for st in studies) + " |")
     out.append("|---|" + "---|" * len(studies))

@@ -13,6 +13,7 @@ from typing import Callable
 from ..bundled import sketch
 from ..check import check_file
 from ..learn import learn
+from ..learn.rules import RULES
 from . import notes
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
@@ -35,6 +36,10 @@ class Size:
 FULL = Size(pool=30, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 30),
             flat_grid=(5, 10, 20, 30))
 QUICK = Size(pool=8, orders=2, eval_episodes=2, zero_shot=4, grid=(8,), flat_grid=(8,))
+
+# hsl's studies are judged under every validation rule in one run (the default rule first),
+# so the report sets today's rule beside the new one; the authors' learner keeps its own.
+HSL_RULES = tuple(RULES)
 
 FLAT_BUDGET = 4  # flat episodes end after this many times the longest demonstration's steps
 
@@ -91,7 +96,7 @@ def _base(ctx: Context, program: str, task: str, past_task: str | None = None,
                             "joint": "joint"}[mode] if past_task else "hsl"
         studies.append(run_study(label, prog, ref, task, new, past, mode=mode,
                                  orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
-                                 jobs=ctx.jobs, log=ctx.log))
+                                 jobs=ctx.jobs, log=ctx.log, rules=HSL_RULES))
     if baselines:
         studies.append(run_study("HIL-MT learner", prog, ref, task, new, past, learner="hilmt",
                                  mode="auto", orders=ctx.size.orders,
@@ -158,10 +163,10 @@ def _fetch_transfer(ctx: Context, variant: str, base: str) -> dict:
     past = ctx.demos(f"{base}.hsl", base)
     studies = [run_study("hsl / reuse (per-skill)", prog, ref, variant, new, past, mode="auto",
                          orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
-                         jobs=ctx.jobs, log=ctx.log),
+                         jobs=ctx.jobs, log=ctx.log, rules=HSL_RULES),
                run_study("hsl / no reuse", prog, ref, variant, new, (), mode="new",
                          orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
-                         jobs=ctx.jobs, log=ctx.log)]
+                         jobs=ctx.jobs, log=ctx.log, rules=HSL_RULES)]
     # The success panel: every skill learned from the first n demonstrations (with the base
     # task's as past data), on held-out episodes.
     vs = success_vs_demos(prog, ref, variant, new, past, grid=ctx.size.grid,

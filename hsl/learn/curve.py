@@ -10,20 +10,20 @@ skill still pending validates, since only then can the count stop.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from ..check.program import Program
 from ..demos.format import Demo
-from . import metrics
+from . import metrics, rules as rules_mod
 from .data import Problem, problems
 from .features import SkillData
 from .learner import check_options
 from .parallel import iter_jobs, workers as n_workers
 from .skillmodel import make_model
-from .validate import ModeResult, evaluate, modes_for, past_scores_by_demo, result
+from .validate import ModeResult, evaluate, modes_for, past_scores_by_demo, result, rules_for
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,12 @@ class CurveResult:
     learner: str
     skills: tuple[str, ...]  # the skills that must validate
     skipped: tuple[str, ...] = ()  # skills no new demonstration calls
+    rule: str = "pooled"  # the validation rule of ``orders``
+    by_rule: Mapping[str, tuple[OrderResult, ...]] = field(default_factory=dict)  # every rule
+
+    def under(self, rule: str) -> "CurveResult":
+        """The same curve with the counts of another rule judged in the same run."""
+        return replace(self, orders=self.by_rule[rule], rule=rule)
 
     @property
     def counts(self) -> list[int]:
@@ -77,13 +83,18 @@ class CurveResult:
 
 
 class _Oracle:
-    """Validation of a skill on a subset of new demonstrations, cached and incremental."""
+    """Validation of a skill on a subset of new demonstrations, cached and incremental.
+
+    Every check judges under all of ``rules`` at once (the same fits), so curves of several
+    rules cost little more than one."""
 
     def __init__(self, probs: dict[str, Problem], mode: str, learner: str, folds: int,
-                 seed: int, jobs: int):
+                 seed: int, jobs: int, rules: Sequence[str]):
         self.probs, self.modes = probs, modes_for(mode)
         self.learner, self.folds, self.seed, self.jobs = learner, folds, seed, jobs
-        self.cache: dict[tuple, ModeResult] = {}
+        self.rules = tuple(rules)
+        self.determined = any(rules_mod.get(r).determined for r in self.rules)
+        self.cache: dict[tuple, tuple[ModeResult, ...]] = {}
         self.past_scores: dict[str, dict] = {}
         self.groups = {s: set(np.unique(p.new.group).tolist()) for s, p in probs.items()}
 
@@ -93,7 +104,7 @@ class _Oracle:
             full = self.probs[s]
             model = make_model(full.spec, full.layout, self.learner, full.tol, self.folds,
                                self.seed).fit(full.past)
-            self.past_scores[s] = past_scores_by_demo(full, model)
+            self.past_scores[s] = past_scores_by_demo(full, model, self.determined)
         sc = metrics.zero(p.layout)
         for g in groups:
             sc = sc + self.past_scores[s][g]
@@ -102,42 +113,70 @@ class _Oracle:
         if why:
             return ModeResult("past", False, f"past and new data disagree: {why}", sc,
                               len(groups), p.past.n_groups, True)
-        return result(p, "past", sc)
+        return result(p, "past", sc, rules=self.rules)
 
-    def check(self, skills: Sequence[str], prefix: set[int]) -> dict[str, ModeResult]:
-        out, todo = {}, {}
+    def _tried(self, s: str, key: frozenset) -> tuple[ModeResult, ...] | None:
+        """What is known without fitting (cached, or nothing to fit); None: to evaluate."""
+        if (s, key) in self.cache:
+            return self.cache[(s, key)]
+        if not key:
+            return self.cache.setdefault((s, key), (ModeResult("new", False, "not called yet"),))
+        return None
+
+    def check(self, skills: Sequence[str], prefix: set[int],
+              rule: str | None = None) -> dict[str, ModeResult]:
+        """Per skill, its result under ``rule`` (default: the first) on the demonstrations of
+        ``prefix``: the first mode validated under it, else the last tried."""
+        todo, early = {}, {}
         for s in skills:
-            key = (s, frozenset(self.groups[s] & prefix))
-            if key in self.cache:
-                out[s] = self.cache[key]
+            key = frozenset(self.groups[s] & prefix)
+            if self._tried(s, key) is not None:
                 continue
-            if not key[1]:
-                out[s] = self.cache[key] = ModeResult("new", False, "not called yet")
-                continue
+            early[s] = []
             if "past" in self.modes and self.probs[s].past.n:
-                r = self._past(s, key[1])
-                if r.validated or self.modes == ("past",):
-                    out[s] = self.cache[key] = r
+                r = self._past(s, key)
+                early[s] = [r]
+                if all(r.ok(x) for x in self.rules) or self.modes == ("past",):
+                    self.cache[(s, key)] = (r,)
                     continue
             todo[s] = key
         rest = [m for m in self.modes if m != "past"]
         if todo and rest:
-            sub = {s: self.probs[s].subset(k[1]) for s, k in todo.items()}
+            sub = {s: self.probs[s].subset(k) for s, k in todo.items()}
             tried = evaluate(sub, rest, learner=self.learner, folds=self.folds, seed=self.seed,
-                             jobs=self.jobs)
+                             jobs=self.jobs, rules=self.rules)
             for s, key in todo.items():
-                ok = [r for r in tried[s] if r.validated]
-                out[s] = self.cache[key] = ok[0] if ok else (tried[s][-1] if tried[s] else
-                                                              ModeResult("new", False, ""))
+                self.cache[(s, key)] = tuple(early[s] + tried[s]) or \
+                    (ModeResult("new", False, ""),)
+        elif todo:
+            for s, key in todo.items():
+                self.cache[(s, key)] = tuple(early[s]) or (ModeResult("new", False, ""),)
+        rule = rule or self.rules[0]
+        out = {}
+        for s in skills:
+            tried_s = self.cache[(s, frozenset(self.groups[s] & prefix))]
+            ok = [r for r in tried_s if r.ok(rule)]
+            out[s] = _as(ok[0] if ok else tried_s[-1], rule)
         return out
+
+
+def _as(r: ModeResult, rule: str) -> ModeResult:
+    """``r`` with ``validated``/``reason`` of ``rule``."""
+    if rule not in r.verdicts:
+        return r
+    ok, why = r.verdicts[rule]
+    return replace(r, validated=ok, reason=why)
 
 
 def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),
           mode: str = "auto", orders: int = 10, seed: int = 0, learner: str = "hsl",
           jobs: int = 1, folds: int = 20, skills: Sequence[str] | None = None,
-          progress: Callable[[str], None] | None = None) -> CurveResult:
-    """Demonstrations needed until every skill validates, over ``orders`` seeded orders."""
+          progress: Callable[[str], None] | None = None,
+          rules: Sequence[str] | None = None) -> CurveResult:
+    """Demonstrations needed until every skill validates, over ``orders`` seeded orders,
+    under each of ``rules`` (default: the learner's rule; the first gives ``orders``)."""
     check_options(mode, learner, folds, jobs)
+    rules = rules_for(learner, rules)
     probs = problems(program, new_demos, past_demos, learner, skills)
     need = tuple(s for s, p in probs.items() if p.new.n)
     skipped = tuple(s for s in probs if s not in need)
@@ -147,30 +186,32 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     names = [d.name for d in new_demos]
     sub = {s: probs[s] for s in need}
     workers = min(orders, n_workers(jobs))
-    results: list[OrderResult] = []
+    results: list[dict[str, OrderResult]] = []
     if workers <= 1:
-        oracle = _Oracle(sub, mode, learner, folds, seed, jobs)
+        oracle = _Oracle(sub, mode, learner, folds, seed, jobs, rules)
         for perm in perms:
-            results.append(_one_order(oracle, need, perm, names))
-            _report(progress, len(results), orders, results[-1], n)
+            results.append({r: _one_order(oracle, need, perm, names, r) for r in rules})
+            _report(progress, len(results), orders, results[-1][rules[0]], n)
     else:
         # Orders are independent: one worker per chunk of orders (each with its own cache)
         # keeps both cores busy, where fold-level jobs leave one idle between small fits.
         chunks = [perms[i::workers] for i in range(workers)]
-        gen = iter_jobs([(_run_orders, (sub, need, mode, learner, folds, seed, chunk, names))
-                         for chunk in chunks], workers)
-        by_perm: dict[int, OrderResult] = {}
+        gen = iter_jobs([(_run_orders, (sub, need, mode, learner, folds, seed, chunk, names,
+                                        rules)) for chunk in chunks], workers)
+        by_perm: dict[int, dict[str, OrderResult]] = {}
         for w, chunk_results in enumerate(gen):
             for j, r in enumerate(chunk_results):
                 by_perm[w + j * workers] = r
-                _report(progress, len(by_perm), orders, r, n)
+                _report(progress, len(by_perm), orders, r[rules[0]], n)
         results = [by_perm[i] for i in range(orders)]
-    return CurveResult(tuple(results), n, mode, learner, need, skipped)
+    by_rule = {r: tuple(res[r] for res in results) for r in rules}
+    return CurveResult(by_rule[rules[0]], n, mode, learner, need, skipped, rules[0], by_rule)
 
 
-def _run_orders(probs, need, mode, learner, folds, seed, perms, names) -> list[OrderResult]:
-    oracle = _Oracle(probs, mode, learner, folds, seed, 1)
-    return [_one_order(oracle, need, perm, names) for perm in perms]
+def _run_orders(probs, need, mode, learner, folds, seed, perms, names,
+                rules) -> list[dict[str, OrderResult]]:
+    oracle = _Oracle(probs, mode, learner, folds, seed, 1, rules)
+    return [{r: _one_order(oracle, need, perm, names, r) for r in rules} for perm in perms]
 
 
 def _report(progress, done: int, orders: int, r: OrderResult, n: int) -> None:
@@ -181,13 +222,13 @@ def _report(progress, done: int, orders: int, r: OrderResult, n: int) -> None:
 
 
 def _one_order(oracle: _Oracle, need: tuple[str, ...], perm: list[int],
-               names: list[str]) -> OrderResult:
+               names: list[str], rule: str) -> OrderResult:
     first: dict[str, tuple[int | None, str | None]] = {s: (None, None) for s in need}
     failing = set(need)  # skills whose latest check failed (or never checked)
     count, last = None, {}
     for k in range(1, len(perm) + 1):
         prefix = set(perm[:k])
-        res = oracle.check(sorted(failing), prefix)
+        res = oracle.check(sorted(failing), prefix, rule)
         last.update(res)
         for s, r in res.items():
             if r.validated and first[s][0] is None:
@@ -196,7 +237,7 @@ def _one_order(oracle: _Oracle, need: tuple[str, ...], perm: list[int],
         if failing:
             continue
         others = [s for s in need if s not in res]
-        res2 = oracle.check(others, prefix)
+        res2 = oracle.check(others, prefix, rule)
         last.update(res2)
         failing = {s for s, r in res2.items() if not r.validated}
         if not failing:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
 from ..check.program import Program
@@ -11,9 +11,10 @@ from ..demos.format import Demo
 from ..errors import UsageError
 from . import metrics
 from .data import Problem, problems
+from .evidence import evidence
 from .policy import Entry, Policy
 from .. import learners
-from .validate import MODES, ModeResult, choose, evaluate, final_fits, modes_for
+from .validate import MODES, ModeResult, choose, evaluate, final_fits, modes_for, rules_for
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,8 @@ class SkillReport:
     reason: str  # why not validated ("" when it is)
     tried: tuple[ModeResult, ...] = ()
     notes: tuple[str, ...] = ()
+    rule: str = ""  # the validation rule judged by (hsl.learn.rules)
+    evidence: str = ""  # the weakest evidence behind a yes (hsl.learn.evidence)
 
     def to_json(self) -> dict:
         """Strict JSON: a value that is not a finite number (not scored) becomes null."""
@@ -59,7 +62,7 @@ class SkillReport:
                 "reason": self.reason,
                 "tried": [{"mode": r.mode, "validated": r.validated, "reason": r.reason}
                           for r in self.tried],
-                "notes": list(self.notes)}
+                "notes": list(self.notes), "rule": self.rule, "evidence": self.evidence}
 
 
 def _finite(x: float) -> float | None:
@@ -94,16 +97,18 @@ def check_options(mode: str, learner: str, folds: int, jobs: int) -> None:
 def learn(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),
           mode: str = "auto", learner: str = "hsl", jobs: int = 1, folds: int = 20,
           seed: int = 0, skills: Sequence[str] | None = None,
-          progress: Callable[[str], None] | None = None) -> LearnResult:
+          progress: Callable[[str], None] | None = None, rule: str | None = None) -> LearnResult:
     """Learn every skill of ``program`` (or ``skills``) from demonstrations.
 
     ``mode``: ``auto`` (per skill, the first of past, new, joint that validates), or one of
     them for every skill.  ``learner``: ``hsl``, or ``hilmt`` for the authors' method.
+    ``rule``: the validation rule (hsl.learn.rules; default: the learner's own).
     """
     check_options(mode, learner, folds, jobs)
+    rules = rules_for(learner, [rule] if rule else None)
     probs = problems(program, new_demos, past_demos, learner, skills)
     tried = evaluate(probs, modes_for(mode), learner=learner, folds=folds, seed=seed, jobs=jobs,
-                     progress=progress)
+                     progress=progress, rules=rules, gaps=True)  # for the evidence
     picks = {s: choose(probs[s], tried[s]) for s in probs}
     chosen = {s: (r.mode if r else _fallback(probs[s], mode)) for s, r in picks.items()}
     if progress:
@@ -111,7 +116,7 @@ def learn(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     models = final_fits(probs, chosen, learner=learner, folds=folds, seed=seed, jobs=jobs)
     reports, entries = {}, {}
     for s, p in probs.items():
-        rep = report(p, tried[s], picks[s], chosen[s], models.get(s))
+        rep = replace(report(p, tried[s], picks[s], chosen[s], models.get(s)), rule=rules[0])
         reports[s] = rep
         if s in models:
             entries[s] = Entry(p.layout.sig, p.layout, models[s], rep.validated, rep.mode,
@@ -171,7 +176,8 @@ def report(p: Problem, tried: list[ModeResult], pick: ModeResult | None, mode: s
         p.skill, p.hole, p.spec.text, getattr(model, "family", p.spec.text) if model else
         p.spec.text, mode, p.new.n_groups, past_used, steps,
         s.op_accuracy if s is not None else float("nan"), tuple(cols),
-        int(s.wrong.sum()) if s is not None else 0, validated, reason, tuple(tried), p.notes)
+        int(s.wrong.sum()) if s is not None else 0, validated, reason, tuple(tried), p.notes,
+        evidence=evidence(p, pick) if validated else "")
 
 
 def _reason(p: Problem, tried: list[ModeResult]) -> str:

@@ -15,6 +15,18 @@ FOLD_BY = ("demo", "step")
 
 
 @dataclass(frozen=True)
+class Gaps:
+    """Held-out steps whose prediction the training data of their fold did not determine
+    (hsl.learn.support), and the first of them in words."""
+
+    steps: int = 0
+    first: str = ""  # e.g. "a.jsonl:12 (counter 1): MoveBaseRel arguments: ..."
+
+    def __add__(self, other: "Gaps") -> "Gaps":
+        return Gaps(self.steps + other.steps, self.first or other.first)
+
+
+@dataclass(frozen=True)
 class Scores:
     """Held-out errors pooled over folds; one entry per target column of the layout."""
 
@@ -23,10 +35,16 @@ class Scores:
     sse: np.ndarray  # squared error of real columns (over steps whose true op owns the column)
     count: np.ndarray  # steps per column
     wrong: np.ndarray  # enum columns: mispredicted values
+    gaps: Gaps = Gaps()
+    folds: int = 1  # folds pooled
+    fold_demos: int = 0  # held-out demonstrations of the smallest fold (0: not counted)
 
     def __add__(self, other: "Scores") -> "Scores":
+        small = [d for d in (self.fold_demos, other.fold_demos) if d]
         return Scores(self.n + other.n, self.op_errors + other.op_errors, self.sse + other.sse,
-                      self.count + other.count, self.wrong + other.wrong)
+                      self.count + other.count, self.wrong + other.wrong,
+                      self.gaps + other.gaps, self.folds + other.folds,
+                      min(small) if small else 0)
 
     @property
     def rmse(self) -> np.ndarray:
@@ -40,7 +58,7 @@ class Scores:
 
 def zero(layout: Layout) -> Scores:
     m = len(layout.out_cols)
-    return Scores(0, 0, np.zeros(m), np.zeros(m, int), np.zeros(m, int))
+    return Scores(0, 0, np.zeros(m), np.zeros(m, int), np.zeros(m, int), folds=0)
 
 
 def score(layout: Layout, data: SkillData, op_pred: np.ndarray, Y_pred: np.ndarray) -> Scores:

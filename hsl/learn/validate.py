@@ -13,16 +13,15 @@ Fold fits are independent jobs, so ``jobs`` > 1 (or any joblib backend set with
 from __future__ import annotations
 
 import contextlib
-
-from dataclasses import dataclass
-from typing import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 import sklearn
 from threadpoolctl import threadpool_limits
 
 from .. import learners
-from . import metrics
+from . import metrics, rules as rules_mod, support
 from .data import Problem
 from .features import SkillData
 from .metrics import Scores
@@ -35,7 +34,8 @@ ORDER = ("past", "new", "joint")
 
 @dataclass(frozen=True)
 class ModeResult:
-    """The validation of one skill in one data mode."""
+    """The validation of one skill in one data mode: ``validated``/``reason`` under the
+    first rule asked for, ``verdicts`` under each (rule -> (validated, why not))."""
 
     mode: str
     validated: bool
@@ -44,6 +44,21 @@ class ModeResult:
     new_demos: int = 0
     past_demos: int = 0
     never: bool = False  # the data can never validate (inputs do not determine outputs)
+    verdicts: Mapping[str, tuple[bool, str]] = field(default_factory=dict)
+
+    def ok(self, rule: str) -> bool:
+        return self.verdicts[rule][0] if rule in self.verdicts else self.validated
+
+    def why(self, rule: str) -> str:
+        return self.verdicts[rule][1] if rule in self.verdicts else self.reason
+
+
+def rules_for(learner: str, rules: Sequence[str] | None) -> tuple[str, ...]:
+    """The rules to judge by: those given (the first decides), else the learner's own."""
+    out = tuple(rules) if rules else (learners.get(learner).rule,)
+    for r in out:
+        rules_mod.get(r)
+    return out
 
 
 def modes_for(mode: str) -> tuple[str, ...]:
@@ -95,9 +110,16 @@ def plan(p: Problem, mode: str, folds: int, learner: str, seed: int):
             for tr, te in split]
 
 
-def _fold(spec, layout, learner, tol, folds, seed, train: SkillData, test: SkillData) -> Scores:
+def _fold(spec, layout, learner, tol, folds, seed, train: SkillData, test: SkillData,
+          names=None) -> Scores:
+    """Held-out scores of one fold; with ``names`` (demonstration names by group), also the
+    held-out steps its training data cannot determine."""
     with single_threaded():
-        return fit_score(make_model(spec, layout, learner, tol, folds, seed), train, test)
+        model = make_model(spec, layout, learner, tol, folds, seed)
+        s = fit_score(model, train, test)
+        gaps = support.gaps(model, layout, train, test, names.__getitem__) if names \
+            else metrics.Gaps()
+    return replace(s, gaps=gaps, fold_demos=test.n_groups)
 
 
 def _fit(spec, layout, learner, tol, folds, seed, data: SkillData):
@@ -118,12 +140,26 @@ def single_threaded():
         yield
 
 
-def result(p: Problem, mode: str, s: Scores, own: Scores | None = None) -> ModeResult:
+def result(p: Problem, mode: str, s: Scores, own: Scores | None = None,
+           rules: Sequence[str] = ("pooled",)) -> ModeResult:
     """``s``: held-out scores; ``own``: scores of a fit on all the data, on that data itself,
-    which tell the teacher's noise (more data will not help) from too few demonstrations."""
+    which tell the teacher's noise (more data will not help) from too few demonstrations.
+    Judged under each of ``rules``; the first gives ``validated`` and ``reason``."""
     n_new, n_past = p.new.n_groups, p.past.n_groups
-    if metrics.validated(s, p.tol):
-        return ModeResult(mode, True, "", s, n_new, n_past)
+    verdicts = {r: _verdict(p, mode, s, own, rules_mod.get(r)) for r in rules}
+    ok, why = verdicts[rules[0]]
+    return ModeResult(mode, ok, why, s, n_new, n_past, False, verdicts)
+
+
+def _verdict(p: Problem, mode: str, s: Scores, own: Scores | None, rule) -> tuple[bool, str]:
+    n_new, n_past = p.new.n_groups, p.past.n_groups
+    if rule.validated(s, p.tol):
+        return True, ""
+    if metrics.validated(s, p.tol):  # only the determination is missing
+        what = f"past data ({_plural(n_past)})" if mode == "past" else _plural(n_new)
+        return False, (f"{what}: {_plural(s.gaps.steps, 'held-out step')} the training "
+                       f"demonstrations of their folds cannot determine, e.g. "
+                       f"{s.gaps.first}: needs demonstrations that show it")
     why = metrics.describe_failure(p.layout, s, p.tol)
     noise = metrics.noise_floor(p.layout, own, p.tol) if own is not None else None
     if mode == "past":
@@ -135,13 +171,19 @@ def result(p: Problem, mode: str, s: Scores, own: Scores | None = None) -> ModeR
         lone = metrics.lone_values(p.layout, p.new, p.name)
         if lone:
             why += f" ({lone}: held out, no other demonstration teaches it)"
-    return ModeResult(mode, False, why, s, n_new, n_past)
+    return False, why
 
 
 def evaluate(probs: dict[str, Problem], modes: Sequence[str] = ORDER, *, learner: str = "hsl",
              folds: int = 20, seed: int = 0, jobs: int = 1,
-             progress: Callable[[str], None] | None = None) -> dict[str, list[ModeResult]]:
-    """Validate every problem in ``modes`` in turn, stopping per skill at the first that passes."""
+             progress: Callable[[str], None] | None = None,
+             rules: Sequence[str] | None = None,
+             gaps: bool = False) -> dict[str, list[ModeResult]]:
+    """Validate every problem in ``modes`` in turn, stopping per skill at the first mode that
+    passes under every one of ``rules`` (default: the learner's own rule).  The held-out
+    steps their folds cannot determine are found when a rule asks, or with ``gaps``."""
+    rules = rules_for(learner, rules)
+    determined = gaps or any(rules_mod.get(r).determined for r in rules)
     tried: dict[str, list[ModeResult]] = {s: [] for s in probs}
     pending = list(probs)
     for m in modes:
@@ -154,7 +196,7 @@ def evaluate(probs: dict[str, Problem], modes: Sequence[str] = ORDER, *, learner
                 continue
             for train, test in pl:
                 work.append((_fold, (p.spec, p.layout, learner, p.tol, folds, seed, train,
-                                     test)))
+                                     test, p.names if determined else None)))
                 owners.append(s)
         if work and progress:
             progress(f"{m} data: {len(work)} fits for {len(set(owners))} skills")
@@ -167,8 +209,9 @@ def evaluate(probs: dict[str, Problem], modes: Sequence[str] = ORDER, *, learner
                                   if m != "past" and not metrics.validated(sc, probs[s].tol)],
                           m, learner, folds, seed, jobs)
         for s, sc in pooled.items():
-            tried[s].append(result(probs[s], m, sc, own.get(s)))
-        pending = [s for s in pending if not (tried[s] and tried[s][-1].validated)]
+            tried[s].append(result(probs[s], m, sc, own.get(s), rules))
+        pending = [s for s in pending if not all(any(r.ok(rule) for r in tried[s])
+                                                 for rule in rules)]
     return tried
 
 
@@ -193,10 +236,11 @@ def _ticker(progress, mode):
     return tick
 
 
-def choose(p: Problem, tried: list[ModeResult]) -> ModeResult | None:
-    """The mode to keep: the first that validated, else the least bad one scored."""
+def choose(p: Problem, tried: list[ModeResult], rule: str | None = None) -> ModeResult | None:
+    """The mode to keep: the first that validated (under ``rule``; default: the first rule
+    judged), else the least bad one scored."""
     for r in tried:
-        if r.validated:
+        if (r.ok(rule) if rule else r.validated):
             return r
     scored = [r for r in tried if r.scores is not None]
     if not scored:
@@ -213,11 +257,13 @@ def final_fits(probs: dict[str, Problem], chosen: dict[str, str], *, learner: st
     return dict(zip(names, run_jobs(work, jobs)))
 
 
-def past_scores_by_demo(p: Problem, model) -> dict[int, Scores]:
-    """Held-out scores of a past-data model on each new demonstration separately."""
+def past_scores_by_demo(p: Problem, model, determined: bool = False) -> dict[int, Scores]:
+    """Held-out scores of a past-data model on each new demonstration separately (with the
+    steps the past data cannot determine when ``determined``)."""
     out = {}
     for g in np.unique(p.new.group):
         d = p.new.take(p.new.group == g)
-        out[int(g)] = metrics.score(p.layout, d, model.predict_ops(d.X),
-                                    model.predict_outputs(d.X, d.op))
+        s = metrics.score(p.layout, d, model.predict_ops(d.X), model.predict_outputs(d.X, d.op))
+        gaps = support.gaps(model, p.layout, p.past, d, p.name) if determined else metrics.Gaps()
+        out[int(g)] = replace(s, gaps=gaps, fold_demos=1)
     return out

@@ -62,3 +62,29 @@ def test_report_from_results(tmp_path):
     assert "## Toy" in text and "A note." in text and "| hsl |" in text
     assert "does not reach 100% with up to 4" in text
     assert (tmp_path / "img" / "clear_table.png").stat().st_size > 1000
+
+
+def test_a_study_judges_both_rules_in_one_run_and_the_report_sets_them_side_by_side(tmp_path):
+    from hsl.experiments.suite import HSL_RULES
+    prog = check_file(REACH)
+    demos = record(REACH, "reach", range(5), tmp_path / "d")
+    st = run_study("hsl", prog, REACH, "reach", demos, orders=2, eval_episodes=1,
+                   rules=HSL_RULES)
+    assert (st.rule, [a.rule for a in st.also]) == ("determined", ["pooled"])
+    pooled = st.also[0]
+    assert all(d >= p for d, p in zip(st.counts, pooled.counts))
+    assert pooled.success is not None and pooled.success.episodes == 2
+    doc = st.to_json()
+    assert doc["rule"] == "determined" and doc["also"][0]["rule"] == "pooled"
+    old = dict(doc, label="old")  # a study from before the rules: judged by pooled only
+    del old["rule"], old["also"]
+    res = {"title": "Toy", "command": "test", "runs": [{
+        "task": "reach", "new_demos": 5, "studies": [doc, old], "success_vs_demos": []}]}
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "clear_table.json").write_text(json.dumps(res))
+    text = write_report(tmp_path / "results", tmp_path, "test", {"clear_table": ""}).read_text()
+    head = next(line for line in text.splitlines() if line.startswith("| learner / mode"))
+    assert "(rule: determined)" in head and "(rule: pooled, the paper's)" in head
+    row = next(line for line in text.splitlines() if line.startswith("| hsl |"))
+    assert row.count("%") == 2  # a success rate under each rule
+    assert "| old (its own rule) | – | – |" in text

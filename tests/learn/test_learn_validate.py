@@ -32,10 +32,11 @@ def test_the_authors_folds_by_step_do_split_demonstrations():
 
 def test_quadratic_rule_validates_and_reports():
     prog = drive_program("quadratic")
-    res = learn(prog, drive_demos(prog, 6))
+    # 10: with 6, some held-out step lies off what the others span in the quadratic's terms
+    res = learn(prog, drive_demos(prog, 10))
     r = res.reports["Drive"]
     assert r.validated and res.ok and r.reason == ""
-    assert (r.family, r.mode, r.new_demos, r.past_demos) == ("quadratic", "new", 6, 0)
+    assert (r.family, r.mode, r.new_demos, r.past_demos) == ("quadratic", "new", 10, 0)
     assert r.op_accuracy == 1.0
     (dx,) = r.columns
     assert dx.name == "Move.dx" and dx.tolerance == 0.01 and dx.rmse < 1e-9 and dx.unit == "m"
@@ -114,7 +115,7 @@ def test_skills_are_matched_by_name_and_signature():
     past = drive_demos(prog, 3, prefix="p")
     for d in past:
         d.header.signatures = {"Drive": changed}
-    r = learn(prog, drive_demos(prog, 6), past).reports["Drive"]
+    r = learn(prog, drive_demos(prog, 10), past).reports["Drive"]
     assert r.validated and r.mode == "new"
     assert any("different signature" in n for n in r.notes)
     with pytest.raises(DataError, match="skill Drive changed"):
@@ -127,7 +128,7 @@ def test_choice_picks_the_table_when_inputs_repeat_and_quadratic_otherwise():
            for i in range(4)]
     r = learn(prog, rep).reports["Drive"]
     assert r.validated and r.family == "table" and r.spec == "table | quadratic"
-    r = learn(prog, drive_demos(prog, 6)).reports["Drive"]
+    r = learn(prog, drive_demos(prog, 10)).reports["Drive"]
     assert r.validated and r.family == "quadratic"
 
 

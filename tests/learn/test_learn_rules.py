@@ -1,0 +1,108 @@
+"""Validation rules: the pooled rule of the paper, and the determined rule (the default) that
+also asks every held-out step to be predicted from inputs its fold's training data span."""
+
+import pytest
+from learnsynth import DRIVE, drive_program, drive_steps, make_demo
+
+from hsl.check import check_source
+from hsl.errors import UsageError
+from hsl.learn import curve, learn, rules
+from hsl.learners import LEARNERS
+
+
+def _same_rule(k, g):
+    return 0.5 * g  # the Move argument does not depend on the kind
+
+
+def _demo(prog, kinds, gs, name):
+    steps = []
+    for k, g in zip(kinds, gs):
+        steps += drive_steps(k, g, _same_rule)
+    return make_demo(prog, steps, name)
+
+
+# Drive with a third argument, a height h that no output depends on.
+TALL = DRIVE.replace("g: real m)", "g: real m, h: real m)").replace("Drive(small, 1)",
+                                                                     "Drive(small, 1, 0)")
+
+
+def _tall(h_of_call, name):
+    """Calls over both kinds and a spread of g, each at the given heights."""
+    prog = check_source(TALL.replace("{model}", "linear"), "tall.hsl")
+    steps = []
+    for i, h in enumerate(h_of_call):
+        k, g = ("small", "big")[i % 2], (-1.0, 0.5, 1.5, -0.5)[i % 4] + h / 10
+        steps += [st._replace(args=(k, g, h)) for st in drive_steps(k, g, _same_rule)]
+    return prog, make_demo(prog, steps, name)
+
+
+def _one_height_each():
+    """Two demonstrations, each at one height of its own: held out, either meets a height no
+    training step had, so whether h matters cannot be told from the data."""
+    out = [_tall([h] * 4, f"{n}.jsonl") for n, h in (("a", 0.0), ("b", 0.3))]
+    return out[0][0], [d for _, d in out]
+
+
+def test_pooled_rule_says_validated_on_data_that_cannot_determine_a_decision():
+    prog, demos = _one_height_each()
+    r = learn(prog, demos, rule="pooled").reports["Drive"]
+    assert r.validated and r.rule == "pooled"
+    # its weakest evidence says what the pooled rule did not check
+    assert "not determined by their folds' training data" in r.evidence
+
+
+def test_determined_rule_refuses_and_says_why():
+    prog, demos = _one_height_each()
+    res = learn(prog, demos)  # the hsl learner's default rule
+    r = res.reports["Drive"]
+    assert not r.validated and not res.ok and r.rule == "determined"
+    assert r.reason.startswith("2 demonstrations: ")
+    assert "cannot determine" in r.reason and "h outside what training varied" in r.reason
+
+
+def test_determined_rule_validates_once_the_heights_vary_within_training():
+    demos = [_tall([0.1 * i, 0.2 + 0.05 * i, 0.4, 0.7 - 0.1 * i], f"{i}.jsonl")
+             for i in range(3)]
+    r = learn(demos[0][0], [d for _, d in demos]).reports["Drive"]
+    assert r.validated, r.reason
+    assert r.evidence.startswith("validated on 3 held-out demonstrations in 3 folds")
+    assert "closest Move.dx RMSE" in r.evidence and "rarest input" in r.evidence
+
+
+def test_a_counter_value_no_training_step_had_is_not_determined():
+    # A timed model has one sub-model per counter value: a held-out demonstration whose
+    # steps reach a counter value the others never reached cannot be vouched for.
+    prog = drive_program("timed linear")
+    steps = drive_steps("small", 1.0, _same_rule)
+    # a.jsonl's last step comes at counter 3, choosing as the others do at counter 2: the
+    # timed model answers from its counter-2 model, right, but by luck
+    a = make_demo(prog, steps[:2] + [steps[2]._replace(cnt=3)], "a.jsonl")
+    b = make_demo(prog, steps, "b.jsonl")  # the same call otherwise: every other input
+    c = make_demo(prog, steps, "c.jsonl")  # a held-out step meets was trained on
+    r = learn(prog, [a, b, c]).reports["Drive"]
+    assert not r.validated and "no training step had counter 3" in r.reason
+
+
+def test_curve_judges_both_rules_in_one_run_and_the_determined_count_is_never_lower():
+    prog, demos = _one_height_each()
+    demos += [_tall([0.1 * i, 0.5, 0.2 + 0.1 * i, 0.8], f"v{i}.jsonl")[1] for i in range(3)]
+    c = curve(prog, demos, orders=12, rules=("determined", "pooled"))
+    assert c.rule == "determined" and set(c.by_rule) == {"determined", "pooled"}
+    pooled = c.under("pooled")
+    assert pooled.rule == "pooled" and len(pooled.orders) == 12
+    one_height = {"a.jsonl", "b.jsonl"}
+    seen = 0
+    for d, p in zip(c.orders, pooled.orders):
+        assert d.order == p.order and p.count is not None
+        assert d.count is None or d.count >= p.count
+        if set(d.order[:2]) == one_height:  # the two single-height demonstrations first
+            seen += 1
+            assert p.count == 2 and (d.count is None or d.count > 2)
+    assert seen  # the seeded orders include such a start
+
+
+def test_rules_registry_and_learner_defaults():
+    assert set(rules.RULES) == {"determined", "pooled"}
+    assert LEARNERS["hsl"].rule == "determined" and LEARNERS["hilmt"].rule == "pooled"
+    with pytest.raises(UsageError, match="unknown validation rule 'loose'"):
+        rules.get("loose")
