@@ -38,6 +38,8 @@ from hsl.check import check_file  # noqa: E402
 from hsl.demos.format import load_set  # noqa: E402
 from hsl.demos.hilmt import import_traces  # noqa: E402
 from hsl.learn import curve, learn  # noqa: E402
+from hsl.learn.rules import RULES  # noqa: E402
+from hsl.learners import LEARNERS  # noqa: E402
 
 SKETCHES = {"enum": "dishes.hsl", "numeric": "dishes_numeric.hsl", "pyramid": "pyramid.hsl"}
 # The paper's real-robot figures (HIL-MT Table III), demonstrations until every skill validates.
@@ -104,8 +106,11 @@ def run(e: Experiment, sets, orders: int, seed: int, jobs: int) -> dict:
     new = sets[e.sketch].get(e.new, [])
     past = [d for t in e.past for d in sets[e.sketch].get(t, [])]
     t0 = time.perf_counter()
+    # hsl's rows are judged under every rule from the same fits (its default first); the
+    # authors' learner keeps its own rule.
+    rules = tuple(RULES) if e.learner == "hsl" else (LEARNERS[e.learner].rule,)
     c = curve(program, new, past, mode=e.mode, orders=orders, seed=seed, learner=e.learner,
-              jobs=jobs)
+              jobs=jobs, rules=rules)
     blockers = sorted({b for o in c.orders for b in o.blockers})
     reasons = {}
     if blockers:  # why, with every demonstration: one learn() of just those skills
@@ -123,7 +128,10 @@ def run(e: Experiment, sets, orders: int, seed: int, jobs: int) -> dict:
                        "never": sum(1 for o in c.orders if o.first[s][0] is None)}
                    for s in c.skills},
         "blockers": blockers, "reasons": reasons,
-        "skipped": list(c.skipped), "wall_time": round(wall, 1),
+        "skipped": list(c.skipped), "wall_time": round(wall, 1), "rule": c.rule,
+        "by_rule": {r: {"counts": [o.count for o in c.under(r).orders],
+                        "mean": _num(c.under(r).mean), "std": _num(c.under(r).std)}
+                    for r in c.by_rule},
     }
 
 
@@ -141,6 +149,19 @@ def _cell(r: dict) -> str:
     return text if done == n else f"{text}; {n - done} of {n} orders not learned with all"
 
 
+def _rule_cell(r: dict, rule: str) -> str:
+    """The row's count under ``rule`` (judged in the same run), "–" if it was not."""
+    other = r.get("by_rule", {}).get(rule)
+    if other is None:
+        return "–"
+    n = len(other["counts"])
+    done = sum(1 for c in other["counts"] if c is not None)
+    if done == 0:
+        return f"not learned with all {r['new_demos']}"
+    text = f"{other['mean']:.1f} ± {other['std']:.1f}"
+    return text if done == n else f"{text}; {n - done} of {n} orders not learned with all"
+
+
 def n_ok(r: dict) -> int:
     return sum(1 for c in r["counts"] if c is not None)
 
@@ -149,8 +170,26 @@ TITLE = "HIL-MT's real-robot demonstrations (the paper's own data)"
 
 
 def command(args) -> str:
+    extra = ""
+    if getattr(args, "learners", "hsl,hilmt") != "hsl,hilmt":
+        extra += f" --learners {args.learners}"
+    if getattr(args, "variants", "numeric,enum") != "numeric,enum":
+        extra += f" --variants {args.variants}"
+    if getattr(args, "only", ""):
+        extra += f" --only '{args.only}'"
+    if getattr(args, "keep", False):
+        extra += " --keep"
     return (f"python bench/hilmt_real.py DATA_DIR --orders {args.orders} --hilmt-orders "
-            f"{args.hilmt_orders} --seed {args.seed}")
+            f"{args.hilmt_orders} --seed {args.seed}{extra}")
+
+
+def _digests(results: list[dict], args) -> str:
+    seen = sorted({r.get("digest", getattr(args, "digest", "unknown")) for r in results})
+    if len(seen) <= 1:
+        return f"`{seen[0] if seen else getattr(args, 'digest', 'unknown')}`"
+    return ", ".join(f"`{d}` for " + ", ".join(
+        f"{r['experiment']} [{r['sketch']}, {r['learner']}]" for r in results
+        if r.get("digest") == d) for d in seen)
 
 
 def markdown(results: list[dict], args, counts: dict[str, int]) -> str:
@@ -161,14 +200,22 @@ def markdown(results: list[dict], args, counts: dict[str, int]) -> str:
         f"{args.seed}; the same orders for both learners) until every skill validates, and "
         f"gives the mean ± std of the count. Reproduce with `{command(args)}`, DATA_DIR "
         "being the `data/` folder of BerkeleyAutomation/HIL-MT (these numbers: hsl.learn "
-        f"sources digest `{getattr(args, 'digest', 'unknown')}`).",
+        f"sources digest {_digests(results, args)}).",
         "",
-        "| experiment | sketch | learner | new demos | orders | demonstrations needed | paper |",
-        "|---|---|---|---|---|---|---|",
+        "Rows of hsl are judged under both validation rules from the same fits: "
+        "*determined* (hsl's default) and *pooled* (the paper's rule, hsl's until now); the "
+        "authors' learner keeps its own (pooled). A row's rule column says which rule its "
+        "main count is under; rows without a second count predate the rules (pooled).",
+        "",
+        "| experiment | sketch | learner | new demos | orders | rule | demonstrations needed "
+        "| under the pooled rule | paper |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
+        rule = r.get("rule", "pooled")
+        pooled = _rule_cell(r, "pooled") if rule != "pooled" else "(same)"
         lines.append(f"| {r['experiment']} | {r['sketch']} | {r['learner']} | {r['new_demos']} "
-                     f"| {r['orders']} | {_cell(r)} | {r['paper'] or '–'} |")
+                     f"| {r['orders']} | {rule} | {_cell(r)} | {pooled} | {r['paper'] or '–'} |")
     auto = [r for r in results if r["experiment"] == "set_table/auto"]
     if auto:
         lines += ["", "Per-skill data mode chosen in Set Table after Clear Table (orders "
@@ -250,6 +297,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="dishes sketch variants for the hsl learner")
     ap.add_argument("--only", default="", help="comma-separated experiment names")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "results")
+    ap.add_argument("--keep", action="store_true",
+                    help="keep the rows of the hilmt_real.json already in --out that this run "
+                    "does not redo (each row records the hsl.learn digest it was run with)")
     ap.add_argument("--from-json", type=Path, metavar="FILE",
                     help="re-render FILE (an earlier run's JSON) into --out; runs nothing")
     args = ap.parse_args(argv)
@@ -281,16 +331,39 @@ def main(argv: list[str] | None = None) -> int:
         sets = import_all(args.data, Path(tmp))
         counts = {"dishes": sum(len(v) for v in sets["numeric"].values()),
                   "pyramid": sum(len(v) for v in sets["pyramid"].values())}
+        kept = _earlier(args.out / "hilmt_real.json") if args.keep else []
         results = []
         for e in todo:
             print(f"{e.key}: ...", file=sys.stderr, flush=True)
             orders = args.orders if e.learner == "hsl" else args.hilmt_orders
             r = run(e, sets, orders, args.seed, args.jobs)
+            r["digest"] = args.digest
             print(f"{e.key}: {_cell(r)} ({r['wall_time']} s)", file=sys.stderr, flush=True)
             results.append(r)
-            write(args, results, counts, time.perf_counter() - t0)
+            write(args, _merged(kept, results), counts, time.perf_counter() - t0)
+        results = _merged(kept, results)
     print(markdown(results, args, counts))
     return 0
+
+
+def _row_key(r: dict) -> tuple:
+    return r["experiment"], r["sketch"], r["learner"]
+
+
+def _earlier(path: Path) -> list[dict]:
+    """The rows of an earlier run, each with the digest it was run with."""
+    if not path.exists():
+        return []
+    old = json.loads(path.read_text())
+    return [{**r, "digest": r.get("digest", old.get("learner_digest", "unknown"))}
+            for r in old["results"]]
+
+
+def _merged(kept: list[dict], new: list[dict]) -> list[dict]:
+    """``kept`` with the rows ``new`` redid replaced in place, then the other new rows."""
+    fresh = {_row_key(r): r for r in new}
+    out = [fresh.pop(_row_key(r), r) for r in kept]
+    return out + [r for r in new if _row_key(r) in fresh]
 
 
 def learner_digest() -> str:

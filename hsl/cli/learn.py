@@ -28,6 +28,12 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the reports as JSON")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="show every argument's RMSE and each data mode tried")
+    p.add_argument("--verify", metavar="ROBOT",
+                   help="also roll the learned policy out on ROBOT (the sketch's robot, by "
+                   "name) for --episodes seeded episodes of --task (default: the "
+                   "demonstrations' task) and report the success rate beside the table")
+    p.add_argument("--episodes", type=int, default=10, metavar="N",
+                   help="with --verify: episodes to run (default 10)")
     p.add_argument("--curve", action="store_true",
                    help="add demonstrations one at a time until every skill validates")
     p.add_argument("--orders", type=int, default=10, metavar="N",
@@ -95,10 +101,63 @@ def run(args) -> int:
         from .curve import run as run_curve
         return run_curve(args)
     program, new, past, skills = load_inputs(args)
+    if args.verify and args.episodes < 1:
+        raise UsageError("--episodes must be at least 1")
     say = progress_printer(args, "learn")
     with cluster_session(args, args.quiet):
         res = _learn(args, program, new, past, skills, say)
-    return _finish(args, program, res)
+    verified = verify(args, program, res.policy, _task(args, new), say) if args.verify else None
+    return _finish(args, program, res, verified)
+
+
+def _task(args, demos) -> str:
+    if args.task:
+        return args.task
+    tasks = [d.header.task for d in demos if d.header.task]
+    if not tasks:
+        raise UsageError("--verify: the demonstrations name no task; give --task")
+    return max(set(tasks), key=tasks.count)
+
+
+# Verification episodes use seeds from here: demonstrations are recorded from small seeds, so
+# these initial states are ones the demonstrations did not show.
+VERIFY_SEED = 1_000_000
+
+
+def verify(args, program, policy, task: str, say) -> tuple:
+    """Roll ``policy`` out (holes learned, coded skills as coded) on seeded episodes:
+    (successes, episodes, errors, task, robot, seeds)."""
+    from ..errors import HslError
+    from ..interp import run_episode
+    from ..robot import find_robot, load_adapter, load_manifest, user_code
+    manifest = load_manifest(find_robot(args.verify, args.robot))
+    if program.manifest is None or manifest.name != program.manifest.name:
+        raise UsageError(f"--verify {args.verify}: {program.path} runs on robot "
+                         f"{program.manifest.name if program.manifest else '(none)'}")
+    if not manifest.adapter:
+        raise UsageError(f"robot {manifest.name} has no adapter: it describes recorded data "
+                         "and cannot run episodes")
+    if task not in program.tasks:
+        raise UsageError(f"--verify: {program.path} has no task '{task}'")
+    robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
+                      manifest)
+    ok = errors = 0
+    seeds = range(VERIFY_SEED, VERIFY_SEED + args.episodes)
+    try:
+        for i, seed in enumerate(seeds):
+            try:
+                ep = run_episode(program, task, robot, seed=seed, policy=policy, trace=False)
+            except HslError:  # e.g. the policy lacks a hole: every episode fails alike
+                errors += 1
+                continue
+            ok += ep.success
+            errors += ep.error is not None
+            if say:
+                say(f"verify: episode {i + 1}/{args.episodes}: "
+                    + ("success" if ep.success else "failed"))
+    finally:
+        robot.close()
+    return ok, args.episodes, errors, task, manifest.name, seeds
 
 
 def _learn(args, program, new, past, skills, say):
@@ -112,11 +171,20 @@ def _learn(args, program, new, past, skills, say):
     return res
 
 
-def _finish(args, program, res) -> int:
+def _finish(args, program, res, verified: tuple | None = None) -> int:
     if args.json:
-        print(json.dumps({s: r.to_json() for s, r in res.reports.items()}, indent=1))
+        doc = {s: r.to_json() for s, r in res.reports.items()}
+        if verified:
+            doc = {"skills": doc, "verify": dict(zip(
+                ("successes", "episodes", "errors", "task", "robot"), verified[:5]))}
+        print(json.dumps(doc, indent=1))
     else:
         print_table(res.reports, args.verbose)
+        if verified:
+            ok, n, errors, task, robot, seeds = verified
+            print(f"\nverify: {ok}/{n} episodes of {task} on robot {robot} succeeded "
+                  f"({100 * ok / n:.0f}%; seeds {seeds.start}-{seeds.stop - 1}"
+                  + (f"; {errors} ended in an error" if errors else "") + ")")
     out = args.output or f"{program.name}.policy.json"
     failed = res.failed_holes
     for s in failed:

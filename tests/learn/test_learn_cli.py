@@ -97,3 +97,21 @@ def test_reports_are_strict_json_when_nothing_could_be_scored():
     doc = json.loads(json.dumps(r.to_json(), allow_nan=False))
     assert doc["op_accuracy"] is None and doc["columns"][0]["rmse"] is None
     assert doc["columns"][0]["tolerance"] == 0.01
+
+
+def test_learn_verify_rolls_the_policy_out_and_prints_the_weakest_evidence(
+        reach_demos, tmp_path, capsys):
+    out = tmp_path / "reach.policy.json"
+    args = ["learn", str(REACH), "--demos", str(reach_demos), "-o", str(out), "-q"]
+    assert main(args + ["--verify", "toy", "--episodes", "3"]) == 0
+    text = capsys.readouterr().out
+    assert "validation rule: determined" in text
+    assert "Step: validated on 6 held-out demonstrations in 6 folds" in text
+    assert "verify: 3/3 episodes of reach on robot toy succeeded (100%; seeds " in text
+    assert main(args + ["--json", "--verify", "toy", "--episodes", "2"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["verify"] == {"successes": 2, "episodes": 2, "errors": 0, "task": "reach",
+                             "robot": "toy"}
+    assert doc["skills"]["Step"]["evidence"].startswith("validated on 6")
+    assert main(args + ["--verify", "hsr"]) == 2  # another robot than the sketch's
+    assert "runs on robot toy" in capsys.readouterr().err
