@@ -17,6 +17,10 @@ from .data import Problem
 from .validate import ModeResult, train_data
 
 
+# An argument's held-out RMSE below this fraction of its tolerance is not worth naming.
+NOTABLE = 0.01
+
+
 def evidence(p: Problem, pick: ModeResult | None) -> str:
     """The weakest evidence behind ``pick`` (a validated result), "" when there is none."""
     if pick is None or pick.scores is None or not pick.validated:
@@ -24,7 +28,7 @@ def evidence(p: Problem, pick: ModeResult | None) -> str:
     s = pick.scores
     parts = [_held_out(pick, s)]
     j = _closest(p, s)
-    if j is not None:
+    if j is not None and s.rmse[j] >= NOTABLE * p.tol[j]:
         unit = p.layout.out_cols[j].field.unit
         parts.append(f"closest {metrics.column_name(p.layout, j)} RMSE "
                      f"{show(float(s.rmse[j]), unit)} of {show(float(p.tol[j]), unit)}")
@@ -85,4 +89,6 @@ def _rarest(p: Problem, data) -> str:
     if not seen:
         return ""
     g, name = min(seen)
+    if g == data.n_groups:  # every demonstration shows every value: nothing is rare
+        return ""
     return f"rarest input {name} in {g} of {data.n_groups} demonstrations"

@@ -1,6 +1,7 @@
 """Validation rules: the pooled rule of the paper, and the determined rule (the default) that
 also asks every held-out step to be predicted from inputs its fold's training data span."""
 
+import numpy as np
 import pytest
 from learnsynth import DRIVE, drive_program, drive_steps, make_demo
 
@@ -26,13 +27,15 @@ TALL = DRIVE.replace("g: real m)", "g: real m, h: real m)").replace("Drive(small
                                                                      "Drive(small, 1, 0)")
 
 
-def _tall(h_of_call, name):
+def _tall(h_of_call, name, noise=0.0):
     """Calls over both kinds and a spread of g, each at the given heights."""
     prog = check_source(TALL.replace("{model}", "linear"), "tall.hsl")
+    rng = np.random.default_rng(len(name) + len(h_of_call))
     steps = []
     for i, h in enumerate(h_of_call):
         k, g = ("small", "big")[i % 2], (-1.0, 0.5, 1.5, -0.5)[i % 4] + h / 10
-        steps += [st._replace(args=(k, g, h)) for st in drive_steps(k, g, _same_rule)]
+        steps += [st._replace(args=(k, g, h))
+                  for st in drive_steps(k, g, _same_rule, noise=noise, rng=rng)]
     return prog, make_demo(prog, steps, name)
 
 
@@ -65,8 +68,13 @@ def test_determined_rule_validates_once_the_heights_vary_within_training():
              for i in range(3)]
     r = learn(demos[0][0], [d for _, d in demos]).reports["Drive"]
     assert r.validated, r.reason
-    assert r.evidence.startswith("validated on 3 held-out demonstrations in 3 folds")
-    assert "closest Move.dx RMSE" in r.evidence and "rarest input" in r.evidence
+    # exact arguments and every value in every demonstration: nothing else to say
+    assert r.evidence == "validated on 3 held-out demonstrations in 3 folds"
+    noisy = [_tall([0.1 * i, 0.2 + 0.05 * i, 0.4, 0.7 - 0.1 * i], f"{i}.jsonl", noise=0.002)
+             for i in range(4)]
+    r = learn(noisy[0][0], [d for _, d in noisy]).reports["Drive"]
+    assert r.validated, r.reason
+    assert "; closest Move.dx RMSE 0." in r.evidence and "cm of 1cm" in r.evidence
 
 
 def test_a_counter_value_no_training_step_had_is_not_determined():
