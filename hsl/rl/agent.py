@@ -15,7 +15,7 @@ from .body import HacActivation, to_action, to_norm
 from .buffer import ReplayBuffer
 from .hindsight import (Pending, action_replay, goal_replay, hindsight_action, penalty,
                         reached, replay_indices)
-from .nets import init_level, measure_norm, normalize
+from .nets import init_level, measure_norm
 from .policyio import HacModel
 from .spec import HacSpec
 
@@ -188,12 +188,8 @@ class HacAgent:
                 b = lv.buffer.data
                 lv.norm = measure_norm(b["s"][:lv.buffer.size], b["g"][:lv.buffer.size])
             raw = lv.buffer.sample(lv.rng, c.batch * c.updates)
-            s, g = normalize(lv.norm, raw["s"], raw["g"])
-            s2, _ = normalize(lv.norm, raw["s2"], raw["g"])
-            batch = {**raw, "s": s, "g": g, "s2": s2}
-            batch = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in batch.items()}
-            st, metrics = U.update_many(lv.state, batch, self.hyper(lv.spec))
-            st = U.soft_update(st, c.tau)
+            raw = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in raw.items()}
+            st, metrics = U.learn_step(lv.state, raw, lv.norm, self.hyper(lv.spec), c.tau)
             losses = {k: float(v) for k, v in metrics.items()}
             if not all(np.isfinite(v) for v in losses.values()):
                 raise TrainingError(f"skill {name}: the losses are no longer finite "

@@ -62,18 +62,19 @@ def critic(xp, p, s, g, a, budget: int):
 CLIP = 5.0  # normalised inputs are clipped to this many standard deviations
 
 
-def normalize(norm, s, g):
+def normalize(norm, s, g, xp=np):
     """States and goals scaled by the level's input statistics (None: as they are).
 
     The statistics are measured once, on the transitions gathered before the first update,
     and then fixed; Fetch positions near 1 m whose informative differences are centimetres
-    are otherwise hard for a small network to tell apart."""
+    are otherwise hard for a small network to tell apart.  ``xp`` is numpy (acting) or
+    jax.numpy (inside the compiled update): one definition for both."""
     if norm is None:
         return s, g
     mean, std = norm
-    x = np.concatenate([np.asarray(s, np.float32), np.asarray(g, np.float32)], axis=-1)
-    z = np.clip((x - mean) / std, -CLIP, CLIP).astype(np.float32)
-    k = np.shape(s)[-1]
+    x = xp.concatenate([xp.asarray(s, xp.float32), xp.asarray(g, xp.float32)], axis=-1)
+    z = xp.clip((x - mean) / std, -CLIP, CLIP).astype(xp.float32)
+    k = s.shape[-1]
     return z[..., :k], z[..., k:]
 
 

@@ -9,6 +9,11 @@ clipped to [-H, 0], where Q' and pi' are the target networks.  The authors' code
 with the online networks by default and gives the target-network variant as an option; hsl
 uses target networks, which DDPG needs for stability, and updates them after each batch of
 updates (as the authors' code does).
+
+``learn_step`` is what training calls once per level and episode: normalising the sampled
+transitions, the whole stack of updates and the targets' soft update in one compiled call
+(one host-to-device copy of the samples, one call's overhead, no retracing: every argument
+that changes is an array of a fixed shape).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from .nets import actor, critic
+from .nets import actor, critic, normalize
 
 
 @dataclass(frozen=True)
@@ -104,3 +109,13 @@ def update_many(st: dict, batches: dict, hyper: Hyper):
         return update.__wrapped__(s, b, hyper)
     st, metrics = jax.lax.scan(body, st, batches)
     return st, jax.tree_util.tree_map(lambda m: m[-1], metrics)
+
+
+@partial(jax.jit, static_argnums=(3, 4))
+def learn_step(st: dict, raw: dict, norm: tuple, hyper: Hyper, tau: float):
+    """Normalise a stack of raw minibatches (leading axis: updates) by ``norm`` (mean, std),
+    apply ``update`` to each in turn, then move the targets ``tau`` of the way."""
+    s, g = normalize(norm, raw["s"], raw["g"], jnp)
+    s2, _ = normalize(norm, raw["s2"], raw["g"], jnp)
+    st, metrics = update_many.__wrapped__(st, {**raw, "s": s, "g": g, "s2": s2}, hyper)
+    return soft_update.__wrapped__(st, tau), metrics

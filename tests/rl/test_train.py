@@ -85,17 +85,17 @@ def test_init_from_another_sketch_is_refused(toy_policy, tmp_path, capsys):
 def test_nan_losses_stop_training_and_keep_the_last_policy(tmp_path, monkeypatch, capsys):
     import hsl.rl.update as U
     out = tmp_path / "p.json"
-    real = U.update_many
+    real = U.learn_step
     calls = {"n": 0}
 
-    def poisoned(st, batches, hyper):
+    def poisoned(st, batches, norm, hyper, tau):
         calls["n"] += 1
-        st, m = real(st, batches, hyper)
+        st, m = real(st, batches, norm, hyper, tau)
         if calls["n"] > 12:
             m = {k: v * float("nan") for k, v in m.items()}
         return st, m
 
-    monkeypatch.setattr(U, "update_many", poisoned)
+    monkeypatch.setattr(U, "learn_step", poisoned)
     rc = main(["train", str(TOY), "reach", "-o", str(out), "--episodes", "100",
                "--test-every", "10", "--batch", "8", "--updates", "1", "--test-episodes", "2",
                "--warmup", "8",

@@ -91,3 +91,18 @@ def test_update_many_equals_repeated_updates(state):
     many, _ = U.update_many(state, stacked, U.Hyper(H))
     for a, b in zip(_leaves(st["actor"]), _leaves(many["actor"])):
         assert np.allclose(a, b, atol=1e-5)
+
+
+def test_learn_step_is_normalise_update_many_then_soft_update(state):
+    rng = np.random.default_rng(6)
+    bs = [_batch(rng) for _ in range(3)]
+    raw = {k: np.stack([b[k] for b in bs]) for k in bs[0]}
+    norm = (rng.normal(size=5).astype("f4"), rng.uniform(0.5, 2.0, 5).astype("f4"))
+    s, g = nets.normalize(norm, raw["s"], raw["g"])
+    s2, _ = nets.normalize(norm, raw["s2"], raw["g"])
+    ref, _ = U.update_many(state, {**raw, "s": s, "g": g, "s2": s2}, U.Hyper(H))
+    ref = U.soft_update(ref, 0.05)
+    got, _ = U.learn_step(state, raw, norm, U.Hyper(H), 0.05)
+    for k in ("actor", "critic", "actor_t", "critic_t"):
+        for a, b in zip(_leaves(ref[k]), _leaves(got[k])):
+            assert np.allclose(a, b, atol=1e-5)
