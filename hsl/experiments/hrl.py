@@ -40,8 +40,10 @@ PAPER = {"pretrain": {"push": 2200, "pick_and_place": 5500},
 @dataclass(frozen=True)
 class HrlSize:
     seeds: int
-    pretrain: int  # at most this many pretraining episodes
-    until: float  # pretraining stops at this test success rate ...
+    reach: int  # at most this many episodes of the action level alone (REACH_PROGRAM) ...
+    reach_until: float  # ... stopped once it reaches this share of its test targets
+    pretrain: int  # then at most this many episodes of both levels on the base task ...
+    until: float  # ... stopped at this test success rate ...
     criterion: str  # ... of the task ("task") or of the action level reaching its subgoals
     episodes: int  # training episodes per variant run
     test_every: int
@@ -53,28 +55,56 @@ class HrlSize:
 
 
 ALL = tuple(s[0] for s in SCENARIOS)
+PUSH = ("push_gate", "push_gap")
+# HAC's minibatch is 1024; on these CPUs an update of 1024 runs ~7x slower than one of 256
+# (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
 SIZES = {
-    "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(1, 150, 0.9, LOW, 150, 25, 10, 256, 20, 256, ALL),
-    "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
+    "paper": HrlSize(5, 1000, 0.9, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
+    "scaled": HrlSize(3, 600, 0.9, 200, 0.9, "task", 700, 100, 20, 256, 40, 1024, PUSH),
+    "quick": HrlSize(1, 400, 0.9, 0, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
+# The action level alone on the base task's scene: Reach to targets read from the task
+# (the same skill and clause as the hierarchy's, so it is transferred by name and signature).
+REACH_PROGRAM = {"push": "fetch_reach.hsl"}
 
 
 def _job(j: dict) -> dict:
-    """One training run (a worker process): pretraining, scratch or transfer."""
+    """One training run (a worker process): pretraining, scratch or transfer.  A pretraining
+    job first trains the action level alone (``reach`` episodes, if the base task has a
+    REACH_PROGRAM), then both levels from it."""
+    out, stages = Path(j["out"]), []
+    init, init_skills = list(j["init"]), (LOW,) if j["init"] else ()
+    if j.get("reach"):
+        rout = out.with_name(out.name.replace(".policy.json", ".reach.policy.json"))
+        stages.append(_train({**j, "program": REACH_PROGRAM[j["task"]], "init": [],
+                              "episodes": j["reach"], "until": j["reach_until"],
+                              "until_skill": LOW, "out": str(rout)}, (), init=[]))
+        init, init_skills = [str(rout)], (LOW,)
+    if j["episodes"] or not stages:
+        stages.append(_train(j, init_skills, init))
+    last = stages[-1]
+    res = {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": last["policy"],
+           "episodes": sum(st["episodes"] for st in stages), "history": last["history"],
+           "stages": stages, "error": next((st["error"] for st in stages if st["error"]), None),
+           "seconds": round(sum(st["seconds"] for st in stages), 1)}
+    # Each run's record as soon as it ends: a study stopped part-way keeps what finished.
+    out.with_name(out.name.replace(".policy.json", ".run.json")).write_text(json.dumps(res))
+    return res
+
+
+def _train(j: dict, init_skills, init) -> dict:
     from ..check import check_file
     from ..rl.agent import HacConfig
-    from ..rl.trainer import Trainer
+    from ..rl.trainer import Trainer, TrainFailed
     from ..robot import open_robot
     program = check_file(PROGRAMS / j["program"], j["robot_dir"])
     robot = open_robot(program.manifest.name, j["robot_dir"])
     cfg = HacConfig(batch=j["batch"], updates=j["updates"], warmup=j["warmup"])
-    from ..rl.trainer import TrainFailed
     t0 = time.perf_counter()
     error = None
     try:
-        tr = Trainer(program, j["task"], robot, cfg, seed=j["seed"], init=tuple(j["init"]),
-                     init_skills=(LOW,) if j["init"] else (), out=Path(j["out"]))
+        tr = Trainer(program, j["task"], robot, cfg, seed=j["seed"], init=tuple(init),
+                     init_skills=tuple(init_skills), out=Path(j["out"]))
         try:
             res = tr.train(j["episodes"], j["test_every"], j["test_episodes"], j.get("until"),
                            j.get("until_skill"))
@@ -83,30 +113,8 @@ def _job(j: dict) -> dict:
             episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
-    return {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": j["out"],
-            "episodes": episodes, "history": history, "error": error,
-            "seconds": round(time.perf_counter() - t0, 1)}
-
-
-def _reuse(j: dict) -> dict | None:
-    """A pretraining run already in ``out`` (its checkpoint) that got as far as this one
-    would: it is not repeated."""
-    path = Path(j["out"] + ".train.npz")
-    if not path.exists():
-        return None
-    try:
-        meta = json.loads(str(np.load(path, allow_pickle=False)["meta"]))
-    except (OSError, ValueError, KeyError):
-        return None
-    hist = meta.get("history") or []
-    last = hist[-1] if hist else {"success": 0.0, "subgoal": {}}
-    rate = last["success"] if j["until_skill"] is None else last["subgoal"].get(j["until_skill"], 0)
-    if meta.get("task") != j["task"] or meta.get("seed") != j["seed"] or not (
-            meta.get("episode", 0) >= j["episodes"] or rate >= j["until"]):
-        return None
-    return {"kind": "pretrain", "task": j["task"], "seed": j["seed"], "init": [],
-            "policy": j["out"], "episodes": meta["episode"], "history": hist, "error": None,
-            "seconds": None, "reused": True}
+    return {"program": j["program"], "policy": j["out"], "episodes": episodes,
+            "history": history, "error": error, "seconds": round(time.perf_counter() - t0, 1)}
 
 
 def _parallel(jobs: list[dict], n: int, log) -> list[dict]:
@@ -147,19 +155,18 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
     pre = [{**common, "kind": "pretrain", "program": BASE_PROGRAM[b], "task": b, "seed": s,
             "episodes": size.pretrain, "init": [], "until": size.until,
             "until_skill": None if size.criterion == "task" else size.criterion,
+            "reach": size.reach if b in REACH_PROGRAM else 0, "reach_until": size.reach_until,
             "out": str(out / f"pretrain_{b}_{s}.policy.json")}
            for b in bases for s in range(size.seeds)]
-    done = {id(j): _reuse(j) for j in pre}
-    pretrained = _parallel([j for j in pre if done[id(j)] is None], jobs, log)
-    pretrained += [r for r in done.values() if r is not None]
-    pretrained.sort(key=lambda r: (r["task"], r["seed"]))
+    pretrained = sorted(_parallel(pre, jobs, log), key=lambda r: (r["task"], r["seed"]))
+    source = {(r["task"], r["seed"]): r["policy"] for r in pretrained}
     runs = []
     for v, b, prog in SCENARIOS:
         if v not in size.variants:
             continue
         for s in range(size.seeds):
             for kind in ("scratch", "transfer"):
-                init = [str(out / f"pretrain_{b}_{s}.policy.json")] if kind == "transfer" else []
+                init = [source[(b, s)]] if kind == "transfer" else []
                 runs.append({**common, "kind": kind, "program": prog, "task": v, "seed": s,
                              "episodes": size.episodes, "init": init,
                              "out": str(out / f"{kind}_{v}_{s}.policy.json")})
@@ -184,6 +191,9 @@ def _summary(size, pretrained, trained) -> dict:
             row[kind] = [episodes_to(r["history"]) for r in rs]
             row[kind + "_final"] = [r["history"][-1]["success"] if r["history"] else 0.0
                                     for r in rs]
+            # how often the action level reached Top's test subgoals: first test, last test
+            row[kind + "_reach"] = [[_reach_rate(r["history"][0]), _reach_rate(r["history"][-1])]
+                                    if r["history"] else [0.0, 0.0] for r in rs]
         row["transfer_with_pretraining"] = [None if t is None else t + p for t, p in
                                             zip(row["transfer"], row["pretrain_episodes"])]
         out[v] = row
@@ -234,6 +244,14 @@ def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
 
 # ----------------------------------------------------------------------------- report
 
+def _task_rate(row: dict) -> float:
+    return row["success"]
+
+
+def _reach_rate(row: dict) -> float:
+    return row["subgoal"].get(LOW, 0.0)
+
+
 def plots(res: dict, img: Path) -> list[str]:
     import matplotlib
     matplotlib.use("Agg")
@@ -241,23 +259,27 @@ def plots(res: dict, img: Path) -> list[str]:
     img.mkdir(parents=True, exist_ok=True)
     names = []
     for v, row in res["scenarios"].items():
-        fig, ax = plt.subplots(figsize=(6, 3.6))
+        # Left the task (Fig. 6), right how often the action level reached Top's test
+        # subgoals: what a transferred action level changes first.
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
         shift = int(np.mean(row["pretrain_episodes"]))
-        for kind, colour, dx, label in (("scratch", "tab:blue", 0, "from scratch"),
-                                        ("transfer", "tab:orange", 0, "transferred"),
-                                        ("transfer", "tab:green", shift,
-                                         "transferred, shifted by pretraining")):
-            hs = [r["history"] for r in res["training"] if r["task"] == v and r["kind"] == kind]
-            if not hs or not hs[0]:
-                continue
-            n = min(len(h) for h in hs)
-            x = np.array([h["episode"] for h in hs[0][:n]]) + dx
-            y = np.array([[h["success"] for h in hist[:n]] for hist in hs])
-            ax.plot(x, y.mean(0), color=colour, label=label)
-            ax.fill_between(x, y.min(0), y.max(0), color=colour, alpha=0.2)
-        ax.set(xlabel="training episodes", ylabel="test success rate", ylim=(-0.02, 1.02),
-               title=v)
-        ax.legend(fontsize=7)
+        for ax, metric, ylabel in ((axes[0], _task_rate, "test success rate"),
+                                   (axes[1], _reach_rate, f"{LOW}: test subgoals reached")):
+            for kind, colour, dx, label in (("scratch", "tab:blue", 0, "from scratch"),
+                                            ("transfer", "tab:orange", 0, "transferred"),
+                                            ("transfer", "tab:green", shift,
+                                             "transferred, shifted by pretraining")):
+                hs = [r["history"] for r in res["training"]
+                      if r["task"] == v and r["kind"] == kind]
+                if not hs or not all(hs):
+                    continue
+                n = min(len(h) for h in hs)
+                x = np.array([h["episode"] for h in hs[0][:n]]) + dx
+                y = np.array([[metric(h) for h in hist[:n]] for hist in hs])
+                ax.plot(x, y.mean(0), color=colour, label=label)
+                ax.fill_between(x, y.min(0), y.max(0), color=colour, alpha=0.2)
+            ax.set(xlabel="training episodes", ylabel=ylabel, ylim=(-0.02, 1.02), title=v)
+            ax.legend(fontsize=7)
         fig.tight_layout()
         name = f"hrl_{v}.png"
         fig.savefig(img / name, dpi=90)
@@ -288,18 +310,31 @@ def _cell(vals) -> str:
     return f"{np.mean(got):.0f} ({len(got)}/{len(vals)} seeds)"
 
 
+def _reach_cell(row: dict) -> str:
+    def one(kind):
+        r = np.array(row.get(kind + "_reach") or [[0.0, 0.0]])
+        return f"{100 * r[:, 0].mean():.0f}% → {100 * r[:, 1].mean():.0f}%"
+    return f"{one('transfer')} / {one('scratch')}"
+
+
 def markdown(res: dict, command: str) -> str:
     size = res["size"]
-    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining at most "
-             f"{size['pretrain']} episodes, stopped at {100 * size['until']:.0f}% test success "
+    reach = (f"the action level {LOW} alone ({', '.join(REACH_PROGRAM.values())}) for at most "
+             f"{size['reach']} episodes, stopped once it reached "
+             f"{100 * size['reach_until']:.0f}% of its test targets, then " if size.get("reach")
+             else "")
+    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining: {reach}both levels "
+             f"for at most {size['pretrain']} episodes, stopped at "
+             f"{100 * size['until']:.0f}% test success "
              f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
              f"{size['episodes']} training episodes per variant run; a test of "
              f"{size['test_episodes']} held-out episodes every {size['test_every']}; minibatch "
-             f"{size['batch']}, {size['updates']} updates per episode.", "",
+             f"{size['batch']}, {size['updates']} updates per level and episode.", "",
              "Episodes to 50% test success (mean over the seeds that got there):", "",
              "| scenario | pretraining episodes | transferred | transferred + pretraining | "
-             "from scratch | final success (transferred / scratch) | paper (transferred / "
-             "scratch) |", "|---|---|---|---|---|---|---|"]
+             "from scratch | final success (transferred / scratch) | "
+             f"{LOW} reached its test subgoals, first → last test (transferred / scratch) | "
+             "paper (transferred / scratch) |", "|---|---|---|---|---|---|---|---|"]
     for v, row in res["scenarios"].items():
         p = res["paper"]["to50"][v]
         paper = (f"{p['transfer']} / {p['scratch']}" if p["transfer"] else
@@ -308,15 +343,16 @@ def markdown(res: dict, command: str) -> str:
                f"{100 * np.mean(row['scratch_final']):.0f}%")
         lines.append(f"| {v} | {', '.join(map(str, row['pretrain_episodes']))} | "
                      f"{_cell(row['transfer'])} | {_cell(row['transfer_with_pretraining'])} | "
-                     f"{_cell(row['scratch'])} | {fin} | {paper} |")
+                     f"{_cell(row['scratch'])} | {fin} | {_reach_cell(row)} | {paper} |")
     lines.append("")
     for r in res["pretrain"]:
-        last = r["history"][-1] if r["history"] else {"success": 0, "subgoal": {}}
-        lines.append(f"- pretraining {r['task']} seed {r['seed']}: {r['episodes']} episodes, "
-                     f"test success {100 * last['success']:.0f}%, {LOW} reached "
-                     f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its subgoals "
-                     + ("(reused from an earlier run in the same folder)" if r.get("reused")
-                        else f"({r['seconds']} s)"))
+        for st in r.get("stages") or [r]:
+            last = st["history"][-1] if st["history"] else {"success": 0, "subgoal": {}}
+            lines.append(f"- pretraining {r['task']} seed {r['seed']}, "
+                         f"{st.get('program', '')}: {st['episodes']} episodes, test success "
+                         f"{100 * last['success']:.0f}%, {LOW} reached "
+                         f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test goals "
+                         f"({st['seconds']} s)")
     gap = res.get("push_gap")
     if gap:
         e = gap["ends"]

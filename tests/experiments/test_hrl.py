@@ -47,8 +47,9 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "push's Reach reached" in out
     import json
-    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.policy.json").read_text())
+    # --quick is the first pretraining stage alone: the action level on fetch_reach.hsl
+    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.reach.policy.json").read_text())
     rep = doc["skills"]["Reach"]["report"]
     # trained by HAC: the action level has been updated, and its test rate is recorded
     assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
-    assert rep["episodes"] == hrl.SIZES["quick"].pretrain or rep["reached"] >= 0.9
+    assert rep["episodes"] == hrl.SIZES["quick"].reach or rep["reached"] >= 0.9
