@@ -6,7 +6,10 @@ wall time goes (physics, learning, the rest: interpreter, actors, hindsight tran
 
 Training episodes only (no tests).  "Physics" is the time inside the robot's actions (for
 fetch: MuJoCo stepping and reading the observation), "learning" the time in the agent's
-updates after each episode (sampling, normalising, the compiled JAX updates).
+updates after each episode (sampling on the host, then one compiled call per level that
+normalises, runs all the updates and the targets' soft update).  Last, the compiled call alone
+on the level's own buffer, at the given minibatch and at --compare-batch: the updates/s the
+learning time would allow without sampling and transfers.
 """
 
 from __future__ import annotations
@@ -52,6 +55,8 @@ def main() -> int:
     ap.add_argument("--updates", type=int, default=40)
     ap.add_argument("--warmup", type=int, default=1024)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--compare-batch", type=int, default=1024, metavar="N",
+                    help="also time the compiled update alone at this minibatch (default 1024)")
     a = ap.parse_args()
     program = check_file(a.program)
     robot = open_robot(program.manifest.name)
@@ -86,8 +91,27 @@ def main() -> int:
     print(f"  share of wall time: physics {100 * act.seconds / wall:.0f}%, learning "
           f"{100 * learn.seconds / wall:.0f}%, rest (interpreter, actors, transitions) "
           f"{100 * rest / wall:.0f}%")
+    for batch in dict.fromkeys((a.batch, a.compare_batch)):
+        rate = compiled_rate(tr.agent, batch, a.updates)
+        print(f"  compiled update alone (first level, minibatch {batch}): {rate:.0f} updates/s")
     robot.close()
     return 0
+
+
+def compiled_rate(agent, batch: int, updates: int, calls: int = 5) -> float:
+    """Updates/s of ``learn_step`` on a level's own transitions, samples already in hand."""
+    import jax
+    from hsl.rl import update as U
+    name, lv = sorted(agent.levels.items())[0]
+    raw = lv.buffer.sample(lv.rng, batch * updates)
+    raw = {k: v.reshape(updates, batch, *v.shape[1:]) for k, v in raw.items()}
+    hyper, st = agent.hyper(lv.spec), lv.state
+    jax.block_until_ready(U.learn_step(st, raw, lv.norm, hyper, agent.config.tau))  # compile
+    t = time.perf_counter()
+    for _ in range(calls):
+        st, _ = U.learn_step(st, raw, lv.norm, hyper, agent.config.tau)
+    jax.block_until_ready(st)
+    return calls * updates / (time.perf_counter() - t)
 
 
 if __name__ == "__main__":

@@ -60,7 +60,7 @@ PUSH = ("push_gate", "push_gap")
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
 SIZES = {
     "paper": HrlSize(5, 1000, 0.9, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(3, 600, 0.9, 200, 0.9, "task", 700, 100, 20, 256, 40, 1024, PUSH),
+    "scaled": HrlSize(3, 800, 0.9, 200, 0.9, "task", 700, 100, 20, 256, 40, 1024, PUSH),
     "quick": HrlSize(1, 400, 0.9, 0, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 # The action level alone on the base task's scene: Reach to targets read from the task
