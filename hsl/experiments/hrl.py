@@ -285,6 +285,22 @@ def plots(res: dict, img: Path) -> list[str]:
         fig.savefig(img / name, dpi=90)
         plt.close(fig)
         names.append(name)
+    reach = [(r, st) for r in res["pretrain"] for st in r.get("stages", [])
+             if st.get("program") in REACH_PROGRAM.values() and st["history"]]
+    if reach:
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        for r, st in reach:
+            ax.plot([h["episode"] for h in st["history"]],
+                    [_reach_rate(h) for h in st["history"]], marker=".",
+                    label=f"{r['task']} seed {r['seed']}")
+        ax.set(xlabel=f"training episodes ({st['program']}: 4 targets each)",
+               ylabel=f"{LOW}: held-out targets reached", ylim=(-0.02, 1.02),
+               title="The action level alone on the arm")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(img / "hrl_reach.png", dpi=90)
+        plt.close(fig)
+        names.append("hrl_reach.png")
     gap = res.get("push_gap")
     if gap:
         fig, ax = plt.subplots(figsize=(5, 5))
