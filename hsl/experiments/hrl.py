@@ -60,7 +60,7 @@ PUSH = ("push_gate", "push_gap")
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
 SIZES = {
     "paper": HrlSize(5, 1000, 0.9, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(3, 800, 0.9, 200, 0.9, "task", 700, 100, 20, 256, 40, 1024, PUSH),
+    "scaled": HrlSize(2, 800, 0.9, 200, 0.9, "task", 400, 100, 20, 256, 40, 1024, PUSH),
     "quick": HrlSize(1, 400, 0.9, 0, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 # The action level alone on the base task's scene: Reach to targets read from the task
@@ -87,9 +87,26 @@ def _job(j: dict) -> dict:
            "episodes": sum(st["episodes"] for st in stages), "history": last["history"],
            "stages": stages, "error": next((st["error"] for st in stages if st["error"]), None),
            "seconds": round(sum(st["seconds"] for st in stages), 1)}
-    # Each run's record as soon as it ends: a study stopped part-way keeps what finished.
-    out.with_name(out.name.replace(".policy.json", ".run.json")).write_text(json.dumps(res))
+    # Each run's record as soon as it ends, with the settings it ran with: a study stopped
+    # part-way keeps what finished, and a rerun of the same size reuses its pretraining.
+    _record(j).write_text(json.dumps({**res, "job": j}))
     return res
+
+
+def _record(j: dict) -> Path:
+    out = Path(j["out"])
+    return out.with_name(out.name.replace(".policy.json", ".run.json"))
+
+
+def _reuse(j: dict) -> dict | None:
+    """The record of a finished run of exactly this job, if the folder holds one."""
+    try:
+        rec = json.loads(_record(j).read_text())
+    except (OSError, ValueError):
+        return None
+    if rec.pop("job", None) != j or rec.get("error"):
+        return None
+    return {**rec, "reused": True}
 
 
 def _train(j: dict, init_skills, init) -> dict:
@@ -158,7 +175,11 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
             "reach": size.reach if b in REACH_PROGRAM else 0, "reach_until": size.reach_until,
             "out": str(out / f"pretrain_{b}_{s}.policy.json")}
            for b in bases for s in range(size.seeds)]
-    pretrained = sorted(_parallel(pre, jobs, log), key=lambda r: (r["task"], r["seed"]))
+    done = [r for r in map(_reuse, pre) if r is not None]
+    for r in done:
+        log(_line(r) + " (reused)")
+    todo = [j for j in pre if (j["task"], j["seed"]) not in {(r["task"], r["seed"]) for r in done}]
+    pretrained = sorted(done + _parallel(todo, jobs, log), key=lambda r: (r["task"], r["seed"]))
     source = {(r["task"], r["seed"]): r["policy"] for r in pretrained}
     runs = []
     for v, b, prog in SCENARIOS:
@@ -368,7 +389,9 @@ def markdown(res: dict, command: str) -> str:
                          f"{st.get('program', '')}: {st['episodes']} episodes, test success "
                          f"{100 * last['success']:.0f}%, {LOW} reached "
                          f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test goals "
-                         f"({st['seconds']} s)")
+                         f"({st['seconds']} s" + (", reused from an earlier run of the same "
+                                                  "size in the same folder)" if r.get("reused")
+                                                  else ")"))
     gap = res.get("push_gap")
     if gap:
         e = gap["ends"]
