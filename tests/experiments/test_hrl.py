@@ -53,3 +53,16 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     # trained by HAC: the action level has been updated, and its test rate is recorded
     assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
     assert rep["episodes"] == hrl.SIZES["quick"].reach or rep["reached"] >= 0.9
+
+
+def test_a_finished_run_is_reused_only_with_the_same_settings(tmp_path):
+    job = {"kind": "pretrain", "task": "push", "seed": 0, "init": [], "episodes": 200,
+           "out": str(tmp_path / "pretrain_push_0.policy.json")}
+    rec = {"kind": "pretrain", "task": "push", "seed": 0, "episodes": 150, "history": [],
+           "error": None}
+    import json
+    hrl._record(job).write_text(json.dumps({**rec, "job": job}))
+    assert hrl._reuse(job)["episodes"] == 150
+    assert hrl._reuse({**job, "episodes": 300}) is None
+    hrl._record(job).write_text(json.dumps({**rec, "error": "diverged", "job": job}))
+    assert hrl._reuse(job) is None
