@@ -163,18 +163,24 @@ def episodes_to(history: list[dict], rate: float = 0.5, shift: int = 0) -> int |
     return None
 
 
-def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
-    out.mkdir(parents=True, exist_ok=True)
+def pretrain_jobs(size: HrlSize, out: Path, robot_dir=None) -> tuple[dict, list[dict]]:
+    """The settings every run shares, and the pretraining runs (one per base task and seed)."""
     common = {"robot_dir": robot_dir, "batch": size.batch, "updates": size.updates,
               "warmup": size.warmup, "test_every": size.test_every,
               "test_episodes": size.test_episodes}
     bases = sorted({b for v, b, _ in SCENARIOS if v in size.variants}) or ["push"]
-    pre = [{**common, "kind": "pretrain", "program": BASE_PROGRAM[b], "task": b, "seed": s,
-            "episodes": size.pretrain, "init": [], "until": size.until,
-            "until_skill": None if size.criterion == "task" else size.criterion,
-            "reach": size.reach if b in REACH_PROGRAM else 0, "reach_until": size.reach_until,
-            "out": str(out / f"pretrain_{b}_{s}.policy.json")}
-           for b in bases for s in range(size.seeds)]
+    return common, [
+        {**common, "kind": "pretrain", "program": BASE_PROGRAM[b], "task": b, "seed": s,
+         "episodes": size.pretrain, "init": [], "until": size.until,
+         "until_skill": None if size.criterion == "task" else size.criterion,
+         "reach": size.reach if b in REACH_PROGRAM else 0, "reach_until": size.reach_until,
+         "out": str(out / f"pretrain_{b}_{s}.policy.json")}
+        for b in bases for s in range(size.seeds)]
+
+
+def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    common, pre = pretrain_jobs(size, out, robot_dir)
     done = [r for r in map(_reuse, pre) if r is not None]
     for r in done:
         log(_line(r) + " (reused)")
