@@ -134,6 +134,17 @@ def _train(j: dict, init_skills, init) -> dict:
             "history": history, "error": error, "seconds": round(time.perf_counter() - t0, 1)}
 
 
+def _run_all(jobs: list[dict], n: int, log) -> list[dict]:
+    """Every job, in order; those whose record the folder already holds are not run again
+    (a larger --seeds reruns only the new seeds)."""
+    done = {id(j): _reuse(j) for j in jobs}
+    for r in done.values():
+        if r is not None:
+            log(_line(r) + " (reused)")
+    ran = iter(_parallel([j for j in jobs if done[id(j)] is None], n, log))
+    return [done[id(j)] or next(ran) for j in jobs]
+
+
 def _parallel(jobs: list[dict], n: int, log) -> list[dict]:
     if n <= 1 or len(jobs) <= 1:
         out = []
@@ -181,11 +192,7 @@ def pretrain_jobs(size: HrlSize, out: Path, robot_dir=None) -> tuple[dict, list[
 def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     common, pre = pretrain_jobs(size, out, robot_dir)
-    done = [r for r in map(_reuse, pre) if r is not None]
-    for r in done:
-        log(_line(r) + " (reused)")
-    todo = [j for j in pre if (j["task"], j["seed"]) not in {(r["task"], r["seed"]) for r in done}]
-    pretrained = sorted(done + _parallel(todo, jobs, log), key=lambda r: (r["task"], r["seed"]))
+    pretrained = sorted(_run_all(pre, jobs, log), key=lambda r: (r["task"], r["seed"]))
     source = {(r["task"], r["seed"]): r["policy"] for r in pretrained}
     runs = []
     for v, b, prog in SCENARIOS:
@@ -197,7 +204,7 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
                 runs.append({**common, "kind": kind, "program": prog, "task": v, "seed": s,
                              "episodes": size.episodes, "init": init,
                              "out": str(out / f"{kind}_{v}_{s}.policy.json")})
-    trained = _parallel(runs, jobs, log)
+    trained = _run_all(runs, jobs, log)
     # "training", not "runs": the report reads "runs" as imitation studies
     res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,
            "scenarios": _summary(size, pretrained, trained)}
@@ -395,8 +402,8 @@ def markdown(res: dict, command: str) -> str:
                          f"{st.get('program', '')}: {st['episodes']} episodes, test success "
                          f"{100 * last['success']:.0f}%, {LOW} reached "
                          f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test goals "
-                         f"({st['seconds']} s" + (", reused from an earlier run of the same "
-                                                  "size in the same folder)" if r.get("reused")
+                         f"({st['seconds']} s" + (", reused from an earlier run with the "
+                                                  "same settings in the same folder)" if r.get("reused")
                                                   else ")"))
     gap = res.get("push_gap")
     if gap:

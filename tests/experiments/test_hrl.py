@@ -66,3 +66,18 @@ def test_a_finished_run_is_reused_only_with_the_same_settings(tmp_path):
     assert hrl._reuse({**job, "episodes": 300}) is None
     hrl._record(job).write_text(json.dumps({**rec, "error": "diverged", "job": job}))
     assert hrl._reuse(job) is None
+
+
+def test_only_runs_without_a_record_are_run(tmp_path, monkeypatch):
+    import json
+    jobs = [{"kind": "scratch", "task": "push_gap", "seed": s, "init": [],
+             "out": str(tmp_path / f"scratch_push_gap_{s}.policy.json")} for s in range(3)]
+    hrl._record(jobs[1]).write_text(json.dumps({"seed": 1, "error": None, "history": [],
+                                                "kind": "scratch", "task": "push_gap",
+                                                "episodes": 5, "seconds": 1, "job": jobs[1]}))
+    ran = []
+    monkeypatch.setattr(hrl, "_parallel", lambda js, n, log: ran.extend(js) or
+                        [{"seed": j["seed"]} for j in js])
+    out = hrl._run_all(jobs, 2, lambda s: None)
+    assert [j["seed"] for j in ran] == [0, 2] and [r["seed"] for r in out] == [0, 1, 2]
+    assert out[1]["reused"]
