@@ -47,8 +47,37 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "push's Reach reached" in out
     import json
-    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.policy.json").read_text())
+    # --quick is the first pretraining stage alone: the action level on fetch_reach.hsl
+    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.reach.policy.json").read_text())
     rep = doc["skills"]["Reach"]["report"]
     # trained by HAC: the action level has been updated, and its test rate is recorded
     assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
-    assert rep["episodes"] == hrl.SIZES["quick"].pretrain or rep["reached"] >= 0.9
+    assert rep["episodes"] == hrl.SIZES["quick"].reach or rep["reached"] >= 0.9
+
+
+def test_a_finished_run_is_reused_only_with_the_same_settings(tmp_path):
+    job = {"kind": "pretrain", "task": "push", "seed": 0, "init": [], "episodes": 200,
+           "out": str(tmp_path / "pretrain_push_0.policy.json")}
+    rec = {"kind": "pretrain", "task": "push", "seed": 0, "episodes": 150, "history": [],
+           "error": None}
+    import json
+    hrl._record(job).write_text(json.dumps({**rec, "job": job}))
+    assert hrl._reuse(job)["episodes"] == 150
+    assert hrl._reuse({**job, "episodes": 300}) is None
+    hrl._record(job).write_text(json.dumps({**rec, "error": "diverged", "job": job}))
+    assert hrl._reuse(job) is None
+
+
+def test_only_runs_without_a_record_are_run(tmp_path, monkeypatch):
+    import json
+    jobs = [{"kind": "scratch", "task": "push_gap", "seed": s, "init": [],
+             "out": str(tmp_path / f"scratch_push_gap_{s}.policy.json")} for s in range(3)]
+    hrl._record(jobs[1]).write_text(json.dumps({"seed": 1, "error": None, "history": [],
+                                                "kind": "scratch", "task": "push_gap",
+                                                "episodes": 5, "seconds": 1, "job": jobs[1]}))
+    ran = []
+    monkeypatch.setattr(hrl, "_parallel", lambda js, n, log: ran.extend(js) or
+                        [{"seed": j["seed"]} for j in js])
+    out = hrl._run_all(jobs, 2, lambda s: None)
+    assert [j["seed"] for j in ran] == [0, 2] and [r["seed"] for r in out] == [0, 1, 2]
+    assert out[1]["reused"]
