@@ -7,7 +7,7 @@ the cube and goal placed so that the obstacle lies between them:
 
 - ``hsl/FetchPushGate-v0``: a 2 x 8 cm barrier along x halves the table; pushing the cube onto
   the green area in front of it lowers it into the table (it latches until reset).
-- ``hsl/FetchPushGap-v0``: a 12 cm gap cut from the near edge to a bridge at the far end.
+- ``hsl/FetchPushGap-v0``: a 10 cm gap cut from the near edge to a bridge at the far end.
 - ``hsl/FetchPickAndPlaceWall-v0``: a fixed 10 cm wall along x; the cube goes over it.
 - ``hsl/FetchPickAndPlaceTable-v0``: the goal is on a 12 x 12 x 10 cm block placed at random.
 
@@ -38,7 +38,7 @@ GATE_HEIGHT, GATE_DROP = 0.08, 0.09  # sunk, its top is 1 cm below the table top
 # The green button: an area across most of the table in front of the barrier (centre x, y,
 # half sizes x, y), so that an axis-aligned push towards the goal crosses it.
 BUTTON = (1.30, 0.62, 0.15, 0.04)
-GAP = (0.69, 0.81, 1.36)  # y from, y to, and the x where the bridge begins
+GAP = (0.70, 0.80, 1.36)  # y from, y to, and the x where the bridge begins
 WALL_HEIGHT = 0.10
 BLOCK_HALF = (0.06, 0.06, 0.05)
 GREEN = (0.2, 0.75, 0.3, 1.0)
@@ -209,20 +209,27 @@ class FetchPushGapEnv(_Variant):
         g0, g1, bridge_x = GAP
         cx, cy = (x0 + x1) / 2, (y0 + y1) / 2  # the table body's origin
         h = TABLE_TOP / 2
-        for name, (ya, yb) in (("table_right", (y0, g0)), ("table_left", (g1, y1))):
-            _box(table, name, (0, (ya + yb) / 2 - cy, 0), ((x1 - x0) / 2, (yb - ya) / 2, h),
-                 material=material)
-        _box(table, "bridge", ((bridge_x + x1) / 2 - cx, (g0 + g1) / 2 - cy, 0),
-             ((x1 - bridge_x) / 2, (g1 - g0) / 2, h), material=material)
+        # Three boxes: the far strip (the bridge and the table beside it, whole), and the
+        # near table either side of the gap.  The cube's push over the bridge then stays on
+        # one box: where a sliding cube crosses a seam between two flush boxes, MuJoCo's
+        # box-box contact can catch its leading edge and tip it over.
+        for name, (xa, xb), (ya, yb) in (("table_far", (bridge_x, x1), (y0, y1)),
+                                         ("table_right", (x0, bridge_x), (y0, g0)),
+                                         ("table_left", (x0, bridge_x), (g1, y1))):
+            _box(table, name, ((xa + xb) / 2 - cx, (ya + yb) / 2 - cy, 0),
+                 ((xb - xa) / 2, (yb - ya) / 2, h), material=material)
 
     def _landmarks(self):
         g0, g1, bridge_x = GAP
         return {"bridge": np.array([(bridge_x + TABLE_X[1]) / 2, (g0 + g1) / 2])}
 
     def _sample_layout(self):
-        # The cube right of the gap, in line with the bridge; the goal left of it.
-        obj = self._uniform((1.44, 1.49), (0.53, 0.58))
-        return obj, self._rest(self._uniform((1.25, 1.45), (0.90, 0.96)))
+        # The cube right of the gap, in line with the bridge; the goal left of it.  Close to
+        # the gap on both sides: a 2 kg cube pushed far along the closed fingers turns, and
+        # one let go at speed sometimes tips over (friction 1: half its height against half
+        # its width), so the longer the pushes the more episodes fail.
+        obj = self._uniform((1.44, 1.49), (0.60, 0.65))
+        return obj, self._rest(self._uniform((1.30, 1.45), (0.84, 0.90)))
 
 
 class FetchPickAndPlaceWallEnv(_Variant):

@@ -74,10 +74,15 @@ def test_gap_has_no_table_under_it():
     over_gap = mujoco.mj_ray(u.model, u.data, np.array([1.2, (g0 + g1) / 2, 0.45]), down,
                              None, 1, -1, geom)
     assert u.model.geom(geom[0]).name.startswith("floor")  # through the gap to the floor
-    mujoco.mj_ray(u.model, u.data, np.array([(bridge_x + 1.55) / 2, (g0 + g1) / 2, 0.45]),
-                  down, None, 1, -1, geom)
-    assert u.model.geom(geom[0]).name == "bridge"
     assert over_gap > 0.4
+    # The bridge and the table beside it are one box: a cube pushed along y over the bridge
+    # crosses no seam between boxes (where a sliding cube's leading edge can catch).
+    hits = set()
+    for y in np.linspace(envs.TABLE_Y[0] + 0.01, envs.TABLE_Y[1] - 0.01, 15):
+        mujoco.mj_ray(u.model, u.data, np.array([(bridge_x + 1.55) / 2, y, 0.45]), down,
+                      None, 1, -1, geom)
+        hits.add(u.model.geom(geom[0]).name)
+    assert hits == {"table_far"}
     env.close()
 
 
