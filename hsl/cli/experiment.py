@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import UsageError, did_you_mean
@@ -20,6 +21,8 @@ def add_parser(sub) -> None:
     p.add_argument("names", nargs="*", default=["all"], metavar="NAME")
     p.add_argument("--quick", action="store_true", help="small sizes: a smoke test of minutes")
     p.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
+    p.add_argument("--orders", type=int, metavar="N",
+                   help="random orders per curve (default: the size's, 10 full, 2 quick)")
     p.add_argument("--out", default="out/experiments", metavar="DIR",
                    help="where demonstrations are recorded and reused (default out/experiments)")
     p.add_argument("--docs", default="docs", metavar="DIR",
@@ -55,6 +58,11 @@ def run(args) -> int:
     results.mkdir(parents=True, exist_ok=True)
     size = QUICK if args.quick else FULL
     suffix = " --quick" if args.quick else ""
+    if args.orders is not None:
+        if args.orders < 1:
+            raise UsageError(f"--orders must be at least 1, got {args.orders}")
+        size = replace(size, orders=args.orders)
+        suffix += f" --orders {args.orders}"
     if not args.report_only:
         with cluster_session(args):  # learning and episodes run there
             # absolute: on a cluster, workers record episodes there from their own folder
@@ -68,7 +76,8 @@ def run(args) -> int:
                 res.update({"experiment": n, "title": EXPERIMENTS[n].title,
                             "command": f"hsl experiment {n}{suffix} --jobs {args.jobs}",
                             "size": size_json(size),
-                            "size_name": "quick" if args.quick else "full",
+                            "size_name": ("quick" if args.quick else "full") + (
+                                f", {size.orders} orders" if args.orders is not None else ""),
                             "seconds": round(time.perf_counter() - t0, 1)})
                 (results / f"{n}.json").write_text(json.dumps(res, indent=1, sort_keys=True))
                 print(f"experiment {n}: {res['seconds']} s", file=sys.stderr)
