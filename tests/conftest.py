@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import site
 import subprocess
@@ -148,10 +149,25 @@ WHEEL_SOURCES = ("pyproject.toml", "setup.py", "README.md", "hsl", "robots", "pr
 def installed_hsl(tmp_path_factory) -> Path:
     """The ``hsl`` command of a wheel built from this checkout, installed (not editable) into a
     fresh virtual environment.  Its dependencies are this environment's, reached through a .pth
-    file, so nothing is downloaded; this checkout's own (editable) hsl stays out of sight."""
-    root = tmp_path_factory.mktemp("wheel")
+    file, so nothing is downloaded; this checkout's own (editable) hsl stays out of sight.
+    Built once per run: pytest-xdist's workers share the run's temporary folder, and the first
+    worker to need it builds it while the others wait."""
+    from filelock import FileLock
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # each worker's folder is inside the run's
+    root = base / "wheel"
+    with FileLock(f"{root}.lock"):
+        if not (root / "done").is_file():
+            shutil.rmtree(root, ignore_errors=True)  # what a failed build left
+            _build_and_install(root)
+            (root / "done").touch()
+    return root / "venv" / "bin" / "hsl"
+
+
+def _build_and_install(root: Path) -> None:
     src = root / "src"
-    src.mkdir()
+    src.mkdir(parents=True)
     for name in WHEEL_SOURCES:  # a copy, so that building leaves no build/ in the checkout
         if (REPO / name).is_dir():
             shutil.copytree(REPO / name, src / name,
@@ -170,7 +186,6 @@ def installed_hsl(tmp_path_factory) -> Path:
     subprocess.run(pip + ["--python", str(env / "bin" / "python"), "install", "--no-deps",
                           "--no-index", "--ignore-installed", str(wheel)],
                    check=True, capture_output=True)
-    return env / "bin" / "hsl"
 
 
 def _hostile_steps(line: str) -> dict[str, str]:
