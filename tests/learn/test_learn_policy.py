@@ -4,21 +4,13 @@ import json
 
 import numpy as np
 import pytest
-from learnsynth import DRIVE, drive_demos, drive_program
+from learnsynth import DRIVE, drive_program
 
 from hsl.check import check_source
 from hsl.errors import DataError
-from hsl.learn import Policy, learn
+from hsl.learn import Policy
 from hsl.learn.policy import digest
 from hsl.robot import Activation, Body
-
-
-@pytest.fixture(scope="module")
-def learned(tmp_path_factory):
-    prog = drive_program("timed linear | quadratic")
-    res = learn(prog, drive_demos(prog, 10))
-    path = res.policy.save(tmp_path_factory.mktemp("p") / "drive.policy.json")
-    return prog, res, path
 
 
 def test_round_trip_predicts_the_same(learned):

@@ -5,20 +5,18 @@ import json
 import time
 
 import pytest
-from learnsynth import drive_demos, drive_program
 
 from hsl.errors import DataError
-from hsl.learn import Policy, learn
+from hsl.learn import Policy
 from hsl.learn.policy import digest
 
 MAX_SECONDS = 1.0
 
 
-@pytest.fixture(scope="module")
-def learned(tmp_path_factory):
-    prog = drive_program("timed linear | quadratic")
-    res = learn(prog, drive_demos(prog, 10))
-    path = res.policy.save(tmp_path_factory.mktemp("p") / "drive.policy.json")
+@pytest.fixture
+def learned(learned):
+    """(program, policy document) of the learned Drive (tests/learn/conftest.py)."""
+    prog, _, path = learned
     return prog, json.loads(path.read_text())
 
 
