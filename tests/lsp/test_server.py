@@ -82,10 +82,14 @@ def test_a_syntax_error_is_a_diagnostic_too(client, doc):
     assert d["range"]["start"]["line"] == where(bad, "let n = ")[0] + 1  # at the next token
 
 
+def _hover(client, uri: str, text: str, needle: str, **at) -> str:
+    """The hover text at ``needle`` (``where``'s nth and offset) in the document."""
+    return client.at("textDocument/hover", uri, *where(text, needle, **at))["contents"]["value"]
+
+
 def test_hover_on_a_skill_shows_its_header_and_comment(client, doc):
     uri, text = doc
-    h = client.at("textDocument/hover", uri, *where(text, "while MoveDish(", offset=8))
-    value = h["contents"]["value"]
+    value = _hover(client, uri, text, "while MoveDish(", offset=8)
     assert "skill MoveDish(task: real, n: real) -> (ok: real)" in value
     assert "model quadratic | table" in value
     assert "Dish number n: any dish when clearing" in value  # the comment above it
@@ -93,24 +97,21 @@ def test_hover_on_a_skill_shows_its_header_and_comment(client, doc):
 
 def test_hover_on_a_hole_shows_units_and_tolerances(client, doc):
     uri, text = doc
-    h = client.at("textDocument/hover", uri, *where(text, "MoveToLoc(", nth=0, offset=2))
-    value = h["contents"]["value"]
+    value = _hover(client, uri, text, "MoveToLoc(", nth=0, offset=2)
     assert "px: real px" in value and "tolerance MoveBaseRel" in value
     assert "a hole" in value
 
 
 def test_hover_on_an_action_shows_the_manifest(client, doc):
     uri, text = doc
-    h = client.at("textDocument/hover", uri, *where(text, "MoveArm(BIN_DROP", offset=3))
-    value = h["contents"]["value"]
+    value = _hover(client, uri, text, "MoveArm(BIN_DROP", offset=3)
     assert "action MoveArm(lift: real m in [0cm, 69cm]" in value
     assert "move the arm joints to these positions" in value
 
 
 def test_hover_on_a_task_shows_its_line_and_the_robots_description(client, doc):
     uri, text = doc
-    value = client.at("textDocument/hover", uri, *where(text, "task clear_table", offset=6))[
-        "contents"]["value"]
+    value = _hover(client, uri, text, "task clear_table", offset=6)
     assert "task clear_table = MoveDishes(0)" in value and "all must end in the bin" in value
 
 
