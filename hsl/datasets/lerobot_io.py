@@ -220,16 +220,30 @@ def _frames(root: Path, info: dict, eps_meta: list[dict]) -> list[np.ndarray | N
 def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
     """Episodes of a LeRobot v3 dataset; one recorded elsewhere (``observation.state`` and
     ``action`` only) has no hierarchy: its vocabulary names no action or skill."""
-    pa, pq = _pa()
     root = Path(folder)
+    info = _read_info(root)
+    ours = (root / VOCABULARY).is_file()
+    data, eps_meta, tasks = _read_tables(root)
+    voc = _vocabulary(root, info, ours)
+    frames = _frames(root, info, eps_meta) if ours else [None] * len(eps_meta)
+    return [_episode(root, m, data, tasks, ours, f) for m, f in zip(eps_meta, frames)], voc
+
+
+def _read_info(root: Path) -> dict:
     try:
         info = json.loads((root / "meta" / "info.json").read_text())
     except (OSError, ValueError) as e:
         raise DataError(f"{root}: not a LeRobot dataset (meta/info.json: {e})") from None
     if not isinstance(info, dict) or not str(info.get("codebase_version", "")).startswith("v3"):
-        raise DataError(f"{root}: LeRobot format {info.get('codebase_version')} is not "
+        version = info.get("codebase_version") if isinstance(info, dict) else None
+        raise DataError(f"{root}: LeRobot format {version} is not "
                         "supported (this hsl reads v3.x)")
-    ours = (root / VOCABULARY).is_file()
+    return info
+
+
+def _read_tables(root: Path) -> tuple[dict[str, np.ndarray], list[dict], dict[int, str]]:
+    """The data columns hsl reads, the episodes' metadata rows and the task strings."""
+    pa, pq = _pa()
     files = sorted((root / "data").glob("chunk-*/file-*.parquet"))
     try:
         table = pa.concat_tables([pq.read_table(f) for f in files]) if files else None
@@ -247,40 +261,42 @@ def read(folder: str | Path) -> tuple[list[Episode], Vocabulary]:
                            for c in ("task_index", "task")]))
     except (OSError, IndexError, KeyError, pa.ArrowException) as e:
         raise DataError(f"{root}: not a readable LeRobot dataset ({e})") from None
+    return data, eps_meta, tasks
+
+
+def _vocabulary(root: Path, info: dict, ours: bool) -> Vocabulary:
     if ours:
         try:
-            voc = Vocabulary.from_json(json.loads((root / VOCABULARY).read_text()))
+            return Vocabulary.from_json(json.loads((root / VOCABULARY).read_text()))
         except (OSError, ValueError) as e:
             raise DataError(f"{root / VOCABULARY}: not readable ({e})") from None
-    else:
-        try:
-            voc = Vocabulary([], [], [], {k: int(info["features"][name]["shape"][0])
-                                          for k, name in (("obs", "observation.state"),
-                                                          ("action", "action"))})
-        except (KeyError, TypeError, ValueError, IndexError):
-            raise DataError(f"{root}: this LeRobot dataset has no 1-D observation.state and "
-                            "action features: hsl imports only those") from None
-    episodes = []
-    for m, frames in zip(eps_meta, _frames(root, info, eps_meta) if ours
-                         else [None] * len(eps_meta)):
-        rows = data["episode_index"] == m["episode_index"]
-        n = int(rows.sum())
-        cols = {key: data[name][rows] for name, (key, _) in COLUMNS.items() if name in data}
-        cols.setdefault("action_id", np.zeros(n, np.int64))
-        cols.setdefault("obs_id", np.zeros(n, np.int64))
-        cols.setdefault("reward", np.zeros(n))
-        done = data["next.done"][rows] if "next.done" in data else np.eye(n, dtype=bool)[-1]
-        cols.setdefault("terminated", done)
-        cols["truncated"] = done & ~cols["terminated"]
-        task = tasks.get(int(data["task_index"][rows][0]), "") if "task_index" in data else ""
-        final = np.asarray(m.get("hsl/final_obs") or cols["obs"][-1])
-        try:
-            header = json.loads(m["hsl/header"]) if ours and m.get("hsl/header") else {}
-        except ValueError as e:
-            raise DataError(f"{root}: episode {m['episode_index']}: malformed hsl/header "
-                            f"({e})") from None
-        steps = np.asarray(m["hsl/final_steps"]) if ours and m.get("hsl/final_steps") else None
-        episodes.append(Episode(cols, int(m.get("hsl/final_obs_id", 0)), final, task,
-                                m.get("hsl/seed"), bool(m.get("hsl/success", done[-1])),
-                                steps, header, frames))
-    return episodes, voc
+    try:
+        return Vocabulary([], [], [], {k: int(info["features"][name]["shape"][0])
+                                       for k, name in (("obs", "observation.state"),
+                                                       ("action", "action"))})
+    except (KeyError, TypeError, ValueError, IndexError):
+        raise DataError(f"{root}: this LeRobot dataset has no 1-D observation.state and "
+                        "action features: hsl imports only those") from None
+
+
+def _episode(root: Path, m: dict, data: dict[str, np.ndarray], tasks: dict[int, str],
+             ours: bool, frames) -> Episode:
+    rows = data["episode_index"] == m["episode_index"]
+    n = int(rows.sum())
+    cols = {key: data[name][rows] for name, (key, _) in COLUMNS.items() if name in data}
+    cols.setdefault("action_id", np.zeros(n, np.int64))
+    cols.setdefault("obs_id", np.zeros(n, np.int64))
+    cols.setdefault("reward", np.zeros(n))
+    done = data["next.done"][rows] if "next.done" in data else np.eye(n, dtype=bool)[-1]
+    cols.setdefault("terminated", done)
+    cols["truncated"] = done & ~cols["terminated"]
+    task = tasks.get(int(data["task_index"][rows][0]), "") if "task_index" in data else ""
+    final = np.asarray(m.get("hsl/final_obs") or cols["obs"][-1])
+    try:
+        header = json.loads(m["hsl/header"]) if ours and m.get("hsl/header") else {}
+    except ValueError as e:
+        raise DataError(f"{root}: episode {m['episode_index']}: malformed hsl/header "
+                        f"({e})") from None
+    steps = np.asarray(m["hsl/final_steps"]) if ours and m.get("hsl/final_steps") else None
+    return Episode(cols, int(m.get("hsl/final_obs_id", 0)), final, task, m.get("hsl/seed"),
+                   bool(m.get("hsl/success", done[-1])), steps, header, frames)
