@@ -106,9 +106,11 @@ def run(e: Experiment, sets, orders: int, seed: int, jobs: int) -> dict:
     new = sets[e.sketch].get(e.new, [])
     past = [d for t in e.past for d in sets[e.sketch].get(t, [])]
     t0 = time.perf_counter()
-    # hsl's rows are judged under every rule from the same fits (its default first); the
-    # authors' learner keeps its own rule.
-    rules = tuple(RULES) if e.learner == "hsl" else (LEARNERS[e.learner].rule,)
+    # Every row is judged under every rule from the same fits, the learner's own rule first
+    # (the row's main count): hsl's default against the paper's, and the authors' learner
+    # under the rule it did not have, to ask whether it would have changed their numbers.
+    own = LEARNERS[e.learner].rule
+    rules = (own, *(r for r in RULES if r != own))
     c = curve(program, new, past, mode=e.mode, orders=orders, seed=seed, learner=e.learner,
               jobs=jobs, rules=rules)
     blockers = sorted({b for o in c.orders for b in o.blockers})
@@ -151,6 +153,8 @@ def _cell(r: dict) -> str:
 
 def _rule_cell(r: dict, rule: str) -> str:
     """The row's count under ``rule`` (judged in the same run), "–" if it was not."""
+    if r.get("rule", "pooled") == rule:
+        return _cell(r)
     other = r.get("by_rule", {}).get(rule)
     if other is None:
         return "–"
@@ -202,20 +206,19 @@ def markdown(results: list[dict], args, counts: dict[str, int]) -> str:
         "being the `data/` folder of BerkeleyAutomation/HIL-MT (these numbers: hsl.learn "
         f"sources digest {_digests(results, args)}).",
         "",
-        "Rows of hsl are judged under both validation rules from the same fits: "
-        "*determined* (hsl's default) and *pooled* (the paper's rule, hsl's until now); the "
-        "authors' learner keeps its own (pooled). A row's rule column says which rule its "
-        "main count is under; rows without a second count predate the rules (pooled).",
+        "Each row is judged under both validation rules from the same fits: *determined* "
+        "(hsl's default) and *pooled* (the paper's rule, and hsl's until now); the authors' "
+        "learner's own rule is pooled. A row run before the rules existed has only its pooled "
+        "count.",
         "",
-        "| experiment | sketch | learner | new demos | orders | rule | demonstrations needed "
-        "| under the pooled rule | paper |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| experiment | sketch | learner | new demos | orders | demonstrations needed, "
+        "determined | demonstrations needed, pooled | paper |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
-        rule = r.get("rule", "pooled")
-        pooled = _rule_cell(r, "pooled") if rule != "pooled" else "(same)"
+        cells = [_rule_cell(r, rule) for rule in ("determined", "pooled")]
         lines.append(f"| {r['experiment']} | {r['sketch']} | {r['learner']} | {r['new_demos']} "
-                     f"| {r['orders']} | {rule} | {_cell(r)} | {pooled} | {r['paper'] or '–'} |")
+                     f"| {r['orders']} | {cells[0]} | {cells[1]} | {r['paper'] or '–'} |")
     auto = [r for r in results if r["experiment"] == "set_table/auto"]
     if auto:
         lines += ["", "Per-skill data mode chosen in Set Table after Clear Table (orders "
