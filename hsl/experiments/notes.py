@@ -53,6 +53,11 @@ CLEAR_TABLE = _SETTING + "\n\n" + (
 )
 
 SET_TABLE = (
+    "**Under the pooled rule only.** This section was not rerun with the two rules: the "
+    "run takes about 25 minutes on two free cores (1,507 s) and, started with 5 orders on "
+    "the shared machine, had not finished its first study after 33 minutes, so it was "
+    "stopped. Its table is the earlier run's, judged by the pooled rule (hsl's rule then); "
+    "`hsl experiment set_table` judges both.\n\n"
     "**Against the paper (Table III: past failed, new 19, joint failed, per-skill 11.6).** "
     "The same pattern: past data alone fails (MoveDish, MoveDishes, PickDish and PlaceDish "
     "differ between the tasks), joint fails at PlaceDish in every order (with both tasks' "
