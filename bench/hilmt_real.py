@@ -261,6 +261,19 @@ NOTES = [
     "",
     "What the rows say (written from the run whose digest is given above):",
     "",
+    "- The two rules (rows rerun with `--learners hsl --variants numeric --only "
+    "clear_table,set_table/past,set_table/new --keep` and `--learners hilmt --only "
+    "clear_table`, same seed and orders; the other rows were not rerun in the time there "
+    "was and keep their pooled counts): for hsl the determined rule changes almost nothing "
+    "on these traces, Clear Table 6.1 ± 1.6 against 6.0 ± 1.7 (one order of 20 from 4 to 6), "
+    "Set Table new-only 8.0 ± 6.1 under both, past-only failing under both. The authors' "
+    "learner judged by the determined rule never validates Clear Table in its 5 orders "
+    "(pooled: 7.2 ± 2.8); why was not traced in the time there was (folding by step, a "
+    "step whose inputs no other step shares is held out with nothing like it in training, "
+    "which the determined rule refuses, is the likely cause). So "
+    "the rule would have changed the paper's numbers only by refusing the authors' "
+    "learner altogether; for hsl's learner, which folds by demonstration, it leaves the "
+    "counts on the real traces where they were, at or below the paper's.",
     "- Neither learner needs the paper's 11.2 Clear Table demonstrations on the published "
     "traces (hsl 6.0, the authors' learner 7.2, same orders). With MoveToLocation noise-free "
     "the skill the paper found hardest is easy here; the published traces may also not be "
