@@ -225,9 +225,8 @@ def _summary(size, pretrained, trained) -> dict:
             row[kind] = [episodes_to(r["history"]) for r in rs]
             row[kind + "_final"] = [r["history"][-1]["success"] if r["history"] else 0.0
                                     for r in rs]
-            # how often the action level reached Top's test subgoals: first test, last test
-            row[kind + "_reach"] = [[_reach_rate(r["history"][0]), _reach_rate(r["history"][-1])]
-                                    if r["history"] else [0.0, 0.0] for r in rs]
+            # how often the action level reached Top's test subgoals, at each test
+            row[kind + "_reach"] = [[_reach_rate(h) for h in r["history"]] for r in rs]
         row["transfer_with_pretraining"] = [None if t is None else t + p for t, p in
                                             zip(row["transfer"], row["pretrain_episodes"])]
         out[v] = row
@@ -362,8 +361,11 @@ def _cell(vals) -> str:
 
 def _reach_cell(row: dict) -> str:
     def one(kind):
-        r = np.array(row.get(kind + "_reach") or [[0.0, 0.0]])
-        return f"{100 * r[:, 0].mean():.0f}% → {100 * r[:, 1].mean():.0f}%"
+        runs = [r for r in row.get(kind + "_reach") or [] if r]
+        if not runs:
+            return "-"
+        return (f"{100 * np.mean([np.mean(r) for r in runs]):.0f}% "
+                f"(last {100 * np.mean([r[-1] for r in runs]):.0f}%)")
     return f"{one('transfer')} / {one('scratch')}"
 
 
@@ -383,7 +385,7 @@ def markdown(res: dict, command: str) -> str:
              "Episodes to 50% test success (mean over the seeds that got there):", "",
              "| scenario | pretraining episodes | transferred | transferred + pretraining | "
              "from scratch | final success (transferred / scratch) | "
-             f"{LOW} reached its test subgoals, first → last test (transferred / scratch) | "
+             f"{LOW} reached Top's test subgoals, mean over the tests (transferred / scratch) | "
              "paper (transferred / scratch) |", "|---|---|---|---|---|---|---|---|"]
     for v, row in res["scenarios"].items():
         p = res["paper"]["to50"][v]
@@ -398,9 +400,11 @@ def markdown(res: dict, command: str) -> str:
     for r in res["pretrain"]:
         for st in r.get("stages") or [r]:
             last = st["history"][-1] if st["history"] else {"success": 0, "subgoal": {}}
+            alone = st.get("program") in REACH_PROGRAM.values()  # the task is not its aim
             lines.append(f"- pretraining {r['task']} seed {r['seed']}, "
-                         f"{st.get('program', '')}: {st['episodes']} episodes, test success "
-                         f"{100 * last['success']:.0f}%, {LOW} reached "
+                         f"{st.get('program', '')}: {st['episodes']} episodes, "
+                         + ("" if alone else f"test success {100 * last['success']:.0f}%, ")
+                         + f"{LOW} reached "
                          f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test goals "
                          f"({st['seconds']} s" + (", reused from an earlier run with the "
                                                   "same settings in the same folder)" if r.get("reused")
