@@ -130,6 +130,20 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
                + f"; {len(run['studies'][0]['counts'])} random orders.")
     out.append("")
     rules = _rules(run)
+    _studies_table(run, rules, bool(past), out)
+    if run.get("flat"):
+        out.append(_flat_row(run["flat"], rules))
+    out.append("")
+    _per_skill_table(run["studies"], out)
+    img = plot_run(run, img_dir / f"{task}{'_after_' + run['past_task'] if past else ''}.png")
+    if img is not None:
+        out.append(f"![{task}]({img.relative_to(docs).as_posix()})")
+        out.append("")
+
+
+def _studies_table(run: dict, rules: list[str], past: bool, out: list[str]) -> None:
+    """One row per study: each rule's count and the success of its policy, and the paper's."""
+    task = run["task"]
     out.append("| learner / mode | " + " | ".join(
         f"demonstrations until every skill validates ({_rule_name(r)}) | success of that "
         f"policy ({_rule_name(r)}, held-out)" for r in rules) + " | paper |")
@@ -144,17 +158,19 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
         label = st["label"] + (" (its own rule)" if len(judged) == 1 and len(rules) > 1
                                else "")
         out.append(f"| {label} | " + " | ".join(cells) + f" | {paper or '–'} |")
-    if run.get("flat"):
-        f = run["flat"]
-        pts = ", ".join(f"{n}: {100 * r:.0f}%" for n, r in f["success_vs_demos"])
-        need = (f"reaches {100 * f['target_rate']:.0f}% with {f['needed']}" if f["needed"]
-                else f"does not reach {100 * (f['target_rate'] or 0):.0f}% with up to "
-                     f"{max((n for n, _ in f['success_vs_demos']), default=0)}")
-        cap = f" (episodes capped at {f['max_steps']} steps)" if f.get("max_steps") else ""
-        out.append(f"| flat behaviour cloning{cap} | {need} | {pts} |"
-                   + " – | – |" * (len(rules) - 1) + " – |")
-    out.append("")
-    studies = run["studies"]
+
+
+def _flat_row(f: dict, rules: list[str]) -> str:
+    pts = ", ".join(f"{n}: {100 * r:.0f}%" for n, r in f["success_vs_demos"])
+    need = (f"reaches {100 * f['target_rate']:.0f}% with {f['needed']}" if f["needed"]
+            else f"does not reach {100 * (f['target_rate'] or 0):.0f}% with up to "
+                 f"{max((n for n, _ in f['success_vs_demos']), default=0)}")
+    cap = f" (episodes capped at {f['max_steps']} steps)" if f.get("max_steps") else ""
+    return f"| flat behaviour cloning{cap} | {need} | {pts} |" + " – | – |" * (len(rules) - 1) \
+        + " – |"
+
+
+def _per_skill_table(studies: list[dict], out: list[str]) -> None:
     out.append("Per skill: mean demonstrations until it first validated (orders where it never "
                "did), and the data mode it validated with, under each study's first rule "
                f"({_rule_name(studies[0].get('rule', 'pooled'))} for hsl).")
@@ -166,10 +182,6 @@ def _run_section(run: dict, img_dir: Path, docs: Path, out: list[str]) -> None:
         out.append(f"| {s} | " + " | ".join(_skill_cell(st["per_skill"].get(s)) for st in studies)
                    + " |")
     out.append("")
-    img = plot_run(run, img_dir / f"{task}{'_after_' + run['past_task'] if past else ''}.png")
-    if img is not None:
-        out.append(f"![{task}]({img.relative_to(docs).as_posix()})")
-        out.append("")
 
 
 # results/NAME.json written by other programs than `hsl experiment` (bench/hilmt_real.py),
