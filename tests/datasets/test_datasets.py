@@ -258,17 +258,26 @@ def test_a_dataset_of_another_sketch_is_refused_clearly(demos, tmp_path, capsys)
     assert "Traceback" not in err and not (tmp_path / "back").exists()
 
 
-def test_an_edited_action_column_is_caught(demos, tmp_path, capsys):
+def _export_and_edit(demos, out, column: str, edit) -> None:
+    """Export ``demos`` to LeRobot at ``out``, then rewrite one data column's rows by ``edit``."""
     pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")
-    out = tmp_path / "le"
     assert main(["export", "lerobot", str(demos), "-o", str(out)]) == 0
     data = out / "data" / "chunk-000" / "file-000.parquet"
     t = pq.read_table(data)
-    ids = t.column("action.id").to_pylist()
-    ids[0] = 1 - ids[0]  # the first action relabelled: Move <-> Sense
-    pq.write_table(t.set_column(t.schema.get_field_index("action.id"), "action.id",
-                                pa.array(ids, pa.int64())), data)
+    col = t.column(column)
+    rows = col.to_pylist()
+    edit(rows)
+    pq.write_table(t.set_column(t.schema.get_field_index(column), column,
+                                pa.array(rows, col.type)), data)
+
+
+def test_an_edited_action_column_is_caught(demos, tmp_path, capsys):
+    out = tmp_path / "le"
+
+    def relabel(ids):  # the first action relabelled: Move <-> Sense
+        ids[0] = 1 - ids[0]
+    _export_and_edit(demos, out, "action.id", relabel)
     capsys.readouterr()
     assert main(["import", "lerobot", str(out), "--program", str(REACH),
                  "-o", str(tmp_path / "back")]) == 1
@@ -318,17 +327,11 @@ def test_a_foreign_dataset_gets_a_diagnostic_naming_what_it_can_fill(tmp_path, m
 ])
 def test_damaged_skill_steps_are_reported_not_imported(demos, tmp_path, capsys, where, value,
                                                        message):
-    pa = pytest.importorskip("pyarrow")
-    pq = pytest.importorskip("pyarrow.parquet")
     out = tmp_path / "le"
-    assert main(["export", "lerobot", str(demos), "-o", str(out)]) == 0
-    data = out / "data" / "chunk-000" / "file-000.parquet"
-    t = pq.read_table(data)
-    col = t.column("hsl.steps")
-    rows = col.to_pylist()
-    rows[0][where] = value
-    pq.write_table(t.set_column(t.schema.get_field_index("hsl.steps"), "hsl.steps",
-                                pa.array(rows, col.type)), data)
+
+    def damage(rows):
+        rows[0][where] = value
+    _export_and_edit(demos, out, "hsl.steps", damage)
     capsys.readouterr()
     assert main(["import", "lerobot", str(out), "--program", str(REACH),
                  "-o", str(tmp_path / "back")]) == 1
