@@ -1,11 +1,11 @@
 """`hsl experiment hrl`: the second paper's transfer experiment with HAC (hsl train).
 
 Protocol (paper §III-IV): pretrain both levels on the base task (push, pick_and_place) until
-90% test success; transfer the action level (Reach) to each variant and resume training, and
+90% test success; transfer the action level (MoveCube) to each variant and resume training, and
 train the variant from scratch; every ``test_every`` training episodes, ``test_episodes``
 held-out test runs give the success rate; several seeds per scenario.  ``--scale paper`` is
 that protocol (5 seeds, the paper's episode counts); ``--scale scaled`` a stated smaller one;
-``--quick`` pretrains push's action level only, for CI.  The environment is a robot name (or
+``--quick`` a few hundred pretraining episodes on push, for CI.  The environment is a robot name (or
 ``--robot DIR``) whose manifest has the fetch actions (Move, Observe) and tasks.
 """
 
@@ -24,7 +24,7 @@ SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetc
              ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
              ("pick_and_place_table", "pick_and_place", "fetch_pick.hsl"))
 BASE_PROGRAM = {"push": "fetch_push.hsl", "pick_and_place": "fetch_pick.hsl"}
-LOW = "Reach"  # the action level: what is transferred
+LOW = "MoveCube"  # the action level: what is transferred
 # The paper's Fig. 5-6 figures (episodes; None where the paper gives no number).
 PAPER = {"pretrain": {"push": 2200, "pick_and_place": 5500},
          "to50": {"push_gate": {"transfer": 3300, "scratch": 4900},
@@ -40,9 +40,7 @@ PAPER = {"pretrain": {"push": 2200, "pick_and_place": 5500},
 @dataclass(frozen=True)
 class HrlSize:
     seeds: int
-    reach: int  # at most this many episodes of the action level alone (REACH_PROGRAM) ...
-    reach_until: float  # ... stopped once it reaches this share of its test targets
-    pretrain: int  # then at most this many episodes of both levels on the base task ...
+    pretrain: int  # at most this many episodes of both levels on the base task ...
     until: float  # ... stopped at this test success rate ...
     criterion: str  # ... of the task ("task") or of the action level reaching its subgoals
     episodes: int  # training episodes per variant run
@@ -55,38 +53,20 @@ class HrlSize:
 
 
 ALL = tuple(s[0] for s in SCENARIOS)
-PUSH = ("push_gate", "push_gap")
 # HAC's minibatch is 1024; on these CPUs an update of 1024 runs ~7x slower than one of 256
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
 SIZES = {
-    "paper": HrlSize(5, 1000, 0.9, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(2, 800, 0.9, 200, 0.9, "task", 400, 100, 20, 256, 40, 1024, PUSH),
-    "quick": HrlSize(1, 400, 0.9, 0, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
+    "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
+    "scaled": HrlSize(2, 1000, 0.9, "task", 600, 100, 20, 256, 40, 1024, ALL),
+    "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
-# The action level alone on the base task's scene: Reach to targets read from the task
-# (the same skill and clause as the hierarchy's, so it is transferred by name and signature).
-REACH_PROGRAM = {"push": "fetch_reach.hsl"}
 
 
 def _job(j: dict) -> dict:
-    """One training run (a worker process): pretraining, scratch or transfer.  A pretraining
-    job first trains the action level alone (``reach`` episodes, if the base task has a
-    REACH_PROGRAM), then both levels from it."""
-    out, stages = Path(j["out"]), []
-    init, init_skills = list(j["init"]), (LOW,) if j["init"] else ()
-    if j.get("reach"):
-        rout = out.with_name(out.name.replace(".policy.json", ".reach.policy.json"))
-        stages.append(_train({**j, "program": REACH_PROGRAM[j["task"]], "init": [],
-                              "episodes": j["reach"], "until": j["reach_until"],
-                              "until_skill": LOW, "out": str(rout)}, (), init=[]))
-        init, init_skills = [str(rout)], (LOW,)
-    if j["episodes"] or not stages:
-        stages.append(_train(j, init_skills, init))
-    last = stages[-1]
-    res = {**{k: j[k] for k in ("kind", "task", "seed", "init")}, "policy": last["policy"],
-           "episodes": sum(st["episodes"] for st in stages), "history": last["history"],
-           "stages": stages, "error": next((st["error"] for st in stages if st["error"]), None),
-           "seconds": round(sum(st["seconds"] for st in stages), 1)}
+    """One training run (a worker process): pretraining, scratch or transfer."""
+    init = list(j["init"])
+    res = {**{k: j[k] for k in ("kind", "task", "seed", "init")},
+           **_train(j, (LOW,) if init else (), init)}
     # Each run's record as soon as it ends, with the settings it ran with: a study stopped
     # part-way keeps what finished, and a rerun of the same size reuses its pretraining.
     _record(j).write_text(json.dumps({**res, "job": j}))
@@ -184,7 +164,6 @@ def pretrain_jobs(size: HrlSize, out: Path, robot_dir=None) -> tuple[dict, list[
         {**common, "kind": "pretrain", "program": BASE_PROGRAM[b], "task": b, "seed": s,
          "episodes": size.pretrain, "init": [], "until": size.until,
          "until_skill": None if size.criterion == "task" else size.criterion,
-         "reach": size.reach if b in REACH_PROGRAM else 0, "reach_until": size.reach_until,
          "out": str(out / f"pretrain_{b}_{s}.policy.json")}
         for b in bases for s in range(size.seeds)]
 
@@ -318,22 +297,6 @@ def plots(res: dict, img: Path) -> list[str]:
         fig.savefig(img / name, dpi=90)
         plt.close(fig)
         names.append(name)
-    reach = [(r, st) for r in res["pretrain"] for st in r.get("stages", [])
-             if st.get("program") in REACH_PROGRAM.values() and st["history"]]
-    if reach:
-        fig, ax = plt.subplots(figsize=(6, 3.6))
-        for r, st in reach:
-            ax.plot([h["episode"] for h in st["history"]],
-                    [_reach_rate(h) for h in st["history"]], marker=".",
-                    label=f"{r['task']} seed {r['seed']}")
-        ax.set(xlabel=f"training episodes ({st['program']}: 4 targets each)",
-               ylabel=f"{LOW}: held-out targets reached", ylim=(-0.02, 1.02),
-               title="The action level alone on the arm")
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(img / "hrl_reach.png", dpi=90)
-        plt.close(fig)
-        names.append("hrl_reach.png")
     gap = res.get("push_gap")
     if gap:
         fig, ax = plt.subplots(figsize=(5, 5))
@@ -371,11 +334,7 @@ def _reach_cell(row: dict) -> str:
 
 def markdown(res: dict, command: str) -> str:
     size = res["size"]
-    reach = (f"the action level {LOW} alone ({', '.join(REACH_PROGRAM.values())}) for at most "
-             f"{size['reach']} episodes, stopped once it reached "
-             f"{100 * size['reach_until']:.0f}% of its test targets, then " if size.get("reach")
-             else "")
-    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining: {reach}both levels "
+    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining: both levels "
              f"for at most {size['pretrain']} episodes, stopped at "
              f"{100 * size['until']:.0f}% test success "
              f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
@@ -398,17 +357,13 @@ def markdown(res: dict, command: str) -> str:
                      f"{_cell(row['scratch'])} | {fin} | {_reach_cell(row)} | {paper} |")
     lines.append("")
     for r in res["pretrain"]:
-        for st in r.get("stages") or [r]:
-            last = st["history"][-1] if st["history"] else {"success": 0, "subgoal": {}}
-            alone = st.get("program") in REACH_PROGRAM.values()  # the task is not its aim
-            lines.append(f"- pretraining {r['task']} seed {r['seed']}, "
-                         f"{st.get('program', '')}: {st['episodes']} episodes, "
-                         + ("" if alone else f"test success {100 * last['success']:.0f}%, ")
-                         + f"{LOW} reached "
-                         f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test goals "
-                         f"({st['seconds']} s" + (", reused from an earlier run with the "
-                                                  "same settings in the same folder)" if r.get("reused")
-                                                  else ")"))
+        last = r["history"][-1] if r["history"] else {"success": 0, "subgoal": {}}
+        lines.append(f"- pretraining {r['task']} seed {r['seed']}: {r['episodes']} episodes, "
+                     f"test success {100 * last['success']:.0f}%, {LOW} reached "
+                     f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test subgoals "
+                     f"({r['seconds']} s" + (", reused from an earlier run with the same "
+                                             "settings in the same folder)" if r.get("reused")
+                                             else ")"))
     gap = res.get("push_gap")
     if gap:
         e = gap["ends"]

@@ -59,7 +59,10 @@ class HacActivation:
         if self.action is not None:
             self.after(state, achieved)
         self.state, self.achieved = state, achieved
-        if self.reached or self.n_actions >= spec.budget:
+        # As in HAC, a level acts at least once: a subgoal that is already reached still costs
+        # the level above one of its calls, so proposing where things already are gains it
+        # nothing, and an episode never ends without a step of the robot.
+        if (self.reached and self.n_actions) or self.n_actions >= spec.budget:
             self.finish()
             return (None, self._returns(obs, achieved))
         self.action = self.choose(state, self.goal)

@@ -45,14 +45,15 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     assert main(["experiment", "hrl", "--quick", "--jobs", "1", "--out", str(tmp_path),
                  "--docs", str(tmp_path / "docs")]) == 0
     out = capsys.readouterr().out
-    assert "push's Reach reached" in out
+    assert "push's MoveCube reached" in out
     import json
-    # --quick is the first pretraining stage alone: the action level on fetch_reach.hsl
-    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.reach.policy.json").read_text())
-    rep = doc["skills"]["Reach"]["report"]
-    # trained by HAC: the action level has been updated, and its test rate is recorded
-    assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
-    assert rep["episodes"] == hrl.SIZES["quick"].reach or rep["reached"] >= 0.9
+    # --quick is the pretraining on push alone: both levels of fetch_push.hsl
+    doc = json.loads((tmp_path / "hrl_quick" / "pretrain_push_0.policy.json").read_text())
+    for skill in ("Top", "MoveCube"):
+        rep = doc["skills"][skill]["report"]
+        # trained by HAC: each level has been updated, and its test rate is recorded
+        assert rep["updates"] > 0 and 0.0 <= rep["reached"] <= 1.0
+    assert rep["episodes"] == hrl.SIZES["quick"].pretrain or rep["reached"] >= 0.9
 
 
 def test_a_finished_run_is_reused_only_with_the_same_settings(tmp_path):

@@ -1,4 +1,4 @@
-"""The bundled fetch sketches: the action level trained alone is the hierarchies' action level."""
+"""The bundled fetch sketches: the paper's hierarchy, with cube positions as subgoals."""
 
 from __future__ import annotations
 
@@ -7,21 +7,41 @@ from hsl.check.rl import rl_specs
 from rlcommon import ROOT
 
 RL = ROOT / "programs" / "rl"
+CUBE = (3, 4, 5)  # obj_x, obj_y, obj_z in the fetch observation
 
 
-def test_fetch_reach_trains_the_reach_that_fetch_push_calls():
-    # --init matches skills by name and signature and refuses another reinforce clause, so
-    # the pretraining sketch must declare Reach exactly as the push hierarchy does.
-    alone, push = check_file(RL / "fetch_reach.hsl"), check_file(RL / "fetch_push.hsl")
-    assert alone.signatures["Reach"].hash == push.signatures["Reach"].hash
-    assert rl_specs(alone)["Reach"] == rl_specs(push)["Reach"]
-
-
-def test_fetch_subgoals_are_reachable_gripper_positions():
-    # Top's subgoal box: over the table (x 1.05-1.55 m, y 0.40-1.10 m) and no lower than the
-    # gripper resting on it in the push tasks (0.416 m), so that no subgoal is out of reach.
+def test_fetch_subgoals_are_cube_positions_over_the_table():
+    # As in the paper, Top proposes where the cube should be and MoveCube moves it there:
+    # both levels achieve the cube's position, and the subgoals lie over the table (x
+    # 1.05-1.6 m, y 0.40-1.10 m), no lower than a cube resting on it (centre 0.425 m, 5 cm
+    # tolerance).
     for name in ("fetch_push.hsl", "fetch_pick.hsl"):
-        top = rl_specs(check_file(RL / name))["Top"]
-        assert top.child == "Reach"
+        specs = rl_specs(check_file(RL / name))
+        top, low = specs["Top"], specs["MoveCube"]
+        assert top.child == "MoveCube" and low.child is None and low.action == "Move"
+        assert top.achieved == CUBE == low.achieved
+        assert (top.budget, low.budget) == (5, 10)  # 50 Moves an episode, the paper's limit
         assert 1.05 <= top.low[0] and top.high[0] <= 1.6 and 0.4 <= top.low[1]
-        assert top.high[1] <= 1.1 and 0.41 <= top.low[2] <= 0.416
+        assert top.high[1] <= 1.1 and 0.375 <= top.low[2] <= 0.425 <= top.high[2]
+
+
+def test_the_push_sketch_reaches_no_higher_than_the_table_and_pick_lifts():
+    push = rl_specs(check_file(RL / "fetch_push.hsl"))["Top"]
+    pick = rl_specs(check_file(RL / "fetch_pick.hsl"))["Top"]
+    assert push.high[2] < 0.45 and pick.high[2] >= 0.85  # pick's goals go 45 cm up
+
+
+def test_fetch_nudge_trains_the_move_cube_that_fetch_push_calls():
+    # --init matches skills by name and signature and refuses another reinforce clause, so
+    # the diagnostic sketch must declare MoveCube exactly as the push hierarchy does.
+    alone, push = check_file(RL / "fetch_nudge.hsl"), check_file(RL / "fetch_push.hsl")
+    assert alone.signatures["MoveCube"].hash == push.signatures["MoveCube"].hash
+    assert rl_specs(alone)["MoveCube"] == rl_specs(push)["MoveCube"]
+
+
+def test_the_flat_baseline_has_the_hierarchy_s_goal_and_episode_length():
+    flat = rl_specs(check_file(RL / "fetch_flat.hsl"))["Push"]
+    top = rl_specs(check_file(RL / "fetch_push.hsl"))["Top"]
+    low = rl_specs(check_file(RL / "fetch_push.hsl"))["MoveCube"]
+    assert flat.goal == top.goal and flat.achieved == top.achieved
+    assert flat.threshold == top.threshold and flat.budget == top.budget * low.budget

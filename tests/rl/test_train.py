@@ -52,6 +52,17 @@ def test_a_saved_policy_acts_as_the_trained_one(toy_policy):
     assert op[0] == "Move" and op == again.body("Reach").start((2.0,)).step(1, "Sense", (0.0, 2.0))
 
 
+def test_a_level_acts_once_even_when_its_goal_is_already_reached(toy_policy):
+    # HAC's loop: a subgoal that is already reached still costs the level above a call and
+    # the robot a step, so proposing where things already are gains nothing.
+    act = Policy.load(toy_policy, check_file(TOY)).body("Reach").start((2.0,))
+    assert act.step(0, None, ()) == ("Sense", ())
+    assert act.step(1, "Sense", (2.0, 2.0))[0] == "Move"
+    assert act.step(2, "Move", (2.0,)) == ("Sense", ())
+    name, returns = act.step(3, "Sense", (2.0, 2.0))
+    assert name is None and returns == (2.0,) and act.reached
+
+
 def test_no_rl_hole_is_a_usage_error(tmp_path, capsys):
     rc = main(["train", str(ROOT / "programs/examples/reach.hsl"), "reach",
                "-o", str(tmp_path / "p.json")])
