@@ -377,7 +377,6 @@ def markdown(res: dict, command: str) -> str:
 
 def run_cli(args) -> int:
     """Entry point from ``hsl experiment hrl``."""
-    from .report import write_report
     from .suite import EXPERIMENTS
     scale = "quick" if args.quick else args.scale
     size = SIZES[scale]
@@ -385,6 +384,8 @@ def run_cli(args) -> int:
         from dataclasses import replace
         size = replace(size, seeds=args.seeds)
     docs = Path(args.docs)
+    if args.report_only:
+        return _report_only(docs)
     out = Path(args.out) / f"hrl_{scale}"
     cmd = "hsl experiment hrl" + (" --quick" if args.quick else f" --scale {scale}") + \
         (f" --seeds {args.seeds}" if args.seeds else "") + f" --jobs {args.jobs}"
@@ -403,10 +404,34 @@ def run_cli(args) -> int:
               f"its test subgoals after {res['pretrain'][0]['episodes']} episodes "
               f"({res['seconds']} s)")
         return 0
+    _write(res, docs)
+    return 0
+
+
+def _write(res: dict, docs: Path) -> None:
+    from .report import write_report
+    from .suite import EXPERIMENTS
     results = docs / "results"
     results.mkdir(parents=True, exist_ok=True)
     (results / "hrl.json").write_text(json.dumps(res, indent=1, sort_keys=True))
     path = write_report(results, docs, "hsl experiment all",
                         {n: e.notes for n, e in EXPERIMENTS.items()})
     print(f"wrote {path}")
+
+
+def _report_only(docs: Path) -> int:
+    """The plots, table and report again from the recorded results: no training."""
+    from ..errors import UsageError
+    path = docs / "results" / "hrl.json"
+    try:
+        res = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise UsageError(f"{path}: no results of hsl experiment hrl to report (run it "
+                         "without --report-only first)") from None
+    except (OSError, ValueError) as e:
+        raise UsageError(f"{path}: not a results file of hsl experiment hrl "
+                         f"({type(e).__name__})") from None
+    res["plots"] = plots(res, docs / "img") if res.get("scenarios") else []
+    res["markdown"] = markdown(res, res["command"])
+    _write(res, docs)
     return 0

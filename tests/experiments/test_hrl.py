@@ -82,3 +82,27 @@ def test_only_runs_without_a_record_are_run(tmp_path, monkeypatch):
     out = hrl._run_all(jobs, 2, lambda s: None)
     assert [j["seed"] for j in ran] == [0, 2] and [r["seed"] for r in out] == [0, 1, 2]
     assert out[1]["reused"]
+
+
+def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch, capsys):
+    import json
+    from dataclasses import replace
+    from hsl.cli.main import main
+    docs = tmp_path / "docs"
+    assert main(["experiment", "hrl", "--report-only", "--docs", str(docs)]) == 2
+    assert "no results of hsl experiment hrl" in capsys.readouterr().err
+    size = replace(hrl.SIZES["scaled"], seeds=1, variants=("push_gate",))
+    pre = [{"task": "push", "seed": 0, "episodes": 100, "history": [], "seconds": 1.0}]
+    runs = [{"kind": k, "task": "push_gate", "seed": 0,
+             "history": [{"episode": 100, "success": s, "subgoal": {hrl.LOW: 0.5}}]}
+            for k, s in (("scratch", 0.0), ("transfer", 0.6))]
+    res = {"size": size.__dict__, "paper": hrl.PAPER, "pretrain": pre, "training": runs,
+           "scenarios": hrl._summary(size, pre, runs), "experiment": "hrl",
+           "command": "hsl experiment hrl --scale scaled", "title": "5. HAC", "seconds": 1.0}
+    (docs / "results").mkdir(parents=True)
+    (docs / "results" / "hrl.json").write_text(json.dumps(res))
+    monkeypatch.setattr(hrl, "run", lambda *a, **k: pytest.fail("--report-only trained"))
+    assert main(["experiment", "hrl", "--report-only", "--docs", str(docs)]) == 0
+    text = (docs / "results.md").read_text()
+    assert "| push_gate | 100 | 100 (1/1 seeds)" in text
+    assert (docs / "img" / "hrl_push_gate.png").exists()
