@@ -1,12 +1,12 @@
 """`hsl experiment hrl`: the second paper's transfer experiment with HAC (hsl train).
 
 Protocol (paper §III-IV): pretrain both levels on the base task (push, pick_and_place) until
-90% test success; transfer the action level (MoveCube) to each variant and resume training, and
-train the variant from scratch; every ``test_every`` training episodes, ``test_episodes``
+90% test success; transfer the action level (MoveCube) to each variant and resume training,
+and train the variant from scratch; every ``test_every`` training episodes, ``test_episodes``
 held-out test runs give the success rate; several seeds per scenario.  ``--scale paper`` is
 that protocol (5 seeds, the paper's episode counts); ``--scale scaled`` a stated smaller one;
-``--quick`` a few hundred pretraining episodes on push, for CI.  The environment is a robot name (or
-``--robot DIR``) whose manifest has the fetch actions (Move, Observe) and tasks.
+``--quick`` a few hundred pretraining episodes on push, for CI.  The environment is a robot
+name (or ``--robot DIR``) whose manifest has the fetch actions (Move, Observe) and tasks.
 """
 
 from __future__ import annotations
