@@ -188,7 +188,7 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
     res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,
            "scenarios": _summary(size, pretrained, trained)}
     if "push_gap" in size.variants:
-        res["push_gap"] = _gap_study(out, size, robot_dir)
+        res["push_gap"] = gap_study(out / "transfer_push_gap_0.policy.json", robot_dir)
     return res
 
 
@@ -212,9 +212,9 @@ def _summary(size, pretrained, trained) -> dict:
     return out
 
 
-def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
-    """Push-Gap: how the transferred agents' cubes end (on the goal, in the gap, elsewhere),
-    and the subgoal level's critic over the table top for one initial state (Fig. 8)."""
+def gap_study(policy: Path, robot_dir=None, episodes: int = 20) -> dict:
+    """Push-Gap: how a Push-Gap policy's cubes end (on the goal, in the gap, elsewhere), and
+    its subgoal level's critic over the table top for one initial state (Fig. 8)."""
     from ..check import check_file
     from ..interp.machine import run_episode
     from ..learn.policy import Policy
@@ -226,7 +226,7 @@ def _gap_study(out: Path, size: HrlSize, robot_dir, episodes: int = 20) -> dict:
     robot = open_robot(program.manifest.name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
     try:
-        pol = Policy.load(out / "transfer_push_gap_0.policy.json", program)
+        pol = Policy.load(policy, program)
         for i in range(episodes):
             ep = run_episode(program, "push_gap", robot, seed=TEST_SEED + i, policy=pol,
                              trace=False)
@@ -297,22 +297,29 @@ def plots(res: dict, img: Path) -> list[str]:
         fig.savefig(img / name, dpi=90)
         plt.close(fig)
         names.append(name)
-    gap = res.get("push_gap")
-    if gap:
-        fig, ax = plt.subplots(figsize=(5, 5))
-        ext = (gap["x"][0], gap["x"][-1], gap["y"][0], gap["y"][-1])
-        im = ax.imshow(np.array(gap["q"]), origin="lower", extent=ext, aspect="auto")
-        ax.plot(*gap["cube"], "ws", label="cube")
-        ax.plot(*gap["goal"], "r*", markersize=12, label="goal")
-        ax.set(xlabel="subgoal x (m)", ylabel="subgoal y (m)",
-               title="Push-Gap: Top's Q over the table (initial state)")
-        fig.colorbar(im, ax=ax)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(img / "hrl_push_gap_q.png", dpi=90)
-        plt.close(fig)
+    if res.get("push_gap"):
+        gap_plot(res["push_gap"], img / "hrl_push_gap_q.png")
         names.append("hrl_push_gap_q.png")
     return names
+
+
+def gap_plot(gap: dict, path: Path) -> None:
+    """Fig. 8: the subgoal level's critic over the table top, with the cube and the goal."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ext = (gap["x"][0], gap["x"][-1], gap["y"][0], gap["y"][-1])
+    im = ax.imshow(np.array(gap["q"]), origin="lower", extent=ext, aspect="auto")
+    ax.plot(*gap["cube"], "ws", label="cube")
+    ax.plot(*gap["goal"], "r*", markersize=12, label="goal")
+    ax.set(xlabel="subgoal x (m)", ylabel="subgoal y (m)",
+           title="Push-Gap: Top's Q over the table (initial state)")
+    fig.colorbar(im, ax=ax)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
 
 
 def _cell(vals) -> str:
