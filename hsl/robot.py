@@ -23,7 +23,7 @@ import yaml
 from . import bundled
 from .errors import DataError, HslError, HslRuntimeError, UsageError
 from .schema import check_manifest
-from .signature import Field
+from .signature import BOOL, REAL, Field
 from .units import SUFFIXES
 
 MANIFEST = "robot.yaml"
@@ -108,8 +108,9 @@ def _arg(path: Path, where: str, d: Any, enums: Mapping[str, tuple]) -> ArgSpec:
     if not isinstance(d, dict) or "name" not in d:
         raise _fail(path, f"{where}: each argument needs a 'name'")
     typ = str(d.get("type", "real"))
-    if typ != "real" and typ not in enums:
-        raise _fail(path, f"{where}: unknown type '{typ}' (declare it under 'enums')")
+    if typ not in (REAL, BOOL) and typ not in enums:
+        raise _fail(path, f"{where}: unknown type '{typ}' (real, bool, or declare it under "
+                    "'enums')")
     unit = str(d.get("unit", "") or "")
     if unit and unit not in SUFFIXES:
         raise _fail(path, f"{where}: unknown unit '{unit}' (one of {', '.join(SUFFIXES)})")

@@ -9,11 +9,21 @@ from functools import cached_property
 from typing import Any, Iterable, Mapping
 
 REAL = "real"
+# A flag: 0 or 1 at run time (the values of the literals false and true), two values to a
+# learner (a choice between them, never a regression that can return 1e-16 for 0), so a
+# rule can ask that both were seen.
+BOOL = "bool"
+BOOL_VALUES = ("false", "true")  # the learner's names for 0 and 1
+
+
+def numeric(typ: str) -> bool:
+    """Values of this type are numbers at run time and in recorded data (real and bool)."""
+    return typ in (REAL, BOOL)
 
 
 @dataclass(frozen=True, slots=True)
 class Field:
-    """A parameter or a return value: its name, type ("real" or an enum name) and SI unit."""
+    """A parameter or a return value: its name, type ("real", "bool" or an enum name) and SI unit."""
 
     name: str
     type: str = REAL

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import Mapping, Union
 
 from ..errors import DiagnosticSink, Span, did_you_mean
-from ..signature import REAL, CalleeSig, Field, SkillSig
+from ..signature import BOOL, REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
 from .consts import Const
 
@@ -81,18 +81,25 @@ class BodyContext:
         return [e for e, ms in self.enums.items() if member in ms]
 
 
+def value_type(t: str) -> str:
+    """A field's type as a value in a body: a bool is a number (0 or 1), like true and false."""
+    return REAL if t == BOOL else t
+
+
 def show_type(t) -> str:
     if isinstance(t, Record):
         return f"the record of {t.callee}'s returns"
     if isinstance(t, tuple):
         return f"a tuple of {len(t)} values"
-    return "real" if t == REAL else (f"enum {t}" if t else "?")
+    if t in (REAL, BOOL):
+        return t
+    return f"enum {t}" if t else "?"
 
 
 def check_body(ctx: BodyContext, decl: A.SkillDecl, block: A.Block) -> None:
     scope = Scope()
     for p in ctx.sig.params:
-        scope.names[p.name] = p.type
+        scope.names[p.name] = value_type(p.type)
         scope.params.add(p.name)
     always_returns = _block(ctx, block, Scope(parent=scope))
     if ctx.sig.returns and not always_returns:
@@ -198,8 +205,8 @@ def _return(ctx: BodyContext, stmt: A.Return, scope: Scope) -> None:
             _expr(ctx, v, scope)
         return
     for v, f in zip(stmt.values, want):
-        t = _expr(ctx, v, scope, expected=f.type)
-        if t is not None and t != f.type:
+        t = _expr(ctx, v, scope, expected=value_type(f.type))
+        if t is not None and t != value_type(f.type):
             ctx.sink.error(v.span, f"return value '{f.name}' must be {show_type(f.type)}, "
                            f"got {show_type(t)}", "type")
 
@@ -259,8 +266,8 @@ def _call(ctx: BodyContext, call: A.Call, scope: Scope) -> CalleeSig | None:
                 _expr(ctx, a, scope)
         return sig
     for (a, const_t, where), f in zip(args, sig.params):
-        t = const_t if a is None else _expr(ctx, a, scope, expected=f.type)
-        if t is not None and t != f.type:
+        t = const_t if a is None else _expr(ctx, a, scope, expected=value_type(f.type))
+        if t is not None and t != value_type(f.type):
             ctx.sink.error(where, f"argument '{f.name}' of {name} must be {show_type(f.type)}, "
                            f"got {show_type(t)}", "type")
     return sig
@@ -300,7 +307,7 @@ def _call_returns(ctx: BodyContext, value, scope: Scope, n: int) -> list[str | N
                        f"{'s' if len(sig.returns) != 1 else ''}, destructured into {n}",
                        "destructure-arity")
         return [None] * n
-    return [f.type for f in sig.returns]
+    return [value_type(f.type) for f in sig.returns]
 
 
 def _value(ctx: BodyContext, e, scope: Scope) -> Type | None:
@@ -344,7 +351,7 @@ def _expr(ctx: BodyContext, e, scope: Scope, expected: str | None = None) -> Typ
 
 def _single(ctx: BodyContext, e: A.Call, sig: CalleeSig) -> Type | None:
     if len(sig.returns) == 1:
-        return sig.returns[0].type
+        return value_type(sig.returns[0].type)
     what = "nothing" if not sig.returns else f"{len(sig.returns)} values"
     hint = ("call it as a statement" if not sig.returns else
             f"name them: let r = {sig.name}(...), then r.{sig.returns[0].name}; or destructure "
@@ -398,7 +405,7 @@ def _member(ctx: BodyContext, e: A.Member, scope: Scope) -> Type | None:
             sink.error(e.member.span, f"{t.callee} returns no '{mem}'", "unknown-field",
                        did_you_mean(mem, names) or f"its returns: {', '.join(names)}")
             return None
-        return f.type
+        return value_type(f.type)
     if t is not None or en in ctx.consts:
         what = f"holds {show_type(t)}" if t is not None else "is a constant"
         sink.error(e.span, f"'{en}' {what}, not a record: it has no fields", "field-access",

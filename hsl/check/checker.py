@@ -21,12 +21,12 @@ from ..errors import (Diagnostic, DiagnosticSink, HslCheckError, HslError, HslSy
 from ..modelspec import DEFAULT, Spec
 from ..modelspec import resolve as resolve_model
 from ..robot import MANIFEST, Manifest, UnknownRobot, find_robot, known_robots, load_manifest
-from ..signature import REAL, CalleeSig, Field, SkillSig
+from ..signature import BOOL, REAL, CalleeSig, Field, SkillSig
 from ..syntax import ast as A
 from ..syntax.parser import parse, read_source
 from ..units import SUFFIXES, si_unit
 from . import modules as M
-from .body import BodyContext, check_body, show_type
+from .body import BodyContext, check_body, show_type, value_type
 from .consts import Const, const_type, const_value, eval_const
 from .learnable import check_learnable
 from .program import Definition, Program, SkillInfo, Task
@@ -42,10 +42,10 @@ def _fields(sink: DiagnosticSink, params: tuple[A.Param, ...], enums, what: str)
             sink.error(p.name.span, f"{what} '{p.name.text}' is declared twice", "duplicate")
         seen.add(p.name.text)
         typ = p.type.text
-        if typ != REAL and typ not in enums:
+        if typ not in (REAL, BOOL) and typ not in enums:
             sink.error(p.type.span, f"unknown type '{typ}'", "unknown-type",
-                       did_you_mean(typ, set(enums) | {REAL}) or
-                       f"types: {', '.join([REAL, *sorted(enums)])}")
+                       did_you_mean(typ, set(enums) | {REAL, BOOL}) or
+                       f"types: {', '.join([REAL, BOOL, *sorted(enums)])}")
             typ = REAL
         unit = ""
         if p.unit is not None:
@@ -101,8 +101,9 @@ def _tolerances(sink: DiagnosticSink, s: A.SkillDecl, me: CalleeSig,
             if not isinstance(x, float) or not math.isfinite(x) or x < 0:
                 sink.error(v.span, "a tolerance must be a non-negative number", "bad-tolerance")
             elif f.type != REAL and x != 0:
-                sink.error(v.span, f"'{f.name}' is {show_type(f.type)}: enum values are "
-                           "always matched exactly", "bad-tolerance", "write 0")
+                sink.error(v.span, f"'{f.name}' is {show_type(f.type)}: "
+                           f"{'bool' if f.type == BOOL else 'enum'} values are always matched "
+                           "exactly", "bad-tolerance", "write 0")
             values.append(x if isinstance(x, float) else 0.0)
         tols[target] = tuple(values)
     return tols
@@ -279,8 +280,8 @@ class _Phases:
                     members.append(x.text)
             if not members:
                 self.sink.error(e.span, f"enum {e.name.text} has no members", "empty-enum")
-            if e.name.text == REAL:
-                self.sink.error(e.name.span, "'real' is a built-in type", "duplicate")
+            if e.name.text in (REAL, BOOL):
+                self.sink.error(e.name.span, f"'{e.name.text}' is a built-in type", "duplicate")
                 continue
             old = m.own.get(e.name.text)
             if old is not None and old.kind == "enum":
@@ -402,7 +403,7 @@ class _Phases:
                 continue
             vt = m.consts[a.name].type if isinstance(a, A.Var) and a.name in m.consts \
                 else const_type(v, a, m.enums, f.type)
-            if vt != f.type:
+            if vt != value_type(f.type):
                 sink.error(a.span, f"argument '{f.name}' of {root} must be {show_type(f.type)}, "
                            f"got {show_type(vt)}", "type")
             args.append(v)

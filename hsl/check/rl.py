@@ -10,7 +10,7 @@ import math
 
 from ..errors import DiagnosticSink, Span, did_you_mean
 from ..rl.spec import HacSpec
-from ..signature import REAL, SkillSig
+from ..signature import REAL, SkillSig, numeric
 from ..syntax import ast as A
 from ..units import SUFFIXES
 
@@ -113,7 +113,7 @@ def _observe(sink, r: A.Reinforce, sig: SkillSig):
         sink.error(r.observe.span, f"{c.name} takes arguments: the state is read by a callee "
                    "without arguments", "rl-observe")
         return None
-    bad = [f.name for f in c.returns if f.type != REAL]
+    bad = [f.name for f in c.returns if not numeric(f.type)]
     if not c.returns or bad:
         sink.error(r.observe.span, f"{c.name} returns " + (f"enum values ({', '.join(bad)})"
                    if bad else "nothing") + ": a state is a vector of real values", "rl-observe")

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..demos.format import Demo, Step
 from ..errors import DataError
-from ..signature import Field, SkillSig
+from ..signature import BOOL, REAL, Field, SkillSig
 
 # The numbers of one encoded skill step, before its args, ret and op_args (-1: none)
 STEP_HEAD = ("skill", "depth", "cnt", "prev", "op")
@@ -116,7 +116,9 @@ def decode(row: np.ndarray, fields: Sequence[Field], enums: dict, where: str) ->
     out = []
     for i, f in enumerate(fields):
         v = float(row[i]) if i < len(row) else 0.0
-        if f.type != "real":
+        if f.type == BOOL:
+            out.append(float(round(v)))
+        elif f.type != REAL:
             members = enums.get(f.type, ())
             k = int(round(v))
             if not 0 <= k < len(members):

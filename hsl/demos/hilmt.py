@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 from ..bundled import sketch
 from ..check.program import Program
 from ..errors import DataError, UsageError
-from ..signature import REAL, Field, SkillSig, diff_signatures
+from ..signature import BOOL, REAL, Field, SkillSig, diff_signatures
 from .format import SUFFIX, Header, Step, parse_header, save
 from .safepickle import describe, load_pickle
 
@@ -208,6 +208,11 @@ def _values(raw: tuple, fields: Sequence[Field], enums: Mapping[str, tuple[str, 
     for x, f in zip(raw, fields):
         if f.type == REAL:
             out.append(x)
+            continue
+        if f.type == BOOL:
+            if x not in (0, 1):
+                raise DataError(f"{where}: '{f.name}' is bool, but {x:g} is neither 0 nor 1")
+            out.append(float(x))
             continue
         members = enums[f.type]
         if x != int(x) or not 0 <= x < len(members):

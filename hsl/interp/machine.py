@@ -17,6 +17,7 @@ from ..check.program import Program
 from ..demos.format import Step
 from ..errors import HslRuntimeError, StackEntry, UsageError, did_you_mean
 from ..robot import ActionError, EpisodeEnd, Robot, user_code
+from ..signature import BOOL, numeric
 from .bodies import Bodies, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
@@ -88,6 +89,10 @@ def _check_values(values, fields, what: str) -> tuple:
             if not math.isfinite(x):
                 raise HslRuntimeError(f"{what}: '{f.name}' is {x}, not a finite number")
             out.append(x)
+        elif f.type == BOOL:
+            if isinstance(v, str) or v not in (0, 1):
+                raise HslRuntimeError(f"{what}: '{f.name}' must be a bool (0 or 1), got {v!r}")
+            out.append(float(v))
         else:
             out.append(v)
     return tuple(out)
@@ -95,7 +100,7 @@ def _check_values(values, fields, what: str) -> tuple:
 
 def _check_enums(values, fields, enums, what: str) -> None:
     for v, f in zip(values, fields):
-        if f.type != "real" and v not in enums.get(f.type, ()):
+        if not numeric(f.type) and v not in enums.get(f.type, ()):
             raise HslRuntimeError(f"{what}: '{f.name}' must be a member of {f.type}, got {v!r}")
 
 
@@ -340,6 +345,10 @@ def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
                 raise HslRuntimeError(
                     f"{spec.name}: argument '{s.name}' = {show(v, s.unit)} is out of range "
                     f"[{show(s.min, s.unit)}, {show(s.max, s.unit)}]")
+        elif s.type == BOOL:
+            if v not in (0, 1):
+                raise HslRuntimeError(f"{spec.name}: argument '{s.name}' must be a bool "
+                                      f"(0 or 1), got {v!r}")
         elif v not in enums.get(s.type, ()):
             raise HslRuntimeError(f"{spec.name}: argument '{s.name}' must be a member of "
                                   f"{s.type}, got {v!r}")

@@ -35,6 +35,8 @@ def evidence(p: Problem, pick: ModeResult | None) -> str:
     rare = _rarest(p, train_data(p, pick.mode))
     if rare:
         parts.append(rare)
+    if s.unseen:
+        parts.append(f"{' and '.join(sorted(s.unseen))} never held out")
     if s.gaps.steps:
         parts.append(f"{s.gaps.steps} held-out step{'s' * (s.gaps.steps != 1)} not determined "
                      f"by their folds' training data, e.g. {s.gaps.first}")

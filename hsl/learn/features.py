@@ -23,7 +23,7 @@ import numpy as np
 
 from ..demos.format import Step
 from ..errors import DataError
-from ..signature import REAL, Field, SkillSig
+from ..signature import BOOL, BOOL_VALUES, REAL, Field, SkillSig
 
 ENCODINGS = ("onehot", "index")
 
@@ -40,6 +40,10 @@ class OutCol:
     def is_enum(self) -> bool:
         return bool(self.members)
 
+    @property
+    def is_bool(self) -> bool:  # an enum of two members to the learner, 0 or 1 outside it
+        return self.field.type == BOOL
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -52,6 +56,7 @@ class Layout:
     ops: tuple[str | None, ...]  # index 0 is return (None), then the callees in order
     out_cols: tuple[OutCol, ...]
     blocks: tuple[tuple[int, int], ...]  # per op: [start, stop) in out_cols
+    bool_cols: tuple[int, ...] = ()  # one-hot input columns of bool values ("x=false", ...)
 
     @property
     def n_features(self) -> int:
@@ -75,16 +80,21 @@ def make_layout(sig: SkillSig, encoding: str = "onehot") -> Layout:
     def width(f: Field) -> int:
         return len(_members(f, enums, sig)) if onehot and f.type != REAL else 1
 
+    bools: list[int] = []
+
     def names(prefix: str, fs: Sequence[Field]) -> list[str]:
         out = []
         for f in fs:
             if width(f) == 1:
                 out.append(f"{prefix}{f.name}")
             else:
+                if f.type == BOOL:
+                    bools.extend(range(len(cols) + len(out), len(cols) + len(out) + width(f)))
                 out.extend(f"{prefix}{f.name}={m}" for m in _members(f, enums, sig))
         return out
 
-    cols = names("", sig.params)
+    cols: list[str] = []
+    cols.extend(names("", sig.params))
     cnt_col = len(cols)
     cols.append("cnt")
     cols.extend(f"prev={c}" for c in ("none", *(c.name for c in sig.calls)))
@@ -101,10 +111,13 @@ def make_layout(sig: SkillSig, encoding: str = "onehot") -> Layout:
         for f in fs:
             out.append(OutCol(k, f, _members(f, enums, sig) if f.type != REAL else ()))
         blocks.append((start, len(out)))
-    return Layout(sig, encoding, tuple(cols), cnt_col, ops, tuple(out), tuple(blocks))
+    return Layout(sig, encoding, tuple(cols), cnt_col, ops, tuple(out), tuple(blocks),
+                  tuple(bools))
 
 
 def _members(f: Field, enums: dict, sig: SkillSig) -> tuple[str, ...]:
+    if f.type == BOOL:
+        return BOOL_VALUES
     try:
         return tuple(enums[f.type])
     except KeyError:
@@ -122,6 +135,12 @@ def _index(v, f: Field, members: Sequence[str], where: str) -> int:
     except ValueError:
         raise DataError(f"{where}: {v!r} is not a member of {f.type} "
                         f"({', '.join(members)})") from None
+
+
+def _bool(v, f: Field, where: str) -> int:
+    if isinstance(v, str) or not isinstance(v, (int, float)) or v not in (0, 1):
+        raise DataError(f"{where}: {f.name} should be a bool (0 or 1), got {v!r}")
+    return int(v)
 
 
 def _real(v, f: Field, where: str) -> float:
@@ -142,8 +161,8 @@ def _put(row: list, fs: Sequence[Field], vals: Sequence, layout: Layout, onehot:
         if f.type == REAL:
             row.append(_real(v, f, where))
         else:
-            members = enums[f.type]
-            i = _index(v, f, members, where)
+            members = _members(f, enums, layout.sig)
+            i = _bool(v, f, where) if f.type == BOOL else _index(v, f, members, where)
             if onehot:
                 row.extend(1.0 if j == i else 0.0 for j in range(len(members)))
             else:
@@ -185,7 +204,7 @@ def encode_input(layout: Layout, args: Sequence, cnt: int, prev: str | None, ret
 
 def _width(layout: Layout, fs: Sequence[Field]) -> int:
     enums = layout.sig.enum_members
-    return sum(len(enums[f.type]) if f.type != REAL else 1 for f in fs)
+    return sum(len(_members(f, enums, layout.sig)) if f.type != REAL else 1 for f in fs)
 
 
 def encode_output(layout: Layout, op: str | None, values: Sequence, where: str
@@ -203,8 +222,11 @@ def encode_output(layout: Layout, op: str | None, values: Sequence, where: str
     start, _ = layout.blocks[k]
     for i, (f, v) in enumerate(zip(fs, values)):
         col = layout.out_cols[start + i]
-        y[start + i] = float(_index(v, f, col.members, where)) if col.is_enum \
-            else _real(v, f, where)
+        if col.is_bool:
+            y[start + i] = float(_bool(v, f, where))
+        else:
+            y[start + i] = float(_index(v, f, col.members, where)) if col.is_enum \
+                else _real(v, f, where)
     return k, y
 
 
@@ -267,7 +289,8 @@ def decode(layout: Layout, k: int, y: np.ndarray) -> tuple[str | None, tuple]:
     vals = []
     for col, v in zip(layout.out_cols[start:stop], y[start:stop]):
         if col.is_enum:
-            vals.append(col.members[int(np.clip(np.rint(v), 0, len(col.members) - 1))])
+            i = int(np.clip(np.rint(v), 0, len(col.members) - 1))
+            vals.append(float(i) if col.is_bool else col.members[i])
         else:
             vals.append(float(v))
     return layout.ops[k], tuple(vals)

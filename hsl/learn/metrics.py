@@ -38,13 +38,18 @@ class Scores:
     gaps: Gaps = Gaps()
     folds: int = 1  # folds pooled
     fold_demos: int = 0  # held-out demonstrations of the smallest fold (0: not counted)
+    # Bool input values (e.g. "LocateMarkers.found=false") no held-out step had; None: not
+    # looked for.  Pooled over folds, a value is unseen when no fold held it out.
+    unseen: frozenset | None = None
 
     def __add__(self, other: "Scores") -> "Scores":
         small = [d for d in (self.fold_demos, other.fold_demos) if d]
+        unseen = other.unseen if self.unseen is None else self.unseen if other.unseen is None \
+            else self.unseen & other.unseen
         return Scores(self.n + other.n, self.op_errors + other.op_errors, self.sse + other.sse,
                       self.count + other.count, self.wrong + other.wrong,
                       self.gaps + other.gaps, self.folds + other.folds,
-                      min(small) if small else 0)
+                      min(small) if small else 0, unseen)
 
     @property
     def rmse(self) -> np.ndarray:

@@ -10,7 +10,11 @@ in :data:`RULES`; each learner (hsl.learners) names its default.
   under ``pooled`` from 9 training rows in 20 input dimensions, and its policies failed a
   third of their held-out episodes.  So coverage of every enum value, counter value and
   input direction by held-out data is part of the rule, without a count of demonstrations
-  fixed in advance.
+  fixed in advance.  A case no demonstration shows is in no fold either; where the sketch
+  declares that it can happen (a bool input: a detector's ``found``), both values must have
+  been held out (and, by the span condition, also trained on): with found never false in
+  the 2-3 Pyramid3/4 demonstrations of an order, MoveToPos validated and then stood still
+  after the first miss at run time, in one held-out episode in ten.
 """
 
 from __future__ import annotations
@@ -31,13 +35,15 @@ class Rule:
     determined: bool  # also require every held-out prediction determined by its fold's data
 
     def validated(self, s: Scores, tol: np.ndarray) -> bool:
-        return metrics.validated(s, tol) and not (self.determined and s.gaps.steps)
+        return metrics.validated(s, tol) and not (
+            self.determined and (s.gaps.steps or s.unseen))
 
 
 RULES: dict[str, Rule] = {r.name: r for r in (
     Rule("determined", "pooled, and every held-out step predicted from inputs its fold's "
          "training demonstrations span (every enum value, counter value and input direction "
-         "a decision meets held out and also trained on)", determined=True),
+         "a decision meets held out and also trained on), and both values of every bool "
+         "input held out", determined=True),
     Rule("pooled", "every held-out operation exact and each argument's RMSE pooled over the "
          "folds within tolerance (the HIL-MT paper's rule)", determined=False),
 )}

@@ -64,6 +64,15 @@ def gaps(model, layout: Layout, train: SkillData, test: SkillData, names) -> Gap
                                f"(counter {cnt}): {why[i]}")
 
 
+def unseen(layout: Layout, test: SkillData) -> frozenset:
+    """The bool input values (one-hot columns such as ``LocateMarkers.found=false``) that
+    no step of ``test`` has.  A bool is declared to take both values, so a value no
+    demonstration shows is a case the data say nothing about, which no fold can catch."""
+    return frozenset(layout.columns[j] for j in layout.bool_cols
+                     if not np.any(test.X[:, j] != 0)) if test.n else \
+        frozenset(layout.columns[j] for j in layout.bool_cols)
+
+
 def _mark(bad, why, rows, est, Xtr, Xte, layout: Layout, what: str) -> None:
     """Flag ``rows`` (indices into the held-out set, ``Xte`` their inputs) that ``est``
     cannot determine from ``Xtr``."""

@@ -119,7 +119,8 @@ def _fold(spec, layout, learner, tol, folds, seed, train: SkillData, test: Skill
         s = fit_score(model, train, test)
         gaps = support.gaps(model, layout, train, test, names.__getitem__) if names \
             else metrics.Gaps()
-    return replace(s, gaps=gaps, fold_demos=test.n_groups)
+    return replace(s, gaps=gaps, fold_demos=test.n_groups,
+                   unseen=support.unseen(layout, test) if names else None)
 
 
 def _fit(spec, layout, learner, tol, folds, seed, data: SkillData):
@@ -157,6 +158,9 @@ def _verdict(p: Problem, mode: str, s: Scores, own: Scores | None, rule) -> tupl
         return True, ""
     if metrics.validated(s, p.tol):  # only the determination is missing
         what = f"past data ({_plural(n_past)})" if mode == "past" else _plural(n_new)
+        if not s.gaps.steps:
+            return False, (f"{what}: {' and '.join(sorted(s.unseen))} never held out: "
+                           "needs demonstrations that show it")
         return False, (f"{what}: {_plural(s.gaps.steps, 'held-out step')} the training "
                        f"demonstrations of their folds cannot determine, e.g. "
                        f"{s.gaps.first}: needs demonstrations that show it")
@@ -265,5 +269,6 @@ def past_scores_by_demo(p: Problem, model, determined: bool = False) -> dict[int
         d = p.new.take(p.new.group == g)
         s = metrics.score(p.layout, d, model.predict_ops(d.X), model.predict_outputs(d.X, d.op))
         gaps = support.gaps(model, p.layout, p.past, d, p.name) if determined else metrics.Gaps()
-        out[int(g)] = replace(s, gaps=gaps, fold_demos=1)
+        out[int(g)] = replace(s, gaps=gaps, fold_demos=1,
+                              unseen=support.unseen(p.layout, d) if determined else None)
     return out

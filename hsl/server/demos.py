@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from ..demos.format import (Header, Step, check_signatures, parse_header, parse_line,
                             parse_step)
 from ..errors import DataError
-from ..signature import REAL, Field, SkillSig, program_hash
+from ..signature import Field, SkillSig, numeric, program_hash
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ def _values(vals: tuple, fields: tuple[Field, ...], sig: SkillSig, what: str) ->
         raise DataError(f"{what}: {len(vals)} values, the signature has {len(fields)}")
     members = sig.enum_members
     for v, f in zip(vals, fields):
-        if f.type == REAL:
+        if numeric(f.type):
             if isinstance(v, str):
                 raise DataError(f"{what}: {f.name} must be a number, got '{v}'")
         elif not isinstance(v, str):

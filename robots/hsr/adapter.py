@@ -323,15 +323,17 @@ class HsrRobot:
         noise = rng.normal(0.0, self.marker_noise, 16)
         px = self.marker_pixels()
         out = []
+        found = not missed
         for m in range(2):
             corners = px[4 * m: 4 * m + 4]
             if missed or any(c is None for c in corners):
                 out.extend([0.0] * 8)  # a marker that is not found reads as zeros
+                found = False
             else:
                 for k, (u, v) in enumerate(corners):
                     j = 8 * m + 2 * k
                     out.extend([round(u + noise[j], 2), round(v + noise[j + 1], 2)])
-        return tuple(out)
+        return (*out, found)
 
     _ACTIONS = {"MoveArm": _move_arm, "MoveGripper": _move_gripper,
                 "MoveBaseAbs": _move_base_abs, "MoveBaseRel": _move_base_rel,

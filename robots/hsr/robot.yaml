@@ -57,8 +57,8 @@ actions:
   LocateMarkers:
     doc: >
       pixel positions (u, v) of the four corners of the left then the right marker,
-      clockwise from the top left; a marker not seen (or a missed call, about 5%) reads as
-      eight zeros
+      clockwise from the top left, and whether both were found; a marker not seen (or a
+      missed call, about 5%) reads as eight zeros, and found is false
     returns:
       - {name: l0u, unit: px}
       - {name: l0v, unit: px}
@@ -76,6 +76,7 @@ actions:
       - {name: r2v, unit: px}
       - {name: r3u, unit: px}
       - {name: r3v, unit: px}
+      - {name: found, type: bool}
 tasks:
   clear_table:
     doc: 2-6 dishes (plates and cups; blue, green, red) on the front table; all must end in the bin

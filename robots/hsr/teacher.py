@@ -118,9 +118,10 @@ class _MoveToPos:
     def step(self, cnt: int, prev, ret):
         if prev == "MoveBaseRel":
             return (None, ())
-        if cnt == 0 or (not all(ret) and cnt < MAX_LOOKS):
+        found = cnt > 0 and bool(ret[-1])  # LocateMarkers' last return: both markers seen
+        if cnt == 0 or (not found and cnt < MAX_LOOKS):
             return ("LocateMarkers", ())
-        if not all(ret):
+        if not found:
             return ("MoveBaseRel", (0.0, 0.0, 0.0))  # never saw the markers: do not move
         level, index, _seg, direction = self.args
         robot = self.t.robot

@@ -15,8 +15,8 @@ from hsl.demos.format import load
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "compat"
 DEMOS = {"toy-reach-0-2ede658657.jsonl": "programs/examples/reach.hsl",
-         "hsr-clear_table-0-0bb0e0b478.jsonl": "programs/table.hsl",
-         "hsrp-pyramid2-0-6f8474c10d.jsonl": "programs/pyramid.hsl",
+         "hsr-clear_table-0-9d121fb6de.jsonl": "programs/table.hsl",
+         "hsrp-pyramid2-0-2be06cbe24.jsonl": "programs/pyramid.hsl",
          "fetch-push-0-9c6a25e2b4.jsonl": "programs/push.hsl"}
 
 

@@ -43,7 +43,8 @@ def test_manifest_loads_with_si_units():
     flex = m.actions["MoveArm"].args[1]
     assert flex.unit == "rad" and flex.min == pytest.approx(-150 * math.pi / 180)
     assert [a.name for a in m.actions["LocateDish"].returns] == ["type", "color", "px", "py"]
-    assert len(m.actions["LocateMarkers"].returns) == 16
+    assert len(m.actions["LocateMarkers"].returns) == 17
+    assert m.actions["LocateMarkers"].returns[-1].type == "bool"
     assert set(m.teachers) == {"oracle", "keyboard"}
 
 
@@ -225,7 +226,7 @@ def test_keyboard_teacher_input_ending_early_is_an_hsl_error(exact):
     act = teacher.body("MoveToPos").start((0.0, 0.0, 0.0, 0.0))
     assert act.step(0, None, ()) == ("LocateMarkers", ())
     with pytest.raises(HslRuntimeError):
-        act.step(1, "LocateMarkers", (0.0,) * 16)
+        act.step(1, "LocateMarkers", (0.0,) * 16 + (0.0,))
 
 
 def test_blocked_base_is_an_action_error(exact):
