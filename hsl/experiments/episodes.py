@@ -14,6 +14,7 @@ from ..demos.record import save_episode
 from ..errors import HslError
 from ..interp import run_episode
 from ..robot import open_robot
+from ..signature import program_hash
 
 
 def load_program(ref):
@@ -48,15 +49,19 @@ def record(program_path: str | Path, task: str, seeds: Sequence[int], folder: st
            teacher: str = "oracle", options: dict | None = None, jobs: int = 1) -> list[Demo]:
     """Demonstrations of ``task`` for each seed, recorded once and reused from ``folder``.
 
-    A seed already in the folder (same task, same teacher) is not recorded again, so an
-    interrupted experiment resumes where it stopped.  Failed episodes are kept on disk (their
-    header says so) but not returned: a teacher's failure is not a demonstration.
+    A seed already in the folder (same task, same teacher, recorded with the sketch's
+    current signatures) is not recorded again, so an interrupted experiment resumes where it
+    stopped, and a sketch whose interfaces changed is demonstrated anew.  Failed episodes are
+    kept on disk (their header says so) but not returned: a teacher's failure is not a
+    demonstration.
     """
     folder = Path(folder)
     have: dict[int, Demo] = {}
+    current = program_hash(load_program(program_path).signatures)
     if folder.is_dir():
         for d in load_set(folder, task=task):
-            if d.header.teacher == teacher and d.header.seed is not None:
+            if d.header.teacher == teacher and d.header.seed is not None \
+                    and d.header.signature_hash == current:
                 have[int(d.header.seed)] = d
     todo = [s for s in seeds if s not in have]
     if todo:

@@ -166,3 +166,39 @@ def test_constant_task_arguments_are_evaluated():
         check_source("skill A(x: real) ?\ntask t = A(B())\n")
     assert math.isclose(check_source("skill A(x: real) ?\ntask t = A(90 deg)\n")
                         .tasks["t"].args[0], math.pi / 2)
+
+
+BOOLS = """\
+robot lab
+task fetch = Go(true)
+
+skill Go(fast: bool) -> (done: bool)
+    calls Ahead, Move
+{
+    while not Ahead(fast) {
+        Move(1 + fast)
+    }
+    return fast and Ahead(false)
+}
+
+skill Ahead(fast: bool) -> (ahead: bool)
+    calls Sense
+{
+    let s = Sense()
+    return s.goal > s.x
+}
+"""
+
+
+def test_bool_values_are_numbers_in_bodies_and_flags_in_signatures():
+    program = check_source(BOOLS, "bools.hsl", LAB)
+    assert program.skills["Go"].sig.params == (Field("fast", "bool"),)
+    assert program.skills["Ahead"].sig.returns == (Field("ahead", "bool"),)
+    assert program.tasks["fetch"].args == (1.0,)
+    program, diags = analyze(BOOLS.replace("return s.goal > s.x", "return Side.left")
+                             .replace("(fast: bool) -> (ahead", "(fast: bool cm) -> (ahead")
+                             + "enum bool { yes, no }\n", "b.hsl", LAB)
+    assert program is None
+    assert [d.message for d in diags] == [
+        "only real values carry units", "return value 'ahead' must be bool, got enum Side",
+        "'bool' is a built-in type"]

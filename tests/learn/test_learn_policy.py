@@ -112,3 +112,29 @@ def test_files_that_are_not_policies_are_refused(tmp_path, text, msg):
         Policy.load(p, drive_program())
     with pytest.raises(DataError, match="no such policy file"):
         Policy.load(tmp_path / "missing.json", drive_program())
+
+
+def test_a_learned_bool_is_exactly_0_or_1_where_a_learned_real_is_not():
+    # A flag learned as a real (MoveDish's ok once) comes out as -7e-16 for 0, which a coded
+    # `while` reads as true; a bool is learned as a choice between its two values.
+    from learnsynth import make_demo
+
+    from hsl.demos.format import Step
+    from hsl.learn import learn
+    src = ("robot toy\ntask reach = Take(1)\nskill Take(n: real) -> (ok: {T})\n"
+           "    calls Look\n    model quadratic\n    ?\n")
+    values = {}
+    for typ in ("real", "bool"):
+        prog = check_source(src.replace("{T}", typ), "take.hsl")
+        demos = []
+        for i, n in enumerate((0.0, 1.0, 2.0, 3.0, 4.0, 5.0)):
+            side = "left" if i % 3 == 0 else "right"
+            demos.append(make_demo(prog, [
+                Step("Take", (n,), 0, None, (), "Look", (), 1),
+                Step("Take", (n,), 1, "Look", (side,), None, (float(side == "right"),), 1)],
+                f"d{i}.jsonl"))
+        body = learn(prog, demos).policy.body("Take")
+        values[typ] = {body.start((float(n),)).step(1, "Look", (side,))[1][0]
+                       for n in np.linspace(-1, 7, 33) for side in ("left", "right")}
+    assert values["bool"] == {0.0, 1.0}
+    assert values["real"] - {0.0, 1.0}  # what the bool type is for

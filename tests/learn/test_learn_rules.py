@@ -6,6 +6,7 @@ import pytest
 from learnsynth import DRIVE, drive_program, drive_steps, make_demo
 
 from hsl.check import check_source
+from hsl.demos.format import Step
 from hsl.errors import UsageError
 from hsl.learn import curve, learn, rules
 from hsl.learners import LEARNERS
@@ -114,3 +115,59 @@ def test_rules_registry_and_learner_defaults():
     assert LEARNERS["hsl"].rule == "determined" and LEARNERS["hilmt"].rule == "pooled"
     with pytest.raises(UsageError, match="unknown validation rule 'loose'"):
         rules.get("loose")
+
+
+# Seek looks (Spot) until its target is seen, then moves: a bool input, declared to take both
+# values, of which the demonstrations may show only one.
+SEEK = """robot toy
+task reach = Seek(1)
+skill Seek(g: real m)
+    calls Spot, Move
+    model linear
+    tolerance Move (1 cm)
+    ?
+skill Spot() -> (seen: bool)
+    calls Sense
+{
+    let s = Sense()
+    return s.goal > s.x
+}
+"""
+
+
+def _seek(prog, g, name, misses=0):
+    steps, cnt = [Step("Seek", (g,), 0, None, (), "Spot", (), 1)], 1
+    for _ in range(misses):  # not seen: look again
+        steps.append(Step("Seek", (g,), cnt, "Spot", (0.0,), "Spot", (), 1))
+        cnt += 1
+    steps += [Step("Seek", (g,), cnt, "Spot", (1.0,), "Move", (0.5 * g,), 1),
+              Step("Seek", (g,), cnt + 1, "Move", (0.5 * g,), None, (), 1)]
+    return make_demo(prog, steps, name)
+
+
+def test_a_bool_value_no_demonstration_shows_is_refused_with_the_reason():
+    prog = check_source(SEEK, "seek.hsl")
+    always_seen = [_seek(prog, g, f"c{i}.jsonl") for i, g in enumerate((0.5, 1.0, 2.0, 3.0))]
+    pooled = learn(prog, always_seen, rule="pooled").reports["Seek"]
+    assert pooled.validated  # the paper's rule says yes, and names what it did not check
+    assert "Spot.seen=false never held out" in pooled.evidence
+    held = next(t for t in pooled.tried if t.mode == "new").scores
+    # every held-out step is in the span of its fold's training rows: the span condition
+    # alone (the determined rule without the bool condition) would say yes too
+    assert held.gaps.steps == 0
+    assert held.unseen == {"Spot.seen=false"}
+    r = learn(prog, always_seen).reports["Seek"]
+    assert not r.validated and r.rule == "determined"
+    assert r.reason == ("4 demonstrations: Spot.seen=false never held out: needs "
+                        "demonstrations that show it")
+
+
+def test_a_bool_value_shown_by_one_demonstration_only_is_not_enough():
+    prog = check_source(SEEK, "seek.hsl")
+    clean = [_seek(prog, g, f"c{i}.jsonl") for i, g in enumerate((0.5, 1.0, 2.0, 3.0))]
+    r = learn(prog, clean + [_seek(prog, 1.5, "m.jsonl", misses=1)]).reports["Seek"]
+    assert not r.validated and "Spot.seen=false is only in m.jsonl" in r.reason
+    two = clean + [_seek(prog, g, f"m{i}.jsonl", misses=1) for i, g in enumerate((1.5, 2.5))]
+    r = learn(prog, two).reports["Seek"]
+    assert r.validated, r.reason
+    assert "rarest input Spot.seen=false in 2 of 6 demonstrations" in r.evidence
