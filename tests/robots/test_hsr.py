@@ -136,11 +136,21 @@ def test_miss_rate_is_about_five_percent(robot):
     assert 12 <= misses <= 55  # 30 expected
 
 
+def test_a_missed_marker_call_reads_zeros_and_not_found(robot):
+    robot.reset("pyramid3", 1)
+    robot.act("MoveHead", (0.0, math.radians(-31)))
+    calls = [robot.act("LocateMarkers", ()) for _ in range(400)]
+    missed = [c for c in calls if not c[-1]]
+    assert 5 <= len(missed) <= 40  # 20 expected
+    assert all(c[:16] == (0.0,) * 16 for c in missed)
+    assert all(all(v > 0 for v in c[:16]) for c in calls if c[-1])
+
+
 def test_markers_seen_from_the_standby_pose(exact):
     exact.reset("pyramid3", 1)
     exact.act("MoveHead", (0.0, math.radians(-31)))
-    px = exact.act("LocateMarkers", ())
-    assert len(px) == 16 and all(v > 0 for v in px)
+    *px, found = exact.act("LocateMarkers", ())
+    assert len(px) == 16 and all(v > 0 for v in px) and found is True
     left_u = [px[i] for i in range(0, 8, 2)]
     right_u = [px[i] for i in range(8, 16, 2)]
     assert max(left_u) < min(right_u)  # the left marker is left in the image
