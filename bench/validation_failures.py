@@ -18,8 +18,13 @@ Measured (2 shared cores, heavily loaded; seed 0, 10 orders, 50 episodes):
 - clear_table, pooled: counts 7 6 5 6 7 4 5 6 7 9, 6 failed: all 5 of the order stopped at 4
   (MoveToLoc fails alone; MoveDish passes a blue cup on as green: no training step had a
   blue cup) and one of an order stopped at 6 (MoveToLoc).
-A MoveDish run alone also fails for a reason of this harness, not of the policy: its learned
-``ok`` return is 1e-16 rather than 0, which the coded MoveDishes loop reads as true.
+- pyramid3/pyramid4, determined with only the span condition: the failed episodes were in
+  orders none of whose 2-3 demonstrations held a marker-detector miss (MoveToPos alone the
+  culprit: after a miss it returned without moving); LocateMarkers' ``found`` (a bool) and
+  the rule's condition that both values of a bool input are held out closed that gap.
+A MoveDish run alone once failed too: its ``ok`` return, typed real, was learned by least
+squares as 1e-16 rather than 0, which the coded MoveDishes loop read as true; it is a bool
+now, learned as a choice between 0 and 1.
 """
 
 from __future__ import annotations
