@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..modelspec import FAMILIES
-from ..signature import REAL
+from ..signature import BOOL, REAL
 from ..syntax import ast as A
 from ..syntax.parser import RESERVED
 from .document import Analysis
@@ -65,7 +65,8 @@ def complete(an: Analysis, line: int, col: int) -> list[Item]:
         return [Item(k, "keyword") for k in DECLARATIONS]
     if not _in_body(an.lines, line, before):
         if _TYPE.search(before):
-            return [Item(REAL, "type", "a 64-bit float")] + \
+            return [Item(REAL, "type", "a 64-bit float"),
+                    Item(BOOL, "type", "a flag: 0 or 1, learned as a choice")] + \
                 [Item(e, "enum", "enum") for e in an.index.enums]
         return [Item(k, "keyword") for k in CLAUSES]
     return _body(an, skill, line)
