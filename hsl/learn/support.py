@@ -30,12 +30,28 @@ from .skillmodel import ChoiceModel, SkillModel, _cols
 def gaps(model, layout: Layout, train: SkillData, test: SkillData, names) -> Gaps:
     """The held-out steps of ``test`` some decision of ``model`` (fitted on ``train``) saw
     outside its training inputs; ``names(group)`` names a demonstration."""
+    bad, why = _flags(model, layout, train, test)
+    return _summary(bad, why, np.arange(test.n), layout, test, names)
+
+
+def gaps_by_group(model, layout: Layout, train: SkillData, test: SkillData,
+                  names) -> dict[int, Gaps]:
+    """:func:`gaps` for each demonstration of ``test`` alone, from one pass: every row is
+    judged against the same training rows (past data checked on each new demonstration),
+    so their span is computed once rather than once per demonstration."""
+    bad, why = _flags(model, layout, train, test)
+    return {int(g): _summary(bad, why, np.nonzero(test.group == g)[0], layout, test, names)
+            for g in np.unique(test.group)}
+
+
+def _flags(model, layout: Layout, train: SkillData, test: SkillData):
+    """Per held-out step: undetermined or not, and why (each step is judged alone)."""
     if isinstance(model, ChoiceModel):
         model = model.model_
-    if not isinstance(model, SkillModel) or not test.n:
-        return Gaps()
     bad = np.zeros(test.n, bool)
     why = [""] * test.n
+    if not isinstance(model, SkillModel) or not test.n:
+        return bad, why
     _mark(bad, why, np.arange(test.n), model.chooser_, train.X, test.X, layout, "operation")
     for k, out in enumerate(model.outputs_):
         rows = np.nonzero(test.op == k)[0]
@@ -55,7 +71,11 @@ def gaps(model, layout: Layout, train: SkillData, test: SkillData, names) -> Gap
         ests = ([out["real"]] if out["real"] is not None else []) + list(out["enum"])
         for est in ests[:1]:  # every output model of an operation sees the same rows
             _mark(bad, why, rows, est, tr, test.X[rows], layout, what)
-    idx = np.nonzero(bad)[0]
+    return bad, why
+
+
+def _summary(bad, why, rows: np.ndarray, layout: Layout, test: SkillData, names) -> Gaps:
+    idx = rows[bad[rows]]
     if not idx.size:
         return Gaps()
     i = idx[0]

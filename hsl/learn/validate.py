@@ -265,10 +265,10 @@ def past_scores_by_demo(p: Problem, model, determined: bool = False) -> dict[int
     """Held-out scores of a past-data model on each new demonstration separately (with the
     steps the past data cannot determine when ``determined``)."""
     out = {}
+    gaps = support.gaps_by_group(model, p.layout, p.past, p.new, p.name) if determined else {}
     for g in np.unique(p.new.group):
         d = p.new.take(p.new.group == g)
         s = metrics.score(p.layout, d, model.predict_ops(d.X), model.predict_outputs(d.X, d.op))
-        gaps = support.gaps(model, p.layout, p.past, d, p.name) if determined else metrics.Gaps()
-        out[int(g)] = replace(s, gaps=gaps, fold_demos=1,
+        out[int(g)] = replace(s, gaps=gaps.get(int(g), metrics.Gaps()), fold_demos=1,
                               unseen=support.unseen(p.layout, d) if determined else None)
     return out

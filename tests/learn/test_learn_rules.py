@@ -171,3 +171,21 @@ def test_a_bool_value_shown_by_one_demonstration_only_is_not_enough():
     r = learn(prog, two).reports["Seek"]
     assert r.validated, r.reason
     assert "rarest input Spot.seen=false in 2 of 6 demonstrations" in r.evidence
+
+
+def test_past_data_checked_per_new_demonstration_in_one_pass_says_what_one_at_a_time_does():
+    # Past data are checked on each new demonstration alone; their span is computed once.
+    from hsl.learn import support
+    from hsl.learn.data import problems
+    from hsl.learn.skillmodel import make_model
+    prog, (a, b) = _one_height_each()
+    c = _tall([0.1, 0.3, 0.5, 0.7], "c.jsonl")[1]
+    p = problems(prog, [b, c], [a])["Drive"]
+    model = make_model(p.spec, p.layout).fit(p.past)
+    once = support.gaps_by_group(model, p.layout, p.past, p.new, p.name)
+    assert set(once) == {0, 1}
+    for g, got in once.items():
+        alone = support.gaps(model, p.layout, p.past, p.new.take(p.new.group == g), p.name)
+        assert got == alone
+    assert once[0].steps and once[1].steps  # neither new height was in the past data
+    assert once[0].first.startswith("b.jsonl:") and once[1].first.startswith("c.jsonl:")
