@@ -67,7 +67,7 @@ def _hover(client, uri: str, text: str, needle: str, **at) -> str:
 def test_hover_on_a_skill_shows_its_header_and_comment(client, doc):
     uri, text = doc
     value = _hover(client, uri, text, "while MoveDish(", offset=8)
-    assert "skill MoveDish(task: real, n: real) -> (ok: real)" in value
+    assert "skill MoveDish(task: real, n: real) -> (ok: bool)" in value
     assert "model quadratic | table" in value
     assert "Dish number n: any dish when clearing" in value  # the comment above it
 
