@@ -62,11 +62,15 @@ CLEAR_TABLE = _SETTING + "\n\n" + (
 )
 
 SET_TABLE = (
-    "**Under the pooled rule only.** This section was not rerun with the two rules: the "
-    "run takes about 25 minutes on two free cores (1,507 s) and, started with 5 orders on "
-    "the shared machine, had not finished its first study after 33 minutes, so it was "
-    "stopped. Its table is the earlier run's, judged by the pooled rule (hsl's rule then); "
-    "`hsl experiment set_table` judges both.\n\n"
+    "**Under the pooled rule only, with a partial rerun under both.** The table is the "
+    "earlier 10-order run's, judged by the pooled rule (hsl's rule then). A rerun under "
+    "both rules with `--orders 5 --jobs 1` (MoveDish's ok a bool, LocateDish unchanged) "
+    "was stopped for time on the shared machine after its first two studies, 42 minutes "
+    "in: per-skill selection validates after 14.2 ± 3.7 demonstrations under both rules "
+    "(the earlier run's first five orders: 18, 14, 11, 3, 25, the same 14.2), and its "
+    "policies succeed in 25 of 25 held-out episodes under the determined rule and 24 of 25 "
+    "under the pooled; past data alone never validates under either. `hsl experiment "
+    "set_table` runs every study under both rules.\n\n"
     "**Against the paper (Table III: past failed, new 19, joint failed, per-skill 11.6).** "
     "The same pattern: past data alone fails (MoveDish, MoveDishes, PickDish and PlaceDish "
     "differ between the tasks), joint fails at PlaceDish in every order (with both tasks' "
