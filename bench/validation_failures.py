@@ -22,6 +22,10 @@ Measured (2 shared cores, heavily loaded; seed 0, 10 orders, 50 episodes):
   orders none of whose 2-3 demonstrations held a marker-detector miss (MoveToPos alone the
   culprit: after a miss it returned without moving); LocateMarkers' ``found`` (a bool) and
   the rule's condition that both values of a bool input are held out closed that gap.
+- pyramid3, determined (with found): counts 7 6 4 3 3 6 6 3 3 3, 49/50; the failure (order
+  9, count 3) has MoveToPos alone as the culprit. pyramid4: counts 4 5 2 2 3 3 4 2 2 4,
+  49/50; the failure (order 2, count 2) is MoveToPos's alone, not on a miss (it looked again
+  after each of the episode's four).
 A MoveDish run alone once failed too: its ``ok`` return, typed real, was learned by least
 squares as 1e-16 rather than 0, which the coded MoveDishes loop read as true; it is a bool
 now, learned as a choice between 0 and 1.
