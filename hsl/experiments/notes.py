@@ -65,7 +65,7 @@ SET_TABLE = (
     "**Under the pooled rule only, with a partial rerun under both.** The table is the "
     "earlier 10-order run's, judged by the pooled rule (hsl's rule then). A rerun under "
     "both rules with `--orders 5 --jobs 1` (MoveDish's ok a bool, LocateDish unchanged) "
-    "was stopped for time on the shared machine after its first two studies, 42 minutes "
+    "was stopped for time on the shared machine after its first two studies, 47 minutes "
     "in: per-skill selection validates after 14.2 ± 3.7 demonstrations under both rules "
     "(the earlier run's first five orders: 18, 14, 11, 3, 25, the same 14.2), and its "
     "policies succeed in 25 of 25 held-out episodes under the determined rule and 24 of 25 "
