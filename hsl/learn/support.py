@@ -13,7 +13,9 @@ episodes were exactly these (MoveToPos fitted from one Pyramid2 demonstration: 9
 
 :func:`gaps` counts, for one fold, the held-out steps for which some decision the step goes
 through (the operation chooser, and the output models of the step's own operation) was
-asked about an input its training rows do not span, and names the first one.
+asked about an input its training rows do not span, and names the first one;
+:func:`unseen`, the bool input values no held-out step had at all (a case no fold can show
+unless the interface declares it: a bool takes both values).
 """
 
 from __future__ import annotations
