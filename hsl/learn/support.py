@@ -13,7 +13,9 @@ episodes were exactly these (MoveToPos fitted from one Pyramid2 demonstration: 9
 
 :func:`gaps` counts, for one fold, the held-out steps for which some decision the step goes
 through (the operation chooser, and the output models of the step's own operation) was
-asked about an input its training rows do not span, and names the first one.
+asked about an input its training rows do not span, and names the first one;
+:func:`unseen`, the bool input values no held-out step had at all (a case no fold can show
+unless the interface declares it: a bool takes both values).
 """
 
 from __future__ import annotations
@@ -30,12 +32,28 @@ from .skillmodel import ChoiceModel, SkillModel, _cols
 def gaps(model, layout: Layout, train: SkillData, test: SkillData, names) -> Gaps:
     """The held-out steps of ``test`` some decision of ``model`` (fitted on ``train``) saw
     outside its training inputs; ``names(group)`` names a demonstration."""
+    bad, why = _flags(model, layout, train, test)
+    return _summary(bad, why, np.arange(test.n), layout, test, names)
+
+
+def gaps_by_group(model, layout: Layout, train: SkillData, test: SkillData,
+                  names) -> dict[int, Gaps]:
+    """:func:`gaps` for each demonstration of ``test`` alone, from one pass: every row is
+    judged against the same training rows (past data checked on each new demonstration),
+    so their span is computed once rather than once per demonstration."""
+    bad, why = _flags(model, layout, train, test)
+    return {int(g): _summary(bad, why, np.nonzero(test.group == g)[0], layout, test, names)
+            for g in np.unique(test.group)}
+
+
+def _flags(model, layout: Layout, train: SkillData, test: SkillData):
+    """Per held-out step: undetermined or not, and why (each step is judged alone)."""
     if isinstance(model, ChoiceModel):
         model = model.model_
-    if not isinstance(model, SkillModel) or not test.n:
-        return Gaps()
     bad = np.zeros(test.n, bool)
     why = [""] * test.n
+    if not isinstance(model, SkillModel) or not test.n:
+        return bad, why
     _mark(bad, why, np.arange(test.n), model.chooser_, train.X, test.X, layout, "operation")
     for k, out in enumerate(model.outputs_):
         rows = np.nonzero(test.op == k)[0]
@@ -55,13 +73,26 @@ def gaps(model, layout: Layout, train: SkillData, test: SkillData, names) -> Gap
         ests = ([out["real"]] if out["real"] is not None else []) + list(out["enum"])
         for est in ests[:1]:  # every output model of an operation sees the same rows
             _mark(bad, why, rows, est, tr, test.X[rows], layout, what)
-    idx = np.nonzero(bad)[0]
+    return bad, why
+
+
+def _summary(bad, why, rows: np.ndarray, layout: Layout, test: SkillData, names) -> Gaps:
+    idx = rows[bad[rows]]
     if not idx.size:
         return Gaps()
     i = idx[0]
     cnt = int(round(float(test.X[i, layout.cnt_col])))
     return Gaps(int(idx.size), f"{names(int(test.group[i]))}:{int(test.line[i])} "
                                f"(counter {cnt}): {why[i]}")
+
+
+def unseen(layout: Layout, test: SkillData) -> frozenset:
+    """The bool input values (one-hot columns such as ``LocateMarkers.found=false``) that
+    no step of ``test`` has.  A bool is declared to take both values, so a value no
+    demonstration shows is a case the data say nothing about, which no fold can catch."""
+    return frozenset(layout.columns[j] for j in layout.bool_cols
+                     if not np.any(test.X[:, j] != 0)) if test.n else \
+        frozenset(layout.columns[j] for j in layout.bool_cols)
 
 
 def _mark(bad, why, rows, est, Xtr, Xte, layout: Layout, what: str) -> None:

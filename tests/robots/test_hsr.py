@@ -43,7 +43,8 @@ def test_manifest_loads_with_si_units():
     flex = m.actions["MoveArm"].args[1]
     assert flex.unit == "rad" and flex.min == pytest.approx(-150 * math.pi / 180)
     assert [a.name for a in m.actions["LocateDish"].returns] == ["type", "color", "px", "py"]
-    assert len(m.actions["LocateMarkers"].returns) == 16
+    assert len(m.actions["LocateMarkers"].returns) == 17
+    assert m.actions["LocateMarkers"].returns[-1].type == "bool"
     assert set(m.teachers) == {"oracle", "keyboard"}
 
 
@@ -135,11 +136,21 @@ def test_miss_rate_is_about_five_percent(robot):
     assert 12 <= misses <= 55  # 30 expected
 
 
+def test_a_missed_marker_call_reads_zeros_and_not_found(robot):
+    robot.reset("pyramid3", 1)
+    robot.act("MoveHead", (0.0, math.radians(-31)))
+    calls = [robot.act("LocateMarkers", ()) for _ in range(400)]
+    missed = [c for c in calls if not c[-1]]
+    assert 5 <= len(missed) <= 40  # 20 expected
+    assert all(c[:16] == (0.0,) * 16 for c in missed)
+    assert all(all(v > 0 for v in c[:16]) for c in calls if c[-1])
+
+
 def test_markers_seen_from_the_standby_pose(exact):
     exact.reset("pyramid3", 1)
     exact.act("MoveHead", (0.0, math.radians(-31)))
-    px = exact.act("LocateMarkers", ())
-    assert len(px) == 16 and all(v > 0 for v in px)
+    *px, found = exact.act("LocateMarkers", ())
+    assert len(px) == 16 and all(v > 0 for v in px) and found is True
     left_u = [px[i] for i in range(0, 8, 2)]
     right_u = [px[i] for i in range(8, 16, 2)]
     assert max(left_u) < min(right_u)  # the left marker is left in the image
@@ -225,7 +236,7 @@ def test_keyboard_teacher_input_ending_early_is_an_hsl_error(exact):
     act = teacher.body("MoveToPos").start((0.0, 0.0, 0.0, 0.0))
     assert act.step(0, None, ()) == ("LocateMarkers", ())
     with pytest.raises(HslRuntimeError):
-        act.step(1, "LocateMarkers", (0.0,) * 16)
+        act.step(1, "LocateMarkers", (0.0,) * 16 + (0.0,))
 
 
 def test_blocked_base_is_an_action_error(exact):
