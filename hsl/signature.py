@@ -16,6 +16,11 @@ BOOL = "bool"
 BOOL_VALUES = ("false", "true")  # the learner's names for 0 and 1
 
 
+def is_bool(v) -> bool:
+    """Whether a value is a bool at run time or in data: 0 or 1 (as int, float or bool)."""
+    return not isinstance(v, str) and v in (0, 1)
+
+
 def numeric(typ: str) -> bool:
     """Values of this type are numbers at run time and in recorded data (real and bool)."""
     return typ in (REAL, BOOL)

@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 from ..bundled import sketch
 from ..check.program import Program
 from ..errors import DataError, UsageError
-from ..signature import BOOL, REAL, Field, SkillSig, diff_signatures
+from ..signature import BOOL, REAL, Field, SkillSig, diff_signatures, is_bool
 from .format import SUFFIX, Header, Step, parse_header, save
 from .safepickle import describe, load_pickle
 
@@ -210,7 +210,7 @@ def _values(raw: tuple, fields: Sequence[Field], enums: Mapping[str, tuple[str, 
             out.append(x)
             continue
         if f.type == BOOL:
-            if x not in (0, 1):
+            if not is_bool(x):
                 raise DataError(f"{where}: '{f.name}' is bool, but {x:g} is neither 0 nor 1")
             out.append(float(x))
             continue

@@ -17,7 +17,7 @@ from ..check.program import Program
 from ..demos.format import Step
 from ..errors import HslRuntimeError, StackEntry, UsageError, did_you_mean
 from ..robot import ActionError, EpisodeEnd, Robot, user_code
-from ..signature import BOOL, numeric
+from ..signature import BOOL, is_bool, numeric
 from .bodies import Bodies, choose_bodies
 
 DEFAULT_MAX_DEPTH = 10_000
@@ -90,7 +90,7 @@ def _check_values(values, fields, what: str) -> tuple:
                 raise HslRuntimeError(f"{what}: '{f.name}' is {x}, not a finite number")
             out.append(x)
         elif f.type == BOOL:
-            if isinstance(v, str) or v not in (0, 1):
+            if not is_bool(v):
                 raise HslRuntimeError(f"{what}: '{f.name}' must be a bool (0 or 1), got {v!r}")
             out.append(float(v))
         else:
@@ -346,7 +346,7 @@ def _act(robot: Robot, spec, a: tuple, pre, enums) -> tuple:
                     f"{spec.name}: argument '{s.name}' = {show(v, s.unit)} is out of range "
                     f"[{show(s.min, s.unit)}, {show(s.max, s.unit)}]")
         elif s.type == BOOL:
-            if v not in (0, 1):
+            if not is_bool(v):
                 raise HslRuntimeError(f"{spec.name}: argument '{s.name}' must be a bool "
                                       f"(0 or 1), got {v!r}")
         elif v not in enums.get(s.type, ()):

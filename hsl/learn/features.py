@@ -23,7 +23,7 @@ import numpy as np
 
 from ..demos.format import Step
 from ..errors import DataError
-from ..signature import BOOL, BOOL_VALUES, REAL, Field, SkillSig
+from ..signature import BOOL, BOOL_VALUES, REAL, Field, SkillSig, is_bool
 
 ENCODINGS = ("onehot", "index")
 
@@ -138,7 +138,7 @@ def _index(v, f: Field, members: Sequence[str], where: str) -> int:
 
 
 def _bool(v, f: Field, where: str) -> int:
-    if isinstance(v, str) or not isinstance(v, (int, float)) or v not in (0, 1):
+    if not isinstance(v, (int, float)) or not is_bool(v):
         raise DataError(f"{where}: {f.name} should be a bool (0 or 1), got {v!r}")
     return int(v)
 
