@@ -39,7 +39,8 @@ PAPER = {"pretrain": {"push": 2200, "pick_and_place": 5500},
 
 @dataclass(frozen=True)
 class HrlSize:
-    seeds: int
+    seeds: int  # runs per scenario and kind (scratch, transfer)
+    pretrain_seeds: int  # pretraining runs per base task; transfer seed s starts from s % this
     pretrain: int  # at most this many episodes of both levels on the base task ...
     until: float  # ... stopped at this test success rate ...
     criterion: str  # ... of the task ("task") or of the action level reaching its subgoals
@@ -53,12 +54,17 @@ class HrlSize:
 
 
 ALL = tuple(s[0] for s in SCENARIOS)
+PUSH = ("push_gate", "push_gap")
 # HAC's minibatch is 1024; on these CPUs an update of 1024 runs ~7x slower than one of 256
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
+# The scaled study is what fits two cores in about 1.5 hours (~0.2 s a training episode on
+# one core): push needs ~9,000 pretraining episodes here (75% at 9,000 in a one-seed run),
+# so one pretraining serves every transfer seed, and pick and place (1/20 after 1,000
+# pretraining episodes, the paper needed 5,500) is left to --scale paper.
 SIZES = {
-    "paper": HrlSize(5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(2, 1000, 0.9, "task", 600, 100, 20, 256, 40, 1024, ALL),
-    "quick": HrlSize(1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
+    "paper": HrlSize(5, 5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
+    "scaled": HrlSize(3, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
+    "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
 
@@ -165,25 +171,30 @@ def pretrain_jobs(size: HrlSize, out: Path, robot_dir=None) -> tuple[dict, list[
          "episodes": size.pretrain, "init": [], "until": size.until,
          "until_skill": None if size.criterion == "task" else size.criterion,
          "out": str(out / f"pretrain_{b}_{s}.policy.json")}
-        for b in bases for s in range(size.seeds)]
+        for b in bases for s in range(size.pretrain_seeds)]
+
+
+def variant_jobs(size: HrlSize, common: dict, out: Path, kind: str) -> list[dict]:
+    """The runs of one kind on every variant; a transfer run starts its action level from the
+    pretraining of its base task with seed ``seed % pretrain_seeds``."""
+    return [{**common, "kind": kind, "program": prog, "task": v, "seed": s,
+             "episodes": size.episodes,
+             "init": [str(out / f"pretrain_{b}_{s % size.pretrain_seeds}.policy.json")]
+             if kind == "transfer" else [],
+             "out": str(out / f"{kind}_{v}_{s}.policy.json")}
+            for v, b, prog in SCENARIOS if v in size.variants for s in range(size.seeds)]
 
 
 def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     common, pre = pretrain_jobs(size, out, robot_dir)
-    pretrained = sorted(_run_all(pre, jobs, log), key=lambda r: (r["task"], r["seed"]))
-    source = {(r["task"], r["seed"]): r["policy"] for r in pretrained}
-    runs = []
-    for v, b, prog in SCENARIOS:
-        if v not in size.variants:
-            continue
-        for s in range(size.seeds):
-            for kind in ("scratch", "transfer"):
-                init = [source[(b, s)]] if kind == "transfer" else []
-                runs.append({**common, "kind": kind, "program": prog, "task": v, "seed": s,
-                             "episodes": size.episodes, "init": init,
-                             "out": str(out / f"{kind}_{v}_{s}.policy.json")})
-    trained = _run_all(runs, jobs, log)
+    scratch = variant_jobs(size, common, out, "scratch")
+    # Scratch runs need no pretraining: they share the first round with it, so a core is
+    # not idle while the other pretrains; the transfer runs follow.
+    first = _run_all(pre + scratch, jobs, log)
+    pretrained = sorted(first[:len(pre)], key=lambda r: (r["task"], r["seed"]))
+    trained = first[len(pre):] + _run_all(variant_jobs(size, common, out, "transfer"), jobs,
+                                          log)
     # "training", not "runs": the report reads "runs" as imitation studies
     res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,
            "scenarios": _summary(size, pretrained, trained)}
@@ -198,7 +209,8 @@ def _summary(size, pretrained, trained) -> dict:
     for v, b, _ in SCENARIOS:
         if v not in size.variants:
             continue
-        row = {"base": b, "pretrain_episodes": [pre[(b, s)] for s in range(size.seeds)]}
+        row = {"base": b, "pretrain_episodes": [pre[(b, s % size.pretrain_seeds)]
+                                                for s in range(size.seeds)]}
         for kind in ("scratch", "transfer"):
             rs = [r for r in trained if r["task"] == v and r["kind"] == kind]
             row[kind] = [episodes_to(r["history"]) for r in rs]
@@ -341,8 +353,11 @@ def _reach_cell(row: dict) -> str:
 
 def markdown(res: dict, command: str) -> str:
     size = res["size"]
-    lines = [f"Run: `{command}`; {size['seeds']} seed(s); pretraining: both levels "
-             f"for at most {size['pretrain']} episodes, stopped at "
+    npre = size.get("pretrain_seeds", size["seeds"])  # results recorded before the field
+    shared = ("" if npre == size["seeds"] else
+              f" ({npre} per base task; transfer seed s starts from pretraining s mod {npre})")
+    lines = [f"Run: `{command}`; {size['seeds']} seed(s) per scenario; pretraining{shared}: "
+             f"both levels for at most {size['pretrain']} episodes, stopped at "
              f"{100 * size['until']:.0f}% test success "
              f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
              f"{size['episodes']} training episodes per variant run; a test of "
@@ -389,7 +404,8 @@ def run_cli(args) -> int:
     size = SIZES[scale]
     if args.seeds:
         from dataclasses import replace
-        size = replace(size, seeds=args.seeds)
+        size = replace(size, seeds=args.seeds,
+                       pretrain_seeds=min(size.pretrain_seeds, args.seeds))
     docs = Path(args.docs)
     if args.report_only:
         return _report_only(docs)
