@@ -237,14 +237,17 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20) -> dict:
     program = check_file(PROGRAMS / "fetch_push.hsl", robot_dir)
     robot = open_robot(program.manifest.name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
+    crossed = {"bridge": 0, "gap": 0, "not": 0}
     try:
         pol = Policy.load(policy, program)
+        top_spec = pol.entries["Top"].model.spec
         for i in range(episodes):
             ep = run_episode(program, "push_gap", robot, seed=TEST_SEED + i, policy=pol,
-                             trace=False)
-            top_spec = pol.entries["Top"].model.spec
-            z = robot.act(top_spec.observe, ())[top_spec.achieved[2]]  # the cube's height
-            ends["success" if ep.success else ("fell" if z < 0.38 else "other")] += 1
+                             trace=True)
+            path = cube_path(ep.steps, top_spec.observe, top_spec.achieved)
+            path.append(np.asarray(robot.act(top_spec.observe, ()))[list(top_spec.achieved)])
+            ends["success" if ep.success else ("fell" if path[-1][2] < TABLE_Z - 0.02 else "other")] += 1
+            crossed[crossing(path)] += 1
         robot.reset("push_gap", TEST_SEED)
         obs = np.asarray(robot.act("Observe", ()), np.float32)
     finally:
@@ -261,9 +264,34 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20) -> dict:
     a = np.stack([to_norm(spec, g) for g in grid])
     s, g = normalize(top.norm, np.repeat(obs[None], len(a), 0), np.repeat(goal[None], len(a), 0))
     q = critic(np, top.critic, s, g, a, spec.budget).reshape(len(ys), len(xs))
-    return {"episodes": episodes, "ends": ends, "q": np.round(q, 4).tolist(),
+    return {"episodes": episodes, "ends": ends, "crossed": crossed, "q": np.round(q, 4).tolist(),
             "x": xs.tolist(), "y": ys.tolist(), "cube": cube[:2].tolist(),
             "goal": goal[:2].tolist()}
+
+
+def cube_path(steps, observe: str, achieved) -> list[np.ndarray]:
+    """The cube's positions in a traced episode: every observation a skill read."""
+    return [np.asarray(st.ret, float)[list(achieved)] for st in steps
+            if st.prev == observe and st.ret]
+
+
+# Push-Gap's scene (robots/fetch/envs.py): the gap spans y 0.70-0.80 for x below 1.36, the
+# bridge beyond; the cube starts at y < 0.70 and the goal lies at y > 0.80.
+GAP_Y, BRIDGE_X, TABLE_Z = (0.70, 0.80), 1.36, 0.40
+
+
+def crossing(path) -> str:
+    """How the cube got past the gap's far edge: "bridge" when every position it had over the
+    gap's strip was on the bridge (x at least the bridge's start less half a cube), "gap" when
+    it crossed the strip beside the bridge without falling in (the paper's skip over the gap),
+    "not" when it never got past."""
+    over = []
+    for x, y, z in path:
+        if y >= GAP_Y[1] and z > TABLE_Z:
+            return "bridge" if all(px >= BRIDGE_X - 0.025 for px in over) else "gap"
+        if GAP_Y[0] < y < GAP_Y[1]:
+            over.append(x)
+    return "not"
 
 
 # ----------------------------------------------------------------------------- report
@@ -362,7 +390,9 @@ def markdown(res: dict, command: str) -> str:
              f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
              f"{size['episodes']} training episodes per variant run; a test of "
              f"{size['test_episodes']} held-out episodes every {size['test_every']}; minibatch "
-             f"{size['batch']}, {size['updates']} updates per level and episode.", "",
+             f"{size['batch']}, {size['updates']} updates per level and episode"
+             + (f"; the training runs took {res['run_seconds'] / 3600:.1f} hours in all, "
+                "one core each" if res.get("run_seconds") else "") + ".", "",
              "Episodes to 50% test success (mean over the seeds that got there):", "",
              "| scenario | pretraining episodes | transferred | transferred + pretraining | "
              "from scratch | final success (transferred / scratch) | "
@@ -391,10 +421,19 @@ def markdown(res: dict, command: str) -> str:
         e = gap["ends"]
         lines += ["", f"Push-Gap, transferred agent (seed 0), {gap['episodes']} held-out "
                   f"episodes: {e['success']} on the goal, {e['fell']} with the cube in the "
-                  f"gap, {e['other']} elsewhere; the subgoal level's critic for the first "
-                  "test episode's initial state: ![](img/hrl_push_gap_q.png)"]
+                  f"gap, {e['other']} elsewhere{_crossed(gap)}; the subgoal level's critic "
+                  "for the first test episode's initial state: ![](img/hrl_push_gap_q.png)"]
     lines += [""] + [f"![](img/{n})" for n in res.get("plots", []) if "_q" not in n]
     return "\n".join(lines)
+
+
+def _crossed(gap: dict) -> str:
+    c = gap.get("crossed")  # results recorded before the crossing count have none
+    if not c:
+        return ""
+    return (f". The cube got past the gap over the bridge in {c['bridge']}, skipped over the "
+            f"gap beside it in {c['gap']} (the paper's agents' way), and not at all in "
+            f"{c['not']}")
 
 
 def run_cli(args) -> int:
@@ -417,9 +456,13 @@ def run_cli(args) -> int:
     res = run(size, out, args.jobs, lambda s: print(f"  {s}", file=sys.stderr, flush=True),
               getattr(args, "robot", None))
     res["plots"] = plots(res, docs / "img") if res["scenarios"] else []
+    # A rerun reuses finished runs, so its wall time alone would understate the study: the
+    # runs' own times, summed, say what it cost (on one core each).
     res.update({"experiment": "hrl", "command": cmd, "size_name": scale,
                 "title": EXPERIMENTS["hrl"].title,
-                "seconds": round(time.perf_counter() - t0, 1)})
+                "seconds": round(time.perf_counter() - t0, 1),
+                "run_seconds": round(sum(r["seconds"] for r in res["pretrain"] +
+                                         res["training"]), 1)})
     res["markdown"] = markdown(res, cmd)
     if args.quick:
         last = res["pretrain"][0]["history"][-1]

@@ -106,3 +106,26 @@ def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch
     text = (docs / "results.md").read_text()
     assert "| push_gate | 100 | 100 (1/1 seeds)" in text
     assert (docs / "img" / "hrl_push_gate.png").exists()
+
+
+def test_crossing_tells_the_bridge_from_a_skip_over_the_gap():
+    start, goal = (1.45, 0.62, 0.425), (1.40, 0.86, 0.425)
+    bridge = [start, (1.45, 0.72, 0.425), (1.44, 0.78, 0.43), goal]
+    skip = [start, (1.30, 0.68, 0.43), (1.28, 0.74, 0.50), (1.30, 0.82, 0.44), goal]
+    fell = [start, (1.30, 0.72, 0.41), (1.29, 0.75, 0.03)]
+    assert hrl.crossing(bridge) == "bridge"
+    assert hrl.crossing(skip) == "gap"
+    assert hrl.crossing(fell) == "not" and hrl.crossing([start]) == "not"
+    # the cube half a cube short of the bridge's start still rests on it
+    assert hrl.crossing([start, (1.34, 0.75, 0.425), goal]) == "bridge"
+
+
+def test_cube_path_reads_the_observations_of_a_trace():
+    from hsl.demos.format import Step
+    obs = tuple(float(i) for i in range(10))
+    steps = [Step("Top", (), 0, None, (), "Observe", ()),
+             Step("Top", (), 1, "Observe", obs, "MoveCube", (1.0, 2.0, 3.0)),
+             Step("MoveCube", (1.0, 2.0, 3.0), 0, None, (), "Observe", ()),
+             Step("MoveCube", (1.0, 2.0, 3.0), 1, "Observe", obs[::-1], "Move", (0, 0, 0, 0))]
+    path = hrl.cube_path(steps, "Observe", (3, 4, 5))
+    assert [p.tolist() for p in path] == [[3.0, 4.0, 5.0], [6.0, 5.0, 4.0]]
