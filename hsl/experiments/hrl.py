@@ -390,9 +390,7 @@ def markdown(res: dict, command: str) -> str:
              f"of {'the task' if size['criterion'] == 'task' else size['criterion'] + ' reaching its subgoals'}; "
              f"{size['episodes']} training episodes per variant run; a test of "
              f"{size['test_episodes']} held-out episodes every {size['test_every']}; minibatch "
-             f"{size['batch']}, {size['updates']} updates per level and episode"
-             + (f"; the training runs took {res['run_seconds'] / 3600:.1f} hours in all, "
-                "one core each" if res.get("run_seconds") else "") + ".", "",
+             f"{size['batch']}, {size['updates']} updates per level and episode.", "",
              "Episodes to 50% test success (mean over the seeds that got there):", "",
              "| scenario | pretraining episodes | transferred | transferred + pretraining | "
              "from scratch | final success (transferred / scratch) | "

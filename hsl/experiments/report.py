@@ -204,8 +204,10 @@ def write_report(results_dir: Path, docs: Path, command: str, notes: dict[str, s
         res = json.loads(f.read_text())
         out.append(f"## {res.get('title', name)}")
         out.append("")
+        # run_seconds: a study that reuses finished runs sums their own times as well
+        runs = f"; its runs {res['run_seconds']} s, one core each" if "run_seconds" in res else ""
         out.append(f"Command: `{res.get('command', command)}` "
-                   f"({res.get('seconds', '?')} s, {res.get('size_name', '')}).")
+                   f"({res.get('seconds', '?')} s{runs}, {res.get('size_name', '')}).")
         out.append("")
         if notes.get(name):
             out.append(notes[name])

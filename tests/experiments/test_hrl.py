@@ -98,13 +98,15 @@ def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch
             for k, s in (("scratch", 0.0), ("transfer", 0.6))]
     res = {"size": size.__dict__, "paper": hrl.PAPER, "pretrain": pre, "training": runs,
            "scenarios": hrl._summary(size, pre, runs), "experiment": "hrl",
-           "command": "hsl experiment hrl --scale scaled", "title": "5. HAC", "seconds": 1.0}
+           "command": "hsl experiment hrl --scale scaled", "title": "5. HAC", "seconds": 1.0,
+           "run_seconds": 7200.0}
     (docs / "results").mkdir(parents=True)
     (docs / "results" / "hrl.json").write_text(json.dumps(res))
     monkeypatch.setattr(hrl, "run", lambda *a, **k: pytest.fail("--report-only trained"))
     assert main(["experiment", "hrl", "--report-only", "--docs", str(docs)]) == 0
     text = (docs / "results.md").read_text()
     assert "| push_gate | 100 | 100 (1/1 seeds)" in text
+    assert "(1.0 s; its runs 7200.0 s, one core each, " in text  # what reused runs cost
     assert (docs / "img" / "hrl_push_gate.png").exists()
 
 
