@@ -57,10 +57,10 @@ ALL = tuple(s[0] for s in SCENARIOS)
 PUSH = ("push_gate", "push_gap")
 # HAC's minibatch is 1024; on these CPUs an update of 1024 runs ~7x slower than one of 256
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
-# The scaled study is what fits two cores in about 1.5 hours (~0.2 s a training episode on
-# one core): push needs ~9,000 pretraining episodes here (75% at 9,000 in a one-seed run),
-# so one pretraining serves every transfer seed, and pick and place (1/20 after 1,000
-# pretraining episodes, the paper needed 5,500) is left to --scale paper.
+# The scaled study is what fits two cores in about 1.5 hours (3 hours of one core, 0.12-0.2 s
+# a training episode): push needs ~8,000 pretraining episodes here to pass 50%, so one
+# pretraining serves every transfer seed, and pick and place (50% after 8,750 pretraining
+# episodes, 60% at 15,000) is left to --scale paper and bench/hrl_transfer.py.
 SIZES = {
     "paper": HrlSize(5, 5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
     "scaled": HrlSize(3, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
@@ -200,7 +200,17 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
            "scenarios": _summary(size, pretrained, trained)}
     if "push_gap" in size.variants:
         res["push_gap"] = gap_study(out / "transfer_push_gap_0.policy.json", robot_dir)
+        # how the cubes end and cross, summed over every seed of both kinds
+        res["push_gap_ends"] = {kind: _sum_counts(
+            [gap_study(out / f"{kind}_push_gap_{s}.policy.json", robot_dir)
+             for s in range(size.seeds)]) for kind in ("transfer", "scratch")}
     return res
+
+
+def _sum_counts(studies: list[dict]) -> dict:
+    return {"episodes": sum(g["episodes"] for g in studies),
+            **{k: {c: sum(g[k][c] for g in studies) for c in studies[0][k]}
+               for k in ("ends", "crossed")}}
 
 
 def _summary(size, pretrained, trained) -> dict:
@@ -351,6 +361,8 @@ def gap_plot(gap: dict, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(5, 5))
     ext = (gap["x"][0], gap["x"][-1], gap["y"][0], gap["y"][-1])
     im = ax.imshow(np.array(gap["q"]), origin="lower", extent=ext, aspect="auto")
+    ax.add_patch(plt.Rectangle((ext[0], GAP_Y[0]), BRIDGE_X - ext[0], GAP_Y[1] - GAP_Y[0],
+                               fill=False, edgecolor="w", linestyle="--", label="gap"))
     ax.plot(*gap["cube"], "ws", label="cube")
     ax.plot(*gap["goal"], "r*", markersize=12, label="goal")
     ax.set(xlabel="subgoal x (m)", ylabel="subgoal y (m)",
@@ -421,6 +433,12 @@ def markdown(res: dict, command: str) -> str:
                   f"episodes: {e['success']} on the goal, {e['fell']} with the cube in the "
                   f"gap, {e['other']} elsewhere{_crossed(gap)}; the subgoal level's critic "
                   "for the first test episode's initial state: ![](img/hrl_push_gap_q.png)"]
+        for kind, g in res.get("push_gap_ends", {}).items():
+            e = g["ends"]
+            who = {"transfer": "transferred agent", "scratch": "agent from scratch"}[kind]
+            lines += ["", f"Push-Gap, every {who} ({g['episodes']} held-out episodes "
+                      f"in all): {e['success']} on the goal, {e['fell']} with the cube in the "
+                      f"gap, {e['other']} elsewhere{_crossed(g)}."]
     lines += [""] + [f"![](img/{n})" for n in res.get("plots", []) if "_q" not in n]
     return "\n".join(lines)
 

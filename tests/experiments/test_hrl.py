@@ -131,3 +131,19 @@ def test_cube_path_reads_the_observations_of_a_trace():
              Step("MoveCube", (1.0, 2.0, 3.0), 1, "Observe", obs[::-1], "Move", (0, 0, 0, 0))]
     path = hrl.cube_path(steps, "Observe", (3, 4, 5))
     assert [p.tolist() for p in path] == [[3.0, 4.0, 5.0], [6.0, 5.0, 4.0]]
+
+
+def test_push_gap_counts_are_summed_over_seeds_and_reported():
+    one = {"episodes": 20, "ends": {"success": 5, "fell": 10, "other": 5},
+           "crossed": {"bridge": 8, "gap": 1, "not": 11}}
+    two = {"episodes": 20, "ends": {"success": 2, "fell": 3, "other": 15},
+           "crossed": {"bridge": 4, "gap": 0, "not": 16}}
+    total = hrl._sum_counts([one, two])
+    assert total == {"episodes": 40, "ends": {"success": 7, "fell": 13, "other": 20},
+                     "crossed": {"bridge": 12, "gap": 1, "not": 27}}
+    size = hrl.SIZES["scaled"]
+    md = hrl.markdown({"size": size.__dict__, "paper": hrl.PAPER, "pretrain": [],
+                       "scenarios": {}, "push_gap": one,
+                       "push_gap_ends": {"transfer": total}}, "hsl experiment hrl")
+    assert "over the bridge in 8, skipped over the gap beside it in 1" in md
+    assert "every transferred agent (40 held-out episodes in all): 7 on the goal" in md
