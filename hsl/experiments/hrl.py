@@ -57,13 +57,13 @@ ALL = tuple(s[0] for s in SCENARIOS)
 PUSH = ("push_gate", "push_gap")
 # HAC's minibatch is 1024; on these CPUs an update of 1024 runs ~7x slower than one of 256
 # (bench/rl_speed.py --batch), so the scaled sizes use 256, as HER's Fetch experiments do.
-# The scaled study is what fits two cores in about 1.5 hours (3 hours of one core, 0.12-0.2 s
+# The scaled study is what fits two cores in about 2 hours (3.9 hours of one core, 0.12-0.2 s
 # a training episode): push needs ~8,000 pretraining episodes here to pass 50%, so one
 # pretraining serves every transfer seed, and pick and place (50% after 8,750 pretraining
 # episodes, 60% at 15,000) is left to --scale paper and bench/hrl_transfer.py.
 SIZES = {
     "paper": HrlSize(5, 5, 5500, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
-    "scaled": HrlSize(3, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
+    "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
     "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
