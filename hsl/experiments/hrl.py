@@ -199,11 +199,11 @@ def run(size: HrlSize, out: Path, jobs: int, log, robot_dir=None) -> dict:
     res = {"size": asdict(size), "paper": PAPER, "pretrain": pretrained, "training": trained,
            "scenarios": _summary(size, pretrained, trained)}
     if "push_gap" in size.variants:
-        res["push_gap"] = gap_study(out / "transfer_push_gap_0.policy.json", robot_dir)
+        studies = {kind: [gap_study(out / f"{kind}_push_gap_{s}.policy.json", robot_dir)
+                          for s in range(size.seeds)] for kind in ("transfer", "scratch")}
+        res["push_gap"] = studies["transfer"][0]  # its critic is the heat map
         # how the cubes end and cross, summed over every seed of both kinds
-        res["push_gap_ends"] = {kind: _sum_counts(
-            [gap_study(out / f"{kind}_push_gap_{s}.policy.json", robot_dir)
-             for s in range(size.seeds)]) for kind in ("transfer", "scratch")}
+        res["push_gap_ends"] = {kind: _sum_counts(gs) for kind, gs in studies.items()}
     return res
 
 
@@ -251,15 +251,17 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20) -> dict:
     try:
         pol = Policy.load(policy, program)
         top_spec = pol.entries["Top"].model.spec
+        robot.reset("push_gap", TEST_SEED)  # the first test episode's initial state
+        obs = np.asarray(robot.act("Observe", ()), np.float32)
+        gap = [float(v) for v in robot.landmarks["gap"]]  # the scene's, published by it
         for i in range(episodes):
             ep = run_episode(program, "push_gap", robot, seed=TEST_SEED + i, policy=pol,
                              trace=True)
             path = cube_path(ep.steps, top_spec.observe, top_spec.achieved)
             path.append(np.asarray(robot.act(top_spec.observe, ()))[list(top_spec.achieved)])
-            ends["success" if ep.success else ("fell" if path[-1][2] < TABLE_Z - 0.02 else "other")] += 1
-            crossed[crossing(path)] += 1
-        robot.reset("push_gap", TEST_SEED)
-        obs = np.asarray(robot.act("Observe", ()), np.float32)
+            fell = path[-1][2] < gap[3] - 0.02  # below the table top
+            ends["success" if ep.success else "fell" if fell else "other"] += 1
+            crossed[crossing(path, gap)] += 1
     finally:
         robot.close()
     top = pol.entries["Top"].model
@@ -276,7 +278,7 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20) -> dict:
     q = critic(np, top.critic, s, g, a, spec.budget).reshape(len(ys), len(xs))
     return {"episodes": episodes, "ends": ends, "crossed": crossed, "q": np.round(q, 4).tolist(),
             "x": xs.tolist(), "y": ys.tolist(), "cube": cube[:2].tolist(),
-            "goal": goal[:2].tolist()}
+            "goal": goal[:2].tolist(), "gap": gap}
 
 
 def cube_path(steps, observe: str, achieved) -> list[np.ndarray]:
@@ -285,21 +287,19 @@ def cube_path(steps, observe: str, achieved) -> list[np.ndarray]:
             if st.prev == observe and st.ret]
 
 
-# Push-Gap's scene (robots/fetch/envs.py): the gap spans y 0.70-0.80 for x below 1.36, the
-# bridge beyond; the cube starts at y < 0.70 and the goal lies at y > 0.80.
-GAP_Y, BRIDGE_X, TABLE_Z = (0.70, 0.80), 1.36, 0.40
-
-
-def crossing(path) -> str:
-    """How the cube got past the gap's far edge: "bridge" when every position it had over the
-    gap's strip was on the bridge (x at least the bridge's start less half a cube), "gap" when
-    it crossed the strip beside the bridge without falling in (the paper's skip over the gap),
-    "not" when it never got past."""
+def crossing(path, gap) -> str:
+    """How the cube got past the gap's far edge; ``gap`` is the push_gap scene's landmark
+    (the gap's y from and to, the x where the bridge begins, the table top's height).
+    "bridge" when every position the cube had over the gap's strip was on the bridge (x at
+    least the bridge's start less half a cube), "gap" when it crossed the strip beside the
+    bridge without falling in (the paper's skip over the gap), "not" when it never got
+    past."""
+    y0, y1, bridge_x, top = gap
     over = []
     for x, y, z in path:
-        if y >= GAP_Y[1] and z > TABLE_Z:
-            return "bridge" if all(px >= BRIDGE_X - 0.025 for px in over) else "gap"
-        if GAP_Y[0] < y < GAP_Y[1]:
+        if y >= y1 and z > top:
+            return "bridge" if all(px >= bridge_x - 0.025 for px in over) else "gap"
+        if y0 < y < y1:
             over.append(x)
     return "not"
 
@@ -361,8 +361,10 @@ def gap_plot(gap: dict, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(5, 5))
     ext = (gap["x"][0], gap["x"][-1], gap["y"][0], gap["y"][-1])
     im = ax.imshow(np.array(gap["q"]), origin="lower", extent=ext, aspect="auto")
-    ax.add_patch(plt.Rectangle((ext[0], GAP_Y[0]), BRIDGE_X - ext[0], GAP_Y[1] - GAP_Y[0],
-                               fill=False, edgecolor="w", linestyle="--", label="gap"))
+    if gap.get("gap"):  # results recorded before the study kept the scene's gap have none
+        y0, y1, bridge_x, _ = gap["gap"]
+        ax.add_patch(plt.Rectangle((ext[0], y0), bridge_x - ext[0], y1 - y0, fill=False,
+                                   edgecolor="w", linestyle="--", label="gap"))
     ax.plot(*gap["cube"], "ws", label="cube")
     ax.plot(*gap["goal"], "r*", markersize=12, label="goal")
     ax.set(xlabel="subgoal x (m)", ylabel="subgoal y (m)",

@@ -221,7 +221,9 @@ class FetchPushGapEnv(_Variant):
 
     def _landmarks(self):
         g0, g1, bridge_x = GAP
-        return {"bridge": np.array([(bridge_x + TABLE_X[1]) / 2, (g0 + g1) / 2])}
+        # "gap": its y from and to, the x where the bridge begins, the table top's height
+        return {"bridge": np.array([(bridge_x + TABLE_X[1]) / 2, (g0 + g1) / 2]),
+                "gap": np.array([g0, g1, bridge_x, TABLE_TOP])}
 
     def _sample_layout(self):
         # The cube right of the gap, in line with the bridge; the goal left of it.  Close to

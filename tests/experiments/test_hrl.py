@@ -115,11 +115,12 @@ def test_crossing_tells_the_bridge_from_a_skip_over_the_gap():
     bridge = [start, (1.45, 0.72, 0.425), (1.44, 0.78, 0.43), goal]
     skip = [start, (1.30, 0.68, 0.43), (1.28, 0.74, 0.50), (1.30, 0.82, 0.44), goal]
     fell = [start, (1.30, 0.72, 0.41), (1.29, 0.75, 0.03)]
-    assert hrl.crossing(bridge) == "bridge"
-    assert hrl.crossing(skip) == "gap"
-    assert hrl.crossing(fell) == "not" and hrl.crossing([start]) == "not"
+    gap = (0.70, 0.80, 1.36, 0.40)
+    assert hrl.crossing(bridge, gap) == "bridge"
+    assert hrl.crossing(skip, gap) == "gap"
+    assert hrl.crossing(fell, gap) == "not" and hrl.crossing([start], gap) == "not"
     # the cube half a cube short of the bridge's start still rests on it
-    assert hrl.crossing([start, (1.34, 0.75, 0.425), goal]) == "bridge"
+    assert hrl.crossing([start, (1.34, 0.75, 0.425), goal], gap) == "bridge"
 
 
 def test_cube_path_reads_the_observations_of_a_trace():

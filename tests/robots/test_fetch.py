@@ -57,6 +57,26 @@ def test_move_is_one_environment_step_and_returns_its_observation(fetch):
     assert fetch.sim_time == pytest.approx(0.04) and fetch.n_steps == 1
 
 
+def test_push_gap_publishes_where_its_gap_is(fetch):
+    """The gap landmark (y from, y to, the bridge's x, the table top) that hsl experiment hrl
+    reads: a ray cast down meets the table top beside the gap and on the bridge, not in it."""
+    import mujoco
+    fetch.reset("push_gap", 0)
+    y0, y1, bridge_x, top = fetch.landmarks["gap"]
+    env = fetch.env.unwrapped
+    start = top + 0.01
+
+    def drop(x, y):  # how far down from just above the table top the first geom lies
+        geom = np.zeros(1, np.int32)
+        return mujoco.mj_ray(env.model, env.data, np.array([x, y, start]),
+                             np.array([0.0, 0.0, -1.0]), None, 1, -1, geom)
+
+    mid = (y0 + y1) / 2
+    assert drop(bridge_x - 0.1, mid) > 0.1  # in the gap: nothing near
+    assert drop(bridge_x + 0.05, mid) == pytest.approx(0.01, abs=1e-3)  # the bridge
+    assert drop(bridge_x - 0.1, y0 - 0.05) == pytest.approx(0.01, abs=1e-3)  # beside it
+
+
 def test_the_episode_ends_cleanly_after_50_moves(fetch):
     class Mover:
         def body(self, skill):
