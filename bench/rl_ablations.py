@@ -34,7 +34,8 @@ CKPT = ROOT / "out" / "rl_ablations"
 TODAY = {"norm": "frozen", "hide_goal": False, "test_subgoal": 0.2}
 # Hindsight experience replay's Fetch agent (OpenAI baselines' her config, one worker).
 HER = {"relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 256,
-       "learn_every": 2, "noise": 0.2, "random_action": 0.3}
+       "learn_every": 2, "noise": 0.2, "random_action": 0.3,
+       "episodes_stored": 13_334}  # 1e6 transitions of 75 per episode (HER: 1e6)
 FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push.hsl", \
     "programs/rl/fetch_pick.hsl"
 CONFIGS = {
@@ -74,9 +75,11 @@ def run(name: str, seed: int, episodes: int | None) -> Path:
     program, task, fields, default_episodes = CONFIGS[name]
     episodes = episodes or default_episodes
     out = path_of(name, seed)
-    if out.exists() and json.loads(out.read_text()).get("finished"):
-        print(f"{out.name}: finished already")
-        return out
+    if out.exists():
+        prev = json.loads(out.read_text())
+        if prev.get("finished") and (prev.get("curve") or [[0]])[-1][0] >= episodes:
+            print(f"{out.name}: finished already")
+            return out
     cfg = replace(HacConfig(), **fields)
     prog = check_file(ROOT / program)
     robot = open_robot(prog.manifest.name)
