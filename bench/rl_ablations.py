@@ -127,7 +127,8 @@ def table() -> str:
         rows.setdefault(d["config"], []).append(d)
     out = ["| config | seed | episodes | to 50% | to 90% | final (last 3 tests) | goals reached "
            "at the last test | CPU s |", "|---|---|---|---|---|---|---|---|"]
-    for name in CONFIGS:
+    # CONFIGS' rows in their order, then other benches' curves (bench/her_reference.py)
+    for name in [*CONFIGS, *sorted(set(rows) - set(CONFIGS))]:
         for d in sorted(rows.get(name, []), key=lambda d: d["seed"]):
             c = d.get("curve", [])
             last = c[-3:]
