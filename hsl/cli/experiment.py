@@ -34,6 +34,10 @@ def add_parser(sub) -> None:
     p.add_argument("--jobs", type=int, default=1,
                    help="parallel tasks (default 1: in this process; on a cluster, every "
                    "worker); -1: every core")
+    p.add_argument("--runs", metavar="NAME[,NAME]",
+                   help="rerun only these of the experiment's named runs (fetch: its tasks), "
+                   "taking the others from its stored results of the same size; named in the "
+                   "results")
     p.add_argument("--out", default="out/experiments", metavar="DIR",
                    help="working folder: recorded demonstrations, trained policies (default "
                    "out/experiments)")
@@ -58,6 +62,22 @@ def _names(args, experiments) -> list[str]:
             raise UsageError(f"unknown experiment '{n}'" + (f"; {hint}" if hint else
                              f" (experiments: {', '.join(experiments)}, all)"))
     return list(args.names)
+
+
+def _runs(args, names: list[str], experiments) -> frozenset[str] | None:
+    """The runs ``--runs`` names (None: every run), for one experiment with named runs."""
+    if args.runs is None:
+        return None
+    if args.report_only:
+        raise UsageError("--runs chooses runs to rerun; --report-only runs nothing")
+    only = frozenset(r for r in args.runs.split(",") if r)
+    if not only:
+        raise UsageError("--runs: expected the names of runs, e.g. --runs push,push_gap")
+    if len(names) != 1 or not getattr(experiments[names[0]], "runs", ()):
+        named = [n for n, e in experiments.items() if getattr(e, "runs", ())]
+        raise UsageError(f"--runs: name one experiment whose runs are named "
+                         f"({', '.join(named)})")
+    return only
 
 
 def _changes(args) -> list[tuple[str, str]]:
@@ -121,6 +141,7 @@ def run(args) -> int:
     from ..learn.parallel import cluster_jobs
     from .cluster import session as cluster_session
     names = _names(args, EXPERIMENTS)
+    only = _runs(args, names, EXPERIMENTS)
     docs = Path(args.docs)
     store = Store(docs / "results")
     plans = {n: sized(EXPERIMENTS[n], args) for n in names}
@@ -138,11 +159,13 @@ def run(args) -> int:
                 ctx = Context(Path(args.out).resolve() / size_name, jobs,
                               lambda s: print(f"  {s}", file=sys.stderr, flush=True),
                               data=Path(args.data) if args.data else None,
-                              robot_dir=args.robot, results=store.folder, size_name=size_name)
+                              robot_dir=args.robot, results=store.folder, size_name=size_name,
+                              runs=only)
                 print(f"experiment {n}{said} ...", file=sys.stderr, flush=True)
                 t0 = time.perf_counter()
                 res = e.run(ctx, size)
                 data = " --data DATA_DIR" if args.data else ""
+                data += f" --runs {','.join(sorted(only))}" if only else ""
                 res = dataclasses.replace(
                     res, command=f"hsl experiment {n}{said}{data} --jobs {args.jobs}",
                     size_name=label,

@@ -109,6 +109,9 @@ class Context:
     robot_dir: str | None = None  # a robot folder instead of the bundled one
     results: Path | None = None  # the committed results folder, for per-run results
     size_name: str = ""  # the size it runs at (per-run results are kept per size)
+    # only these of a study's named runs (``--runs``), the others taken from its stored
+    # result; None: every run
+    runs: frozenset[str] | None = None
 
 
 class Experiment(Protocol):

@@ -6,20 +6,23 @@ success of the policies learned, against baselines.  Each is one :class:`Imitati
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
 from ..bundled import sketch
 from ..check import check_file
+from ..errors import UsageError
 from ..learn import learn
 from ..learn.rules import RULES
 from . import imitation_report
-from .base import Context, Result
+from .base import Context, Result, encode
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
 from ..seeds import EVAL_SEED, TASK_SEED
+from .prose import words
 from .protocol import run_study, success_vs_demos
+from .store import Store
 
 
 @dataclass(frozen=True)
@@ -60,6 +63,16 @@ class _Sized:
 
     ctx: Context
     size: Size
+    # the stored result's runs by name (JSON, as the studies return them), where the command
+    # reruns only some of a study's named runs
+    kept: dict[str, dict] | None = None
+
+    def run(self, name: str, fn: Callable[..., dict], *args, **kwargs) -> dict:
+        """Named run ``name``: ``fn(*args, **kwargs)``, or its stored record if the command
+        reruns other runs only."""
+        if self.kept is not None and name in self.kept:
+            return self.kept[name]
+        return fn(*args, **kwargs)
 
     @property
     def jobs(self) -> int:
@@ -153,13 +166,18 @@ def pyramid(ctx: _Sized) -> dict:
                                         "not_validated": not_validated}}
 
 
+# The fetch variants and the base task whose demonstrations each reuses.
+FETCH_VARIANTS = {"push_gate": "push", "push_gap": "push", "pick_and_place_wall": "pick_and_place",
+                  "pick_and_place_table": "pick_and_place"}
+FETCH_RUNS = ("push", "pick_and_place", *FETCH_VARIANTS)  # named by task (hsl experiment --runs)
+
+
 def fetch(ctx: _Sized) -> dict:
-    runs = [_base(ctx, "push.hsl", "push", baselines=True),
-            _base(ctx, "pick_and_place.hsl", "pick_and_place", baselines=False)]
-    for variant, base in (("push_gate", "push"), ("push_gap", "push"),
-                          ("pick_and_place_wall", "pick_and_place"),
-                          ("pick_and_place_table", "pick_and_place")):
-        runs.append(_fetch_transfer(ctx, variant, base))
+    runs = [ctx.run("push", _base, ctx, "push.hsl", "push", baselines=True),
+            ctx.run("pick_and_place", _base, ctx, "pick_and_place.hsl", "pick_and_place",
+                    baselines=False)]
+    runs += [ctx.run(variant, _fetch_transfer, ctx, variant, base)
+             for variant, base in FETCH_VARIANTS.items()]
     return {"runs": runs}
 
 
@@ -275,13 +293,48 @@ class Imitation:
     sizes: dict = field(default_factory=lambda: dict(SIZES))
     result: type = ImitationResult
     alone: bool = False
+    runs: tuple[str, ...] = ()  # the names of the runs ``--runs`` may choose (none: all run)
 
     def run(self, ctx: Context, size: Size) -> ImitationResult:
         t0 = time.perf_counter()
-        runs, zero = _decoded(self.study(_Sized(ctx, size)))
-        return ImitationResult(experiment=self.name, title=self.title, command="",
-                               size_name="", seconds=round(time.perf_counter() - t0, 1),
-                               size=size, runs=runs, zero_shot=zero)
+        kept, prev = self._kept(ctx, size)
+        runs, zero = _decoded(self.study(_Sized(ctx, size, kept)))
+        res = ImitationResult(experiment=self.name, title=self.title, command="",
+                              size_name="", seconds=round(time.perf_counter() - t0, 1),
+                              size=size, runs=runs, zero_shot=zero)
+        if not kept:  # every run ran
+            return res
+        rerun = [name for name in self.runs if name not in kept]
+        ran_as = (f"a rerun of {words(rerun)} only; {words(list(kept))} "
+                  f"are taken from the result of `{prev.command}`"
+                  + (f", which ran as {prev.ran_as}" if prev.ran_as else ""))
+        return replace(res, ran_as=ran_as, run_seconds=round(sum(r.seconds for r in runs), 1))
+
+    def _kept(self, ctx: Context, size: Size):
+        """The stored result's records of the runs this command does not rerun."""
+        if ctx.runs is None:
+            return None, None
+        unknown = sorted(set(ctx.runs) - set(self.runs))
+        if unknown:
+            raise UsageError(f"--runs {unknown[0]}: experiment {self.name} has no run of that "
+                             "name" + (f" (runs: {', '.join(self.runs)})" if self.runs else
+                                       " (its runs are not named: rerun it whole)"))
+        if ctx.results is None:
+            raise UsageError("--runs: no results folder to take the other runs from")
+        prev = Store(ctx.results).load(self.name, self.result)
+        if prev.size != size:
+            raise UsageError(f"--runs: the stored results of {self.name} are of size "
+                             f"{prev.size_name}, not this command's (rerun it whole)")
+        stored = {r.task: r for r in prev.runs}
+        kept = {}
+        for name in self.runs:
+            if name in ctx.runs:
+                continue
+            if name not in stored:
+                raise UsageError(f"--runs: the stored results of {self.name} have no run "
+                                 f"{name} to keep (add it to --runs)")
+            kept[name] = encode(stored[name])
+        return kept, prev
 
     def figures(self, result: ImitationResult, img: Path) -> list[str]:
         return imitation_report.figures(result, img)

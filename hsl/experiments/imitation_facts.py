@@ -5,11 +5,7 @@ studies in the result's order."""
 
 from __future__ import annotations
 
-
-def _words(values) -> str:
-    """1, 2 and 3."""
-    v = [str(x) for x in values]
-    return v[0] if len(v) == 1 else ", ".join(v[:-1]) + " and " + v[-1]
+from .prose import words
 
 
 def _judged(st: dict) -> dict:
@@ -18,7 +14,7 @@ def _judged(st: dict) -> dict:
     return {"mean": st["mean"], "sem": st["sem"], "orders": len(st["counts"]),
             "failed": st["failed_orders"], "done": len(done),
             "min": min(done, default=None), "max": max(done, default=None),
-            "counts": _words(["never" if c is None else c for c in st["counts"]]),
+            "counts": words(["never" if c is None else c for c in st["counts"]]),
             "successes": s["successes"], "episodes": s["episodes"],
             "pct": 100 * s["rate"], "blockers": ", ".join(sorted(st["blockers"])) or "none",
             "skills": st["per_skill"]}

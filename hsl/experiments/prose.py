@@ -50,6 +50,12 @@ def render(name: str, fields: Mapping, size: str | None = None) -> str:
                 f"{type(e).__name__} {e}); rewrite it from this run's numbers.*")
 
 
+def words(values) -> str:
+    """1, 2 and 3: a list as the prose says it."""
+    v = [str(x) for x in values]
+    return v[0] if len(v) == 1 else ", ".join(v[:-1]) + " and " + v[-1]
+
+
 def literal_numbers(text: str) -> list[str]:
     """The numbers written into a template's own text (outside its fields, its code spans and
     :data:`NAMES`): what the prose would cite without the result saying it."""

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .hrl_report import Hrl
-from .imitation import Imitation, clear_table, fetch, pyramid, set_table
+from .imitation import FETCH_RUNS, Imitation, clear_table, fetch, pyramid, set_table
 from .imitation_facts import FACTS
 from .real import RealTraces
 
@@ -13,7 +13,7 @@ EXPERIMENTS = {e.name: e for e in (
               FACTS["set_table"]),
     Imitation("pyramid", "3. Pyramids", pyramid, FACTS["pyramid"]),
     Imitation("fetch", "4. Fetch: reusing low-level skills on harder variants", fetch,
-              FACTS["fetch"]),
+              FACTS["fetch"], runs=FETCH_RUNS),
     Hrl(),
     RealTraces(),
 )}

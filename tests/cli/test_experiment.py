@@ -60,3 +60,59 @@ def test_jobs_defaults_to_one_and_a_cluster_widens_it_to_every_worker():
     args = build_parser("experiment").parse_args(["experiment", "hrl"])
     assert args.jobs == 1
     assert cluster_jobs(args.jobs, object()) == -1 and cluster_jobs(args.jobs, None) == 1
+
+
+def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
+    """The fetch experiment with stand-in runs: each records its name and ``new_demos``."""
+    def one(task):
+        ran.append(task)
+        return {"program": f"{task}.hsl", "task": task, "past_task": None,
+                "new_demos": new_demos, "past_demos": 0, "studies": [study],
+                "success_vs_demos": [], "seconds": 2.0}
+
+    study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
+             "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
+             "skills_vs_demos": [], "success": None, "blockers": {}, "also": []}
+
+    def tiny(sized):
+        return {"runs": [sized.run(name, one, name) for name in imitation.FETCH_RUNS]}
+
+    fetch = registry.EXPERIMENTS["fetch"]
+    monkeypatch.setitem(registry.EXPERIMENTS, "fetch", replace(fetch, study=tiny))
+
+
+def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
+        tmp_path, monkeypatch, capsys):
+    docs, ran = tmp_path / "docs", []
+    args = ["experiment", "fetch", "--orders", "2", "--out", str(tmp_path / "out"),
+            "--docs", str(docs)]
+    _tiny_fetch(monkeypatch, ran, new_demos=5)
+    assert main(args) == 0
+    _tiny_fetch(monkeypatch, ran := [], new_demos=7)
+    assert main([*args, "--runs", "push_gap,push"]) == 0
+    assert ran == ["push", "push_gap"]
+    res = json.loads((docs / "results" / "fetch.json").read_text())
+    demos = {r["task"]: r["new_demos"] for r in res["runs"]}
+    assert demos == {t: 7 if t in ("push", "push_gap") else 5 for t in imitation.FETCH_RUNS}
+    assert [r["task"] for r in res["runs"]] == list(imitation.FETCH_RUNS)
+    assert res["command"] == "hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1"
+    assert "taken from the result of `hsl experiment fetch --orders 2 --jobs 1`" in res["ran_as"]
+    assert res["run_seconds"] == 2.0 * len(imitation.FETCH_RUNS)
+    assert "It ran as a rerun of push and push_gap only" in (docs / "results.md").read_text()
+
+
+def test_runs_refuses_an_unknown_run_another_size_or_an_experiment_without_named_runs(
+        tmp_path, monkeypatch, capsys):
+    docs = tmp_path / "docs"
+    args = ["experiment", "fetch", "--out", str(tmp_path / "out"), "--docs", str(docs)]
+    _tiny_fetch(monkeypatch, ran := [], new_demos=5)
+    assert main([*args, "--orders", "2"]) == 0
+    capsys.readouterr()
+    for extra, said in ((["--orders", "2", "--runs", "push_gapp"], "has no run of that name"),
+                        (["--orders", "3", "--runs", "push"], "are of size full, 2 orders"),
+                        (["--runs", "push", "--report-only"], "runs nothing")):
+        assert main([*args, *extra]) != 0
+        assert said in capsys.readouterr().err
+    assert main(["experiment", "pyramid", "--runs", "pyramid2", "--docs", str(docs)]) != 0
+    assert "whose runs are named (fetch)" in capsys.readouterr().err
+    assert ran == list(imitation.FETCH_RUNS)  # nothing ran after the first command
