@@ -1,5 +1,6 @@
 """The fetch cameras: the default one keeps cube, obstacle and goal in view through the oracle's
-episodes (rays from the camera), and `--camera` chooses one for `hsl scene` and `hsl run`."""
+episodes, from the start (rays from the camera), and `--camera` chooses one for `hsl scene` and
+`hsl run`."""
 
 from __future__ import annotations
 
@@ -28,29 +29,23 @@ def fetch():
     robot.close()
 
 
-def _obstacle_seen(u, camera) -> bool:
-    m, d = u.model, u.data
-    if "gap" in u.landmarks:  # the hole: some of it along its length
-        g0, g1 = u.landmarks["gap"][:2]
-        return any(views.sees(m, d, camera, (x, (g0 + g1) / 2, 0.405), slack=0.01)
-                   for x in (1.1, 1.2, 1.3, 1.4))
-    return views.sees_box(m, d, camera, m.geom("gate").id)
-
-
 def _watch(fetch, task, seed, cameras=(views.DEFAULT, "side")):
-    """Per camera, per Move of the oracle's episode: (cube seen, goal seen, obstacle seen,
-    the cube's y)."""
+    """Per camera, at the start and after every Move of the oracle's episode: (cube seen, goal
+    seen, obstacle seen, the cube's y)."""
     seen, act = {c: [] for c in cameras}, fetch.act
 
+    def look():
+        u = fetch.env.unwrapped
+        y = float(u.data.geom_xpos[u.model.geom("object0").id][1])
+        for c in cameras:
+            seen[c].append((*views.in_view(u, c), y))
+
     def watching(name, args):
+        if name == "Move" and not seen[cameras[0]]:
+            look()  # the start: the arm in its start pose
         out = act(name, args)
         if name == "Move":
-            u = fetch.env.unwrapped
-            m, d = u.model, u.data
-            cube = m.geom("object0").id
-            for c in cameras:
-                seen[c].append((views.sees_box(m, d, c, cube), views.sees(m, d, c, u.goal, (cube,)),
-                                _obstacle_seen(u, c), float(d.geom_xpos[cube][1])))
+            look()
         return out
     fetch.act = watching
     try:
@@ -67,11 +62,27 @@ def test_the_default_camera_sees_the_crossing(fetch, task):
     seen = _watch(fetch, task, seed=1)
     cube, goal, obstacle, y = seen[views.DEFAULT]
     crossing = np.abs(y - 0.75) < 0.055  # its footprint over the gap or the barrier's line
-    assert crossing.sum() >= 3 and cube[crossing].all()
-    assert cube.mean() >= 0.9 and goal.mean() >= 0.95 and obstacle.mean() >= 0.9
-    # The rays do catch a hidden cube: from "side" (the former default) the hand is between
-    # camera and cube as it pushes the cube across.
-    assert not seen["side"][0][crossing].all()
+    assert crossing.sum() >= 3 and (cube & goal & obstacle)[crossing].all()
+
+
+# The former default (azimuth 255, 52 degrees down, nearer): the arm's start pose hid the cube
+# for the first Moves of push_gate.
+FORMER_LEFT = ((1.32, 0.74, 0.42), 1.05, 255.0, -52.0)
+
+
+@pytest.mark.parametrize("task", ["push_gap", "push_gate", "pick_and_place_wall",
+                                  "pick_and_place_table"])
+def test_the_default_camera_sees_cube_goal_and_obstacle_from_the_start(fetch, task,
+                                                                      monkeypatch):
+    monkeypatch.setitem(views.CAMERAS, "former_left", FORMER_LEFT)
+    seen = _watch(fetch, task, seed=0, cameras=(views.DEFAULT, "former_left"))
+    cube, goal, obstacle, _ = seen[views.DEFAULT]
+    every = cube & goal & obstacle
+    assert every[:6].all()  # the start and the first five Moves, the arm leaving its start pose
+    # bench/fetch_views.py: over 12 seeds of each variant, 98-100% of the Moves
+    assert every.mean() >= 0.97
+    if task == "push_gate":  # the rays do catch a hidden cube: the former default lost it
+        assert not seen["former_left"][0][:6].all()
 
 
 def test_camera_poses_match_mujocos_free_camera():
