@@ -78,6 +78,11 @@ class BodyContext:
     def member_types(self, member: str) -> list[str]:
         return [e for e, ms in self.enums.items() if member in ms]
 
+    def interface_enum(self, name: str) -> tuple[str, ...] | None:
+        """The members of enum ``name`` where the skill's or a callee's interface names it
+        (resolved in the callee's module, so possibly not visible in this file)."""
+        return dict(self.sig.enums).get(name)
+
 
 def value_type(t: str) -> str:
     """A field's type as a value in a body: a bool is a number (0 or 1), like true and false."""
@@ -412,6 +417,8 @@ def _var(ctx: BodyContext, e: A.Var, scope: Scope, expected) -> Type | None:
                        "stand among a call's arguments", "tuple")
         return None
     owners = ctx.member_types(e.name)
+    if not owners and isinstance(expected, str) and e.name in (ctx.interface_enum(expected) or ()):
+        return expected  # a bare member of the callee's enum, which this file need not import
     if len(owners) == 1:
         return owners[0]
     if len(owners) > 1:
@@ -451,8 +458,13 @@ def _member(ctx: BodyContext, e: A.Member, scope: Scope) -> Type | None:
                    "fields are read from 'let r = F()' where F returns several values")
         return None
     if en not in ctx.enums:
-        sink.error(e.enum.span, f"unknown enum '{en}'", "unknown-name",
-                   did_you_mean(en, ctx.enums))
+        members = ctx.interface_enum(en)
+        hint = did_you_mean(en, ctx.enums)
+        if members is not None:  # a callee's enum, from a module this file did not import it from
+            bare = f"'{mem}'" if mem in members else f"one of {', '.join(members)}"
+            hint = (f"{en} is the enum of a callee's interface but is not imported here: "
+                    f"write the member bare ({bare}) or import {en} from the callee's module")
+        sink.error(e.enum.span, f"unknown enum '{en}'", "unknown-name", hint)
         return None
     if mem not in ctx.enums[en]:
         sink.error(e.member.span, f"enum {en} has no member '{mem}'", "unknown-member",

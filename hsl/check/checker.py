@@ -129,6 +129,12 @@ def _spread(values, consts) -> list:
     return out
 
 
+def _iface_enums(sig: CalleeSig, enums) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """The enums a skill's or action's parameters and returns name, with their members."""
+    used = {f.type for f in (*sig.params, *sig.returns)}
+    return tuple(sorted((e, enums[e]) for e in used if e in enums))
+
+
 def _callees(sink: DiagnosticSink, s: A.SkillDecl, callables, enums) -> dict[str, CalleeSig]:
     """The skill's `calls` list, resolved."""
     callees: dict[str, CalleeSig] = {}
@@ -165,6 +171,10 @@ class CheckedModule:
     consts: dict[str, Const] = field(default_factory=dict)  # visible
     callables: dict[str, CalleeSig] = field(default_factory=dict)  # visible actions, skills
     home: dict[str, str] = field(default_factory=dict)  # visible skill -> key of its module
+    # visible skill or action -> the enums its parameters and returns name, as its own
+    # module resolved them (a caller need not see them to call it)
+    iface_enums: dict[str, tuple[tuple[str, tuple[str, ...]], ...]] = \
+        field(default_factory=dict)
     definitions: dict[str, Definition] = field(default_factory=dict)  # visible names
     own: dict[str, Definition] = field(default_factory=dict)  # defined here: its exports
     decls: dict[str, A.SkillDecl] = field(default_factory=dict)
@@ -235,6 +245,7 @@ class _Phases:
         for a in m.manifest.actions.values():
             m.callables[a.name] = CalleeSig(a.name, "action", tuple(x.field() for x in a.args),
                                             tuple(x.field() for x in a.returns))
+            m.iface_enums[a.name] = _iface_enums(m.callables[a.name], m.enums)
         where = str(m.manifest.path / MANIFEST)
         for name in (*m.manifest.enums, *m.manifest.actions):
             kind = "enum" if name in m.manifest.enums else "action"
@@ -276,6 +287,7 @@ class _Phases:
         if d.kind == "skill":
             m.callables[n.text] = lib.callables[n.text]
             m.home[n.text] = lib.home[n.text]
+            m.iface_enums[n.text] = lib.iface_enums[n.text]
         elif d.kind == "enum":
             m.enums[n.text] = lib.enums[n.text]
         else:
@@ -351,6 +363,7 @@ class _Phases:
             params = _fields(self.sink, s.params, m.enums, "parameter")
             rets = _fields(self.sink, s.returns, m.enums, "return value")
             m.callables[name] = CalleeSig(name, "skill", tuple(params), tuple(rets))
+            m.iface_enums[name] = _iface_enums(m.callables[name], m.enums)
             m.home[name] = m.key
 
     def skill(self, name: str, s: A.SkillDecl) -> None:
@@ -362,10 +375,9 @@ class _Phases:
                            "list every callee in one 'calls' clause" if what == "calls" else None)
         callees = _callees(sink, s, m.callables, m.enums)
         spec = _model(sink, s.model) or DEFAULT
-        used = {f.type for c in (me, *callees.values()) for f in (*c.params, *c.returns)}
         sig = SkillSig(name, me.params, me.returns,
                        tuple(sorted(callees.values(), key=lambda c: c.name)),
-                       tuple(sorted((e, m.enums[e]) for e in used if e in m.enums)))
+                       self.interface_enums(name, s, callees))
         tols = _tolerances(sink, s, me, callees, m.consts)
         m.skills[name] = SkillInfo(sig, s, tols, path=m.path, spec=spec,
                                    consts={k: c.value for k, c in m.consts.items()})
@@ -374,6 +386,28 @@ class _Phases:
             check_body(BodyContext(sink, m.enums, m.callables, sig, m.consts), s, s.body)
             if sum(d.severity == "error" for d in sink.items) == errors_before:
                 check_learnable(sink, s)  # only meaningful for a body that is otherwise right
+
+    def interface_enums(self, name: str, s: A.SkillDecl, callees) -> tuple:
+        """The enums of the skill's and its callees' parameters and returns, each resolved in
+        the module that declares the skill or callee: a library skill's enum is known to a
+        caller that does not import it.  One of them that differs from the enum of that name
+        this file sees is an error (a value would mean one thing here, another there)."""
+        m = self.m
+        types = dict(m.iface_enums[name])
+        for c in s.calls:
+            if c.text not in callees:
+                continue
+            for e, members in m.iface_enums.get(c.text, ()):
+                mine = types.get(e) or m.enums.get(e)
+                if mine is not None and mine != members:
+                    where = m.home.get(c.text)
+                    self.sink.error(c.span, f"{c.text} takes or returns the enum {e} of "
+                                    f"{where or 'its robot'} ({', '.join(members)}), not the "
+                                    f"enum {e} this file has ({', '.join(mine)})",
+                                    "import-clash", f"rename one of the two enums {e}")
+                    continue
+                types[e] = members
+        return tuple(sorted(types.items()))
 
     def tasks(self) -> None:
         m, sink, manifest = self.m, self.sink, self.m.manifest

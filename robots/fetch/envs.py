@@ -1,4 +1,5 @@
-"""The second paper's four Fetch variants as gymnasium environments on gymnasium-robotics' Fetch.
+"""The four Fetch variants of *Transfer of Hierarchical Reinforcement Learning Structures for
+Robotic Manipulation Tasks* as gymnasium environments on gymnasium-robotics' Fetch.
 
 Each is gymnasium-robotics' ``FetchPush-v4`` or ``FetchPickAndPlace-v4`` (the 7-DoF Fetch arm,
 its 25-value observation, 4-value action, 5 cm success threshold) with the scene edited at load

@@ -1,8 +1,9 @@
 hsl_robot: 1
 name: fetch
 doc: >
-  gymnasium-robotics' 7-DoF Fetch arm (the second paper's FetchPush and FetchPickAndPlace, now
-  FetchPush-v4 and FetchPickAndPlace-v4) and the paper's four variants of them, registered as
+  gymnasium-robotics' 7-DoF Fetch arm (FetchPush and FetchPickAndPlace of Transfer of
+  Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks, now
+  FetchPush-v4 and FetchPickAndPlace-v4) and that paper's four variants of them, registered as
   hsl/FetchPushGate-v0, hsl/FetchPushGap-v0, hsl/FetchPickAndPlaceWall-v0 and
   hsl/FetchPickAndPlaceTable-v0 (robots/fetch/envs.py), driven through the gym robot kind.
   Move is one environment step (20 physics steps of 2 ms, 0.04 s); an episode ends after 50

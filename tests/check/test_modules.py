@@ -208,3 +208,93 @@ def test_hsl_check_quotes_each_file_in_its_own_diagnostics(tmp_path, capsys, mon
     assert "main.hsl:2:6: error: module walk (walk.hsl) has errors  [import-error]" in err
     assert "walk.hsl:6:17: error: 'calls' names unknown skill or action 'Sens'" in err
     assert "    calls Move, Sens\n" in err
+
+
+# A library skill whose parameter is an enum of the library: callers need not import the enum.
+GO = """\
+robot toy
+enum Way { back, ahead }
+
+skill Go(way: Way, dx: real m)
+    calls Move
+{
+    if way == ahead {
+        Move(dx)
+    } else {
+        Move(-dx)
+    }
+}
+"""
+
+
+def test_a_callees_enum_resolves_in_the_callees_module(tmp_path):
+    write(tmp_path, {"go.hsl": GO, "main.hsl": """\
+robot toy
+from go import Go
+task count = Twice()
+
+skill Twice()
+    calls Go, Hole
+{
+    Go(ahead, 2 m)
+    Hole()
+}
+
+skill Hole()
+    calls Go
+    ?
+"""})
+    program = check_file(tmp_path / "main.hsl")
+    # The hole's signature knows Way's members (learning encodes them, running checks them),
+    # as if the sketch had imported Way.
+    assert dict(program.skills["Hole"].sig.enums) == {"Way": ("back", "ahead")}
+    imported = (tmp_path / "main.hsl").read_text().replace("from go import Go",
+                                                           "from go import Go, Way")
+    write(tmp_path, {"imported.hsl": imported})
+    assert check_file(tmp_path / "imported.hsl").skills["Hole"].sig.hash == \
+        program.skills["Hole"].sig.hash
+
+    class Teacher:  # the hole's body: Go(back, 1 m), then return
+        def body(self, skill):
+            return self
+
+        def start(self, args):
+            return self
+
+        def step(self, cnt, prev, ret):
+            return ("Go", ("back", 1.0)) if cnt == 0 else (None, ())
+
+        def line(self):
+            return 0
+    robot = open_robot("toy")
+    episode = run_episode(program, "count", robot, seed=0, teacher=Teacher())
+    assert episode.error is None, episode.error  # the machine took 'back' as a Way
+    assert robot.x == pytest.approx(1.0)
+
+
+def test_a_callees_enum_not_imported_is_named_bare_and_a_clash_is_an_error(tmp_path):
+    main_text = """\
+robot toy
+from go import Go
+enum Way { up, down }
+task count = Once()
+
+skill Once()
+    calls Go
+{
+    Go(Way.ahead, 2 m)
+}
+"""
+    write(tmp_path, {"go.hsl": GO, "main.hsl": main_text.replace("enum Way { up, down }\n", ""),
+                     "clash.hsl": main_text})
+    with pytest.raises(HslCheckError) as e:
+        check_file(tmp_path / "main.hsl")
+    out = e.value.render()
+    assert f"{tmp_path / 'main.hsl'}:8:8: error: unknown enum 'Way'" in out
+    assert "        Go(Way.ahead, 2 m)\n           ^~~" in out
+    assert "write the member bare ('ahead') or import Way" in out
+    with pytest.raises(HslCheckError) as e:
+        check_file(tmp_path / "clash.hsl")
+    out = e.value.render()
+    assert f"{tmp_path / 'clash.hsl'}:7:11: error: Go takes or returns the enum Way of " in out
+    assert "(back, ahead), not the enum Way this file has (up, down)" in out
