@@ -86,6 +86,13 @@ class SkillSig:
                 return c
         return None
 
+    def called(self, name: str) -> CalleeSig:
+        """The callee ``name``, for a caller that knows this skill calls it."""
+        c = self.callee(name)
+        if c is None:
+            raise KeyError(f"skill {self.name} does not call {name}")
+        return c
+
     @property
     def enum_members(self) -> dict[str, tuple[str, ...]]:
         return dict(self.enums)

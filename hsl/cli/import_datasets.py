@@ -60,11 +60,9 @@ def run(args) -> int:
     from ..demos.format import save
     from ..errors import DataError
     program = check_file(args.program, args.robot)
-    if args.format == "minari":
-        from ..datasets.minari_io import read
-    else:
-        from ..datasets.lerobot_io import read
-    episodes, voc = read(args.source)
+    from ..datasets import lerobot_io, minari_io
+    reader = minari_io if args.format == "minari" else lerobot_io
+    episodes, voc = reader.read(args.source)
     build, actions = _builder(args, program, voc)
     done, failed = 0, 0
     for j, ep in enumerate(episodes):

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..demos.format import Demo, Step
 from ..errors import DataError
-from ..signature import BOOL, REAL, Field, SkillSig
+from ..signature import BOOL, REAL, CalleeSig, Field, SkillSig
 
 # The numbers of one encoded skill step, before its args, ret and op_args (-1: none)
 STEP_HEAD = ("skill", "depth", "cnt", "prev", "op")
@@ -62,6 +62,19 @@ class EpisodeRows:
     @property
     def n(self) -> int:
         return len(self.columns["action_id"])
+
+    def steps_after(self) -> np.ndarray:
+        """``final_steps``, which a dataset format needs to store an hsl export."""
+        if self.final_steps is None:
+            raise DataError("an episode without hsl's skill steps (read from a dataset "
+                            "recorded elsewhere) cannot be written as an hsl export")
+        return self.final_steps
+
+
+def all_frames(episodes: Sequence[EpisodeRows]) -> list[np.ndarray] | None:
+    """Every episode's frames, or None unless there are episodes and each has frames."""
+    frames = [ep.frames for ep in episodes if ep.frames is not None]
+    return frames if episodes and len(frames) == len(episodes) else None
 
 
 @dataclass
@@ -129,16 +142,17 @@ def decode(row: np.ndarray, fields: Sequence[Field], enums: dict, where: str) ->
     return tuple(out)
 
 
-def _is_action(sig: SkillSig, op: str | None) -> bool:
+def _action(sig: SkillSig, op: str | None) -> CalleeSig | None:
+    """The action ``op`` calls, or None when it is no action (a skill, or the return)."""
     callee = sig.callee(op) if op else None
-    return callee is not None and callee.kind == "action"
+    return callee if callee is not None and callee.kind == "action" else None
 
 
 def _action_steps(demo: Demo) -> list[int]:
     """Indices of the steps whose operation is a robot action."""
     sigs = demo.header.signatures
     return [i for i, s in enumerate(demo.steps)
-            if s.skill in sigs and _is_action(sigs[s.skill], s.op)]
+            if s.skill in sigs and _action(sigs[s.skill], s.op) is not None]
 
 
 def _blocks(demo: Demo) -> list[list[Step]]:
@@ -212,7 +226,8 @@ def encode_block(steps: Sequence[Step], voc: Vocabulary, where: str) -> np.ndarr
 
 def flatten(demo: Demo, voc: Vocabulary) -> EpisodeRows:
     """The action rows of one demonstration."""
-    sigs, rows = demo.header.signatures, []
+    sigs = demo.header.signatures
+    rows: list[dict] = []
     stack: list[tuple[str, int]] = []  # (skill, its latest step counter), root first
     last_obs: tuple[int, np.ndarray] = (-1, np.zeros(voc.widths["obs"]))
     pending: dict[str, int] = {}  # leaf skill -> the row of its latest action, until its next step
@@ -234,9 +249,9 @@ def flatten(demo: Demo, voc: Vocabulary) -> EpisodeRows:
                 r["returns"] = True
                 r["return_values"] = _encode(st.op_args, sig.returns, enums,
                                              voc.widths["return_values"], where)
-        if not _is_action(sig, st.op):
+        callee = _action(sig, st.op)
+        if callee is None:
             continue
-        callee = sig.callee(st.op)
         names = [voc.skills.index(s) for s, _ in stack]
         rows.append({
             "action_id": voc.actions.index(callee.name),

@@ -31,7 +31,7 @@ import numpy as np
 from ..demos.format import write_atomic
 from ..errors import DataError, HslError, UsageError
 from ..files import read_bytes, read_text
-from .episodes import HEADER_KEYS, EpisodeRows, Vocabulary
+from .episodes import HEADER_KEYS, EpisodeRows, Vocabulary, all_frames
 from .pictures import read_video, write_video
 
 VERSION = "v3.0"
@@ -122,7 +122,8 @@ def write(folder: str | Path, episodes: Sequence[EpisodeRows], voc: Vocabulary) 
     cols: dict[str, list] = {k: [] for k in COLUMNS}
     extra: dict[str, list] = {"timestamp": [], "frame_index": [], "episode_index": [],
                               "task_index": [], "next.done": []}
-    with_frames = bool(episodes) and episodes[0].frames is not None
+    frames = all_frames(episodes)
+    with_frames = frames is not None
     ep_rows, start = [], 0
     for i, ep in enumerate(episodes):
         for name, (key, _) in COLUMNS.items():
@@ -140,7 +141,7 @@ def write(folder: str | Path, episodes: Sequence[EpisodeRows], voc: Vocabulary) 
                "hsl/seed": ep.seed, "hsl/success": ep.success,
                "hsl/final_obs_id": ep.final_obs_id,
                "hsl/final_obs": [float(x) for x in ep.final_obs],
-               "hsl/final_steps": [float(x) for x in ep.final_steps.reshape(-1)],
+               "hsl/final_steps": [float(x) for x in ep.steps_after().reshape(-1)],
                "hsl/header": json.dumps({k: ep.header.get(k) for k in HEADER_KEYS},
                                         sort_keys=True)}
         if with_frames:  # the rows' frames, one after another in one video file
@@ -155,8 +156,8 @@ def write(folder: str | Path, episodes: Sequence[EpisodeRows], voc: Vocabulary) 
     feats = features(voc)
     table = pa.table({k: _column(pa, data[k], feats[k]) for k in feats})
     stats = {k: _stats(data[k]) for k in feats}
-    if with_frames:
-        video = np.concatenate([ep.frames[:ep.n] for ep in episodes])
+    if frames is not None:
+        video = np.concatenate([f[:ep.n] for f, ep in zip(frames, episodes)])
         info = write_video(root / VIDEO.format(video_key=CAMERA, chunk_index=0, file_index=0),
                            video, FPS)
         feats[CAMERA] = _video_feature(video, info)
@@ -201,7 +202,7 @@ def _frames(root: Path, info: dict, eps_meta: list[dict]) -> list[np.ndarray | N
     fps = float(feat.get("info", {}).get("video.fps", info.get("fps", FPS)))
     h, w = (int(x) for x in feat["shape"][:2])
     files: dict[tuple, np.ndarray] = {}
-    out = []
+    out: list[np.ndarray | None] = []
     try:
         spans = [(int(m[f"videos/{CAMERA}/chunk_index"]), int(m[f"videos/{CAMERA}/file_index"]),
                   round(m[f"videos/{CAMERA}/from_timestamp"] * fps),

@@ -15,12 +15,12 @@ import importlib
 import json
 import warnings
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from ..errors import DataError, UsageError
-from .episodes import EpisodeRows, Vocabulary
+from .episodes import EpisodeRows, Vocabulary, all_frames
 
 HIER = ("stack", "counters", "args", "prev", "ret", "returns", "return_values", "steps")
 MARK = "hsl-vocabulary:"
@@ -45,10 +45,9 @@ def _spaces(voc: Vocabulary, image: tuple | None):
            "values": spaces.Box(-np.inf, np.inf, (w["obs"],), np.float64)}
     if image is not None:
         obs["image"] = spaces.Box(0, 255, image, np.uint8)
-    obs = spaces.Dict(obs)
     act = spaces.Dict({"id": spaces.Discrete(k),
                        "args": spaces.Box(-np.inf, np.inf, (w["action"],), np.float64)})
-    return obs, act
+    return spaces.Dict(obs), act
 
 
 def env_spec(gym_env: dict | str | None):
@@ -58,7 +57,7 @@ def env_spec(gym_env: dict | str | None):
         return None
     _, gymnasium = _need()
     from gymnasium.envs.registration import EnvSpec
-    d = {"id": gym_env} if isinstance(gym_env, str) else dict(gym_env)
+    d: dict[str, Any] = {"id": gym_env} if isinstance(gym_env, str) else dict(gym_env)
     module, _, d["id"] = str(d.get("id", "")).rpartition(":")
     if module:  # "package.module:Name-v0", as gymnasium.make takes it: importing registers it
         try:
@@ -84,19 +83,19 @@ def write(name: str, episodes: Sequence[EpisodeRows], voc: Vocabulary, *, gym_en
     """Create Minari dataset ``name`` (under $MINARI_DATASETS_PATH) from the episodes."""
     minari, _ = _need()
     from minari.data_collector.episode_buffer import EpisodeBuffer
-    image = episodes[0].frames.shape[1:] if episodes and episodes[0].frames is not None \
-        else None
+    frames = all_frames(episodes)
+    image = frames[0].shape[1:] if frames is not None else None
     obs_space, act_space = _spaces(voc, image)
     buffers = []
     for i, ep in enumerate(episodes):
         c = ep.columns
         obs = {"id": np.append(c["obs_id"], ep.final_obs_id).astype(np.int64),
                "values": np.vstack([c["obs"].reshape(ep.n, -1), ep.final_obs.reshape(1, -1)])}
-        if image is not None:
-            obs["image"] = ep.frames
+        if frames is not None:
+            obs["image"] = frames[i]
         # 2-D even for one value per step: Minari's arrow storage cannot decode 0-d infos
         infos = {k: np.concatenate([c[k], c[k][-1:]]).reshape(ep.n + 1, -1) for k in HIER}
-        infos["steps"][-1] = ep.final_steps.reshape(-1)
+        infos["steps"][-1] = ep.steps_after().reshape(-1)
         buffers.append(EpisodeBuffer(
             id=i, seed=ep.seed, observations=obs,
             actions={"id": c["action_id"].astype(np.int64),
@@ -157,21 +156,21 @@ def _read(minari, name: str) -> tuple[list[EpisodeRows], Vocabulary]:
         raise DataError(f"minari dataset {name}: malformed hsl metadata ({e})") from None
     voc = Vocabulary.from_json(meta) if meta else _foreign_vocabulary(ds)
     episodes = []
-    for j, e in enumerate(ds.iterate_episodes()):
-        obs, act = e.observations, e.actions
+    for j, ep in enumerate(ds.iterate_episodes()):
+        obs, act = ep.observations, ep.actions
         if meta is None:  # a flat Box dataset recorded elsewhere: one action, the obs values
             obs = {"id": np.zeros(len(obs), np.int64), "values": np.asarray(obs)}
             act = {"id": np.zeros(len(act), np.int64), "args": np.asarray(act)}
         n = len(act["id"])
         cols = {"action_id": np.asarray(act["id"]), "action": np.asarray(act["args"]),
                 "obs_id": np.asarray(obs["id"][:n]), "obs": np.asarray(obs["values"][:n]),
-                "reward": np.asarray(e.rewards), "terminated": np.asarray(e.terminations),
-                "truncated": np.asarray(e.truncations)}
+                "reward": np.asarray(ep.rewards), "terminated": np.asarray(ep.terminations),
+                "truncated": np.asarray(ep.truncations)}
         header, final_steps = {}, None
         if meta is not None:
             try:
-                cols.update({k: np.asarray(e.infos[k][:n]) for k in HIER})
-                final_steps = np.asarray(e.infos["steps"][n])
+                cols.update({k: np.asarray(ep.infos[k][:n]) for k in HIER})
+                final_steps = np.asarray(ep.infos["steps"][n])
                 header = dict(meta["episodes"][j])
                 success = bool(meta["success"][j])
             except (KeyError, IndexError, TypeError, ValueError) as err:

@@ -52,7 +52,7 @@ def decode_step(row: np.ndarray, voc: Vocabulary, where: str) -> Step:
     """The skill step of :func:`hsl.datasets.episodes.encode_step`'s numbers."""
     skill = _name(row[0], voc.skills, "skill", where)
     sig = voc.signatures.get(skill or "")
-    if sig is None:
+    if skill is None or sig is None:
         raise DataError(f"{where}: skill {skill} has no signature in the dataset")
     depth = _count(row[1], MAX_DEPTH, "depth", where)
     cnt = _count(row[2], MAX_COUNT, "counter", where)
@@ -156,7 +156,7 @@ def rebuild_leaf(ep: EpisodeRows, signatures: dict[str, SkillSig], skill: str, a
     """One activation of ``skill`` calling ``action`` at every row, the previous row's
     observation as the action's returns (checked by :func:`leaf_problem`)."""
     sig = signatures[skill]
-    c, callee, enums = ep.columns, sig.callee(action), sig.enum_members
+    c, callee, enums = ep.columns, sig.called(action), sig.enum_members
     steps: list[Step] = []
     for t in range(ep.n):
         here = f"{where}: action {t + 1}"

@@ -287,7 +287,7 @@ def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
             stack.pop()
             if stack:
                 stack[-1][3] = (s.name, s.sub_arg)
-        elif sig.callee(s.sub_name).kind == "skill":
+        elif sig.called(s.sub_name).kind == "skill":
             stack.append([s.sub_name, op_args, 0, None])
     return out, notes, [f[0] for f in stack]
 
@@ -328,7 +328,7 @@ def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None =
     steps, notes, active = convert_steps(trace, program.signatures, program.enums, program.name)
     task = choose_task(trace, steps, program)
     n_actions = sum(1 for s in steps
-                    if s.op is not None and program.signatures[s.skill].callee(s.op).kind
+                    if s.op is not None and program.signatures[s.skill].called(s.op).kind
                     == "action")
     counts = {msg: f"{n} step{'s' if n != 1 else ''}" for msg, n in notes.items()}
     if trace.act_mismatches:
@@ -439,12 +439,12 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
     for t in traces:
         if isinstance(t, FileResult):
             results.append(t)
-        elif chosen[t.path] is None:
+        elif (program := chosen[t.path]) is None:
             results.append(FileResult(t.path, "failed", message=(
                 f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
                 "--program FILE")))
         else:
-            results.append(_import_one(t, chosen[t.path], out, seen, vers))
+            results.append(_import_one(t, program, out, seen, vers))
     return results
 
 

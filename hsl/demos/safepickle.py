@@ -17,7 +17,7 @@ import io
 import pickle
 import pickletools
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy
 
@@ -73,7 +73,8 @@ class _Function:
     def __setattr__(self, name, value):
         raise pickle.UnpicklingError("a pickle tried to change an allowed function")
 
-    __delattr__ = __setattr__
+    def __delattr__(self, name):
+        self.__setattr__(name, None)
 
 
 class _DictTree(dict, metaclass=_Frozen):
@@ -95,6 +96,7 @@ class _DType:
     """What ``numpy.dtype(code, align, copy)`` plus its pickled state say, checked."""
 
     __slots__ = ("code", "order")
+    order: Literal["<", ">", "|", "="]
 
     def __init__(self, code: str) -> None:
         self.code = code
@@ -151,7 +153,7 @@ def _check_memo(data: bytes) -> None:
     index is below the number of opcodes, itself below the file's size."""
     try:
         for op, arg, _ in pickletools.genops(data):
-            if op.name in _MEMO_OPS and not 0 <= int(arg) < len(data):
+            if op.name in _MEMO_OPS and not (isinstance(arg, int) and 0 <= arg < len(data)):
                 raise pickle.UnpicklingError(f"memo index {describe(arg)} in a pickle of "
                                              f"{len(data)} bytes")
             if op.name == "STOP":

@@ -162,7 +162,7 @@ def _body(an: DocumentAnalysis, skill: str, line: int) -> list[Item]:
         for occ in an.index.occurrences:
             s = occ.symbol
             if occ.is_definition and s.kind == LOCAL and s.scope == skill \
-                    and s.span.line < line and s.name not in seen:
+                    and s.span is not None and s.span.line < line and s.name not in seen:
                 seen.add(s.name)
                 out.append(Item(s.name, "variable", "local"))
     for sym in an.index.of_kind(CONST):

@@ -59,6 +59,7 @@ class DocumentAnalysis:
         """The declaration of a skill the sketch can see (its own or an imported one) and the
         lines of the file that holds it."""
         d = self.imported.get(name)
+        mod: A.Module | None
         if d is not None and d.kind == "skill" and d.path in self.files:
             src = self.files[d.path]
             mod, lines = src.module, src.lines
@@ -183,7 +184,7 @@ def _field_names(t: type) -> tuple[str, ...]:
 
 def _shifted(node, lines: int):
     """An AST (node, tuple of nodes, or leaf value) with every span moved down by ``lines``."""
-    t = type(node)
+    t: type = type(node)
     if t is Span:
         return Span(node.line + lines, node.col, node.end_line + lines, node.end_col)
     if t is tuple:

@@ -49,6 +49,7 @@ def _hover_field(an: DocumentAnalysis, sym: Symbol, m) -> str | None:
 
 
 def _hover_local(an: DocumentAnalysis, sym: Symbol, m) -> str:
+    assert sym.span is not None  # a local is always made at its `let`
     return _code(f"(local) let {sym.name}") + f"\n\nin skill `{sym.scope}`, " \
         f"declared on line {sym.span.line}"
 

@@ -118,7 +118,7 @@ class Index:
         return [o for o in self.occurrences if o.symbol.key == symbol.key]
 
     def definition(self, symbol: Symbol) -> Span | FilePlace | ManifestPlace | None:
-        if symbol.path is not None and symbol.path in self.files:
+        if symbol.path is not None and symbol.span is not None and symbol.path in self.files:
             src = self.files[symbol.path]
             return FilePlace(src.path, symbol.span, src.lines)
         if symbol.span is not None:
@@ -142,6 +142,10 @@ class _Builder:
 
     def lookup(self, kind: str, name: str, scope: str = "") -> Symbol | None:
         return self.ix.symbols.get((kind, scope, name, None))
+
+    def defined(self, kind: str, name: str) -> Symbol:
+        """A symbol `globals` defined from the sketch itself (so it is there)."""
+        return self.ix.symbols[(kind, "", name, None)]
 
     def callee(self, name: A.Name) -> None:
         sym = self.lookup(SKILL, name.text) or self.lookup(ACTION, name.text)
@@ -251,17 +255,17 @@ class _Builder:
             sym = self.define(Symbol(IMPORTABLE[d.kind], name, "", d.span, d.path))
             if sym.kind == ENUM and d.path in files:
                 self.imported_members(files[d.path].module, sym)
-        for e in module.enums:
-            ix.enums.setdefault(e.name.text, tuple(m.text for m in e.members))
-            sym = self.define(Symbol(ENUM, e.name.text, "", e.name.span))
-            self.add(sym, e.name.span, sym.span == e.name.span)
-            for m in e.members:
-                msym = self.define(Symbol(MEMBER, m.text, e.name.text, m.span))
+        for decl in module.enums:
+            ix.enums.setdefault(decl.name.text, tuple(m.text for m in decl.members))
+            sym = self.define(Symbol(ENUM, decl.name.text, "", decl.name.span))
+            self.add(sym, decl.name.span, sym.span == decl.name.span)
+            for m in decl.members:
+                msym = self.define(Symbol(MEMBER, m.text, decl.name.text, m.span))
                 self.add(msym, m.span, msym.span == m.span)
         for e, members in ix.enums.items():  # enums only the robot declares
             self.define(Symbol(ENUM, e))
-            for m in members:
-                self.define(Symbol(MEMBER, m, e))
+            for member in members:
+                self.define(Symbol(MEMBER, member, e))
         if manifest is not None:
             for a in manifest.actions:
                 self.define(Symbol(ACTION, a))
@@ -271,8 +275,8 @@ class _Builder:
             self.define(Symbol(CONST, c.name.text, "", c.name.span))
         for s in module.skills:
             self.define(Symbol(SKILL, s.name.text, "", s.name.span))
-        for t in module.tasks:
-            self.define(Symbol(TASK, t.name.text, "", t.name.span))
+        for task in module.tasks:
+            self.define(Symbol(TASK, task.name.text, "", task.name.span))
 
     def imported_members(self, lib: A.Module, enum: Symbol) -> None:
         decl = next((e for e in lib.enums if e.name.text == enum.name), None)
@@ -292,11 +296,11 @@ class _Builder:
                 if sym is not None:
                     self.add(sym, n.span)
         for c in module.consts:
-            sym = self.lookup(CONST, c.name.text)
+            sym = self.defined(CONST, c.name.text)
             self.add(sym, c.name.span, sym.span == c.name.span)
             self.expr(c.value, [])
         for t in module.tasks:
-            self.add(self.lookup(TASK, t.name.text), t.name.span, True)
+            self.add(self.defined(TASK, t.name.text), t.name.span, True)
             self.callee(t.root.callee)
             for a in t.root.args:
                 self.expr(a, [])
@@ -305,7 +309,7 @@ class _Builder:
 
     def skill(self, s: A.SkillDecl) -> None:
         name = s.name.text
-        sym = self.lookup(SKILL, name)
+        sym = self.defined(SKILL, name)
         self.add(sym, s.name.span, sym.span == s.name.span)
         params: dict[str, Symbol] = {}
         for kind, fields in ((PARAM, s.params), (RETURN, s.returns)):

@@ -87,7 +87,7 @@ class HslLanguageServer(LanguageServer):
         folders = [f for f in folders if f] or [self.workspace.root_path]
         return [Path(f) for f in folders if f]
 
-    def current(self, uri: str) -> tuple[DocumentAnalysis, Positions] | None:
+    def current(self, uri: str) -> tuple[DocumentAnalysis, Positions]:
         an = self.analyses.get(uri)
         if an is None:
             doc = self.workspace.get_text_document(uri)
@@ -103,7 +103,7 @@ def to_lsp(d: Diagnostic, uri: str, pos: Positions) -> T.Diagnostic:
 
 
 def _location(an: DocumentAnalysis, uri: str, pos: Positions,
-              where: Span | ManifestPlace | None) -> T.Location | None:
+              where: Span | FilePlace | ManifestPlace | None) -> T.Location | None:
     if isinstance(where, Span):
         return T.Location(uri, pos.range(where))
     if isinstance(where, FilePlace):
@@ -122,7 +122,7 @@ def _completion(item: Item) -> T.CompletionItem:
 
 
 def _symbols(an: DocumentAnalysis, pos: Positions) -> list[T.DocumentSymbol]:
-    out = []
+    out: list[T.DocumentSymbol] = []
     if an.module is None:
         return out
     for e in an.module.enums:
@@ -173,7 +173,7 @@ def make_server(robot_dir: str | None = None) -> HslLanguageServer:
         an, pos = server.current(params.text_document.uri)
         occ = an.index.at(*pos.point(params.position))
         text = hover_text(an, occ) if occ else None
-        if not text:
+        if occ is None or not text:
             return None
         return T.Hover(T.MarkupContent(T.MarkupKind.Markdown, text), pos.range(occ.span))
 

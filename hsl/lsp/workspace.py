@@ -91,8 +91,9 @@ class Sketches:
             return None
         if name not in text:  # most files: read, not analysed
             return None
-        an = self._seen[key] = (stamp, Analyzer(key, self.robot_dir).update(text))
-        return an[1]
+        fresh = Analyzer(key, self.robot_dir).update(text)
+        self._seen[key] = (stamp, fresh)
+        return fresh
 
     def references(self, target: Origin, open_docs: dict[str, DocumentAnalysis],
                    roots: Iterable[Path]) -> Iterator[tuple[str, DocumentAnalysis, Occurrence]]:
@@ -110,9 +111,9 @@ class Sketches:
             if resolved in done:
                 continue
             done.add(resolved)
-            an = self.analysis(path, name)
-            if an is not None:
-                yield from ((path.resolve().as_uri(), an, o) for o in _named(an, target))
+            saved = self.analysis(path, name)
+            if saved is not None:
+                yield from ((path.resolve().as_uri(), saved, o) for o in _named(saved, target))
 
 
 def _named(an: DocumentAnalysis, target: Origin) -> Iterator[Occurrence]:

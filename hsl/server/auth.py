@@ -64,7 +64,7 @@ def create(con: sqlite3.Connection, project: str, scope: str, label: str = "") -
         pid = con.execute("SELECT id FROM projects WHERE name=?", (project,)).fetchone()[0]
         cur = con.execute("INSERT INTO tokens (project_id, digest, scope, label, created) "
                           "VALUES (?, ?, ?, ?, ?)", (pid, digest(token), scope, label, db.now()))
-    return token, int(cur.lastrowid)
+    return token, db.inserted_id(cur)
 
 
 def revoke(con: sqlite3.Connection, token_id: int) -> None:

@@ -195,6 +195,14 @@ def write(con: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
             lock.release()
 
 
+def inserted_id(cur: sqlite3.Cursor) -> int:
+    """The id of the row an INSERT on ``cur`` made (sqlite sets it for every INSERT)."""
+    row_id = cur.lastrowid
+    if row_id is None:
+        raise RuntimeError("the statement inserted no row")
+    return row_id
+
+
 def now() -> float:
     return time.time()
 

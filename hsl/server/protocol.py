@@ -10,6 +10,7 @@ with 503 for as long as they stayed open.
 
 from __future__ import annotations
 
+import asyncio
 import json
 
 import h11
@@ -30,6 +31,7 @@ class GuardedH11(H11Protocol):
 
     header_timeout = 10.0
     max_pending = 32
+    _header_timer: asyncio.TimerHandle | None
 
     def connection_made(self, transport) -> None:
         super().connection_made(transport)
@@ -37,7 +39,7 @@ class GuardedH11(H11Protocol):
         host = self.client[0] if self.client else None
         pending = sum(1 for c in self.connections if c is not self
                       and getattr(c, "_header_timer", None) is not None
-                      and c.client and c.client[0] == host)
+                      and (client := getattr(c, "client", None)) and client[0] == host)
         if pending >= self.max_pending:
             transport.write(raw_error(503, "Service Unavailable", "busy",
                                       f"{pending} connections from this address are still "

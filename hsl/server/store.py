@@ -118,7 +118,7 @@ def register(con: sqlite3.Connection, p: Principal, name: str, body, limits: Lim
                 (p.project_id, name, program_task, body.sketch, sketch_name, program.name,
                  program.robot, sig_json, program_hash(sigs), skills, body.folds, body.seed,
                  t, t, modules))
-            task_id, created = cur.lastrowid, True
+            task_id, created = db.inserted_id(cur), True
         else:
             task_id, created = old["id"], False
             _check_update(con, old, program_task, sigs)

@@ -86,6 +86,7 @@ class TrainPool:
 
     def _train(self, i: int, con, err, run_id: int, worker: str) -> None:
         proc = self._process(i, err)
+        assert proc.stdin is not None and proc.stdout is not None  # opened with PIPE
         try:
             proc.stdin.write(f"{run_id} {worker}\n")
             proc.stdin.flush()

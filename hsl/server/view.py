@@ -165,7 +165,8 @@ def _page(db_path: str, cache: RunCache, p: Principal, task: str | None, demos_:
     try:
         rows = [store.task_row(con, p, task)] if task else con.execute(
             "SELECT * FROM tasks WHERE project_id=? ORDER BY name", (p.project_id,)).fetchall()
-        data = {"runs": [], "reports": [], "curves": [], "tasks": [], "notes": []}
+        data: dict[str, list] = {"runs": [], "reports": [], "curves": [], "tasks": [],
+                                 "notes": []}
         budget = [MAX_DEMO_BYTES]
         for row in rows:
             runs, report, summary = _task_part(con, row, demos_, budget, cache)

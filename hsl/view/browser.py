@@ -48,12 +48,12 @@ def chromium(width: int = 1400, height: int = 900, scale: float = 1.0) -> Iterat
     """A fresh headless Chromium (its own profile folder, removed afterwards)."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
-    why = missing()
-    if why:
+    why, browser = missing(), _which(BROWSERS)
+    if why or browser is None:  # missing() says why when there is no browser
         raise RuntimeError(why)
     profile = tempfile.mkdtemp(prefix="hsl-chromium-")
     opts = webdriver.ChromeOptions()
-    opts.binary_location = _which(BROWSERS)
+    opts.binary_location = browser
     for flag in FLAGS:
         opts.add_argument(flag)
     opts.add_argument(f"--user-data-dir={profile}")
