@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from ..errors import Span
+from ..errors import Span, UsageError
 from ..modelspec import DEFAULT, Spec
 from ..robot import Manifest
 from ..signature import SkillSig
@@ -95,3 +95,11 @@ class Program:
     @property
     def robot(self) -> str | None:
         return self.manifest.name if self.manifest else None
+
+    @property
+    def robot_name(self) -> str:
+        """The robot the program runs on, for a caller that runs it."""
+        if self.manifest is None:
+            raise UsageError(f"{self.path}: the sketch names no robot (`robot NAME`), so it "
+                             "cannot run")
+        return self.manifest.name

@@ -15,7 +15,7 @@ import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Iterator, Mapping, Protocol, Sequence
+from typing import Any, Callable, ClassVar, Iterator, Mapping, Protocol, Sequence, TypeVar
 
 from ..errors import DataError
 
@@ -68,13 +68,8 @@ def encode(x: Any) -> Any:
 
 def decode(tp: Any, value: Any) -> Any:
     """The value of type ``tp`` that :func:`encode` turned into ``value``."""
-    if dataclasses.is_dataclass(tp):
-        hints = typing.get_type_hints(tp)
-        names = {f.name for f in dataclasses.fields(tp) if f.init}
-        unknown = set(value) - names
-        if unknown:
-            raise KeyError(f"unknown field(s) {', '.join(sorted(unknown))} of {tp.__name__}")
-        return tp(**{k: decode(hints[k], v) for k, v in value.items()})
+    if dataclasses.is_dataclass(tp) and isinstance(tp, type):
+        return _decode_fields(tp, value)
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin in (typing.Union, types.UnionType):
         if value is None:
@@ -88,6 +83,15 @@ def decode(tp: Any, value: Any) -> Any:
     if origin is dict:
         return {k: decode(args[1], v) for k, v in value.items()} if args else dict(value)
     return value
+
+
+def _decode_fields(tp: type, value: Any) -> Any:
+    hints = typing.get_type_hints(tp)
+    names = {f.name for f in dataclasses.fields(tp) if f.init}
+    unknown = set(value) - names
+    if unknown:
+        raise KeyError(f"unknown field(s) {', '.join(sorted(unknown))} of {tp.__name__}")
+    return tp(**{k: decode(hints[k], v) for k, v in value.items()})
 
 
 def run_each(fn: Callable, items: Sequence, jobs: int) -> Iterator:
@@ -111,17 +115,30 @@ class Context:
     size_name: str = ""  # the size it runs at (per-run results are kept per size)
 
 
-class Experiment(Protocol):
-    """One experiment of the papers, rerun: ``hsl experiment NAME``."""
+R = TypeVar("R", bound=Result)
 
-    name: str  # also the name of its docs/results/NAME.json
-    title: str  # its section's heading in docs/results.md
-    sizes: Mapping[str, Any]  # size name -> a frozen dataclass of how much it does
-    result: type[Result]  # the type its run returns and the store reads
-    alone: bool  # runs only when named (hours of training or data from elsewhere)
 
-    def run(self, ctx: Context, size: Any) -> Result: ...
+class Experiment(Protocol[R]):
+    """One experiment of the papers, rerun: ``hsl experiment NAME``.  ``R`` is its result type;
+    members are read-only (an experiment is a frozen dataclass)."""
 
-    def figures(self, result: Result, img: Path) -> list[str]: ...
+    @property
+    def name(self) -> str: ...  # also the name of its docs/results/NAME.json
 
-    def section(self, result: Result) -> Markdown: ...
+    @property
+    def title(self) -> str: ...  # its section's heading in docs/results.md
+
+    @property
+    def sizes(self) -> Mapping[str, Any]: ...  # size name -> a frozen dataclass of how much
+
+    @property
+    def result(self) -> type[R]: ...  # the type its run returns and the store reads
+
+    @property
+    def alone(self) -> bool: ...  # runs only when named (hours of training, outside data)
+
+    def run(self, ctx: Context, size: Any) -> R: ...
+
+    def figures(self, result: R, img: Path) -> list[str]: ...
+
+    def section(self, result: R) -> Markdown: ...

@@ -32,7 +32,7 @@ def _chunks(seq: Sequence[int], n: int) -> list[list[int]]:
 def _record_chunk(program_path: str, task: str, seeds: list[int], folder: str,
                   teacher: str, options: dict) -> list[tuple[int, str, bool]]:
     program = check_file(program_path)
-    robot = open_robot(program.manifest.name)
+    robot = open_robot(program.robot_name)
     out = []
     try:
         for seed in seeds:
@@ -98,7 +98,7 @@ def _eval_chunk(program_path, task: str, seeds: list[int], policy_json: str | No
 
     from ..learn import Policy
     program = load_program(program_path)
-    robot = open_robot(program.manifest.name)
+    robot = open_robot(program.robot_name)
     policy = Policy.from_json(json.loads(policy_json), program) if policy_json else None
     ok = errors = 0
     try:

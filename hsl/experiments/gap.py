@@ -37,7 +37,7 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
     from ..seeds import EVAL_SEED
     from ..robot import open_robot
     program = check_file(sketch("rl/fetch_push.hsl"), robot_dir)
-    robot = open_robot(program.manifest.name, robot_dir)
+    robot = open_robot(program.robot_name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
     crossed = {"bridge": 0, "gap": 0, "not": 0}
     try:
@@ -46,7 +46,8 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
         spec = top.spec
         robot.reset("push_gap", EVAL_SEED)  # the first test episode's initial state
         obs = np.asarray(robot.act("Observe", ()), np.float32)
-        gap = [float(v) for v in robot.landmarks["gap"]]  # the scene's, published by it
+        # the scene's, published by it
+        gap = [float(v) for v in getattr(robot, "landmarks", {})["gap"]]
         for i in range(episodes):
             ep = run_episode(program, "push_gap", robot, seed=EVAL_SEED + i, policy=pol,
                              trace=True)

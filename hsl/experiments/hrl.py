@@ -96,6 +96,19 @@ class Job:
 
 
 @dataclass
+class Test:
+    """One test of a training run (a row of hsl train's history)."""
+
+    episode: int  # training episodes before it
+    success: float  # the task's success rate on the held-out test episodes
+    subgoal: dict[str, float]  # per level: how often it reached the subgoals it was given
+    wall: float  # seconds since the run started
+
+
+NO_TEST = Test(0, 0.0, {}, 0.0)  # what a run that was never tested reports
+
+
+@dataclass
 class Run:
     """What one training run recorded: its test history and what it cost."""
 
@@ -106,10 +119,14 @@ class Run:
     program: str
     policy: str  # the policy file it wrote (in the working folder)
     episodes: int
-    history: list[dict]  # {"episode", "success", "subgoal": {level: rate}, "wall"} per test
+    history: list[Test]
     error: str | None
     seconds: float
     reused: bool = False
+
+    @property
+    def last(self) -> Test:
+        return self.history[-1] if self.history else NO_TEST
 
 
 @dataclass(kw_only=True)
@@ -159,7 +176,7 @@ def train(task: _Task) -> dict:
     from ..robot import open_robot
     j, out = task.job, Path(task.out)
     program = check_file(sketch(f"rl/{j.program}"), j.robot_dir)
-    robot = open_robot(program.manifest.name, j.robot_dir)
+    robot = open_robot(program.robot_name, j.robot_dir)
     cfg = HacConfig(batch=j.batch, updates=j.updates, warmup=j.warmup)
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
@@ -175,8 +192,8 @@ def train(task: _Task) -> dict:
             episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
-    return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes, history,
-                      error, round(time.perf_counter() - t0, 1)))
+    return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
+                      decode(list[Test], history), error, round(time.perf_counter() - t0, 1)))
 
 
 def code_digest() -> str:
@@ -194,9 +211,9 @@ def code_digest() -> str:
 
 
 def line(r: Run) -> str:
-    last = r.history[-1] if r.history else {"success": 0, "subgoal": {}}
+    last = r.last
     return (f"{r.kind} {r.task} seed {r.seed}: {r.episodes} episodes, test success "
-            f"{100 * last['success']:.0f}%, {LOW} {100 * last['subgoal'].get(LOW, 0):.0f}% "
+            f"{100 * last.success:.0f}%, {LOW} {100 * last.subgoal.get(LOW, 0):.0f}% "
             f"({r.seconds} s)" + (f"; {r.error}" if r.error else ""))
 
 
@@ -225,11 +242,13 @@ class Runs:
         return replace(decode(Run, rec["run"]), reused=True)
 
     def all(self, js: list[Job]) -> list[Run]:
-        done = {j: self.reused(j) for j in js}
-        for r in done.values():
+        done: dict[Job, Run] = {}
+        for j in js:
+            r = self.reused(j)
             if r is not None:
                 self.ctx.log(line(r) + " (reused)")
-        todo = [j for j in js if done[j] is None]
+                done[j] = r
+        todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
         for j, doc in zip(todo, run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs)):
@@ -290,9 +309,9 @@ def sum_counts(studies: list[GapStudy]) -> GapStudy:
                     {c: sum(g.crossed[c] for g in studies) for c in studies[0].crossed})
 
 
-def episodes_to(history: list[dict], rate: float = 0.5, shift: int = 0) -> int | None:
+def episodes_to(history: list[Test], rate: float = 0.5, shift: int = 0) -> int | None:
     """Training episodes until the test success rate first reaches ``rate``."""
     for row in history:
-        if row["success"] >= rate:
-            return row["episode"] + shift
+        if row.success >= rate:
+            return row.episode + shift
     return None

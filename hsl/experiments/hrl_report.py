@@ -7,23 +7,24 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from . import hrl, prose
 from .base import Context
-from .hrl import KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, episodes_to
+from .hrl import KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to
 from .papers import HRL as PAPER
 
 FIG5, FIG6, CRITIC = "hrl_fig5.png", "hrl_fig6.png", "hrl_push_gap_q.png"
 
 
-def _task_rate(row: dict) -> float:
-    return row["success"]
+def _task_rate(row: Test) -> float:
+    return row.success
 
 
-def _reach_rate(row: dict) -> float:
-    return row["subgoal"].get(LOW, 0.0)
+def _reach_rate(row: Test) -> float:
+    return row.subgoal.get(LOW, 0.0)
 
 
 def summary(res: HrlResult) -> dict:
@@ -35,12 +36,12 @@ def summary(res: HrlResult) -> dict:
     for v, b, _ in SCENARIOS:
         if v not in size.variants:
             continue
-        row = {"base": b, "pretrain_episodes": [pre[(b, s % size.pretrain_seeds)]
-                                                for s in range(size.seeds)]}
+        row: dict[str, Any] = {"base": b, "pretrain_episodes": [
+            pre[(b, s % size.pretrain_seeds)] for s in range(size.seeds)]}
         for kind in ("scratch", "transfer"):
             rs = [r for r in res.training if r.task == v and r.kind == kind]
             row[kind] = [episodes_to(r.history) for r in rs]
-            row[kind + "_final"] = [r.history[-1]["success"] if r.history else 0.0 for r in rs]
+            row[kind + "_final"] = [r.last.success for r in rs]
             row[kind + "_reach"] = [[_reach_rate(h) for h in r.history] for r in rs]
         row["transfer_with_pretraining"] = [None if t is None else t + p for t, p in
                                             zip(row["transfer"], row["pretrain_episodes"])]
@@ -50,12 +51,12 @@ def summary(res: HrlResult) -> dict:
 
 # ----------------------------------------------------------------------------- figures
 
-def _band(ax, hs: list[list[dict]], metric, colour: str, label: str, dx: int = 0) -> None:
+def _band(ax, hs: list[list[Test]], metric, colour: str, label: str, dx: int = 0) -> None:
     """Mean over runs, and the band from their minimum to their maximum, at each test."""
     if not hs or not all(hs):
         return
     n = min(len(h) for h in hs)
-    x = np.array([h["episode"] for h in hs[0][:n]]) + dx
+    x = np.array([h.episode for h in hs[0][:n]]) + dx
     y = np.array([[metric(h) for h in hist[:n]] for hist in hs])
     ax.plot(x, y.mean(0), color=colour, label=label)
     ax.fill_between(x, y.min(0), y.max(0), color=colour, alpha=0.2)
@@ -187,11 +188,11 @@ def table(res: HrlResult) -> list[str]:
 def _pretraining(res: HrlResult) -> list[str]:
     out = []
     for r in res.pretrain:
-        last = r.history[-1] if r.history else {"success": 0, "subgoal": {}}
+        last = r.last
         first = episodes_to(r.history, 0.9)
         out.append(f"- pretraining {r.task} seed {r.seed}: {r.episodes} episodes, test success "
-                   f"{100 * last['success']:.0f}%, {LOW} reached "
-                   f"{100 * last['subgoal'].get(LOW, 0):.0f}% of its test subgoals; 90% "
+                   f"{100 * last.success:.0f}%, {LOW} reached "
+                   f"{100 * last.subgoal.get(LOW, 0):.0f}% of its test subgoals; 90% "
                    + (f"first at {first}" if first else "not reached")
                    + f" (paper: {PAPER['pretrain'][r.task]}; {r.seconds} s"
                    + (", reused from an earlier run with the same settings)" if r.reused
@@ -243,7 +244,7 @@ def _words(values) -> str:
 
 def _variant_facts(res: HrlResult, v: str, row: dict) -> dict:
     runs = {k: [r for r in res.training if r.task == v and r.kind == k] for k in KINDS}
-    best = {k: [100 * max(h["success"] for h in r.history) for r in rs if r.history]
+    best = {k: [100 * max(h.success for h in r.history) for r in rs if r.history]
             for k, rs in runs.items()}
     first = {k: [100 * _reach_rate(r.history[0]) for r in rs if r.history]
              for k, rs in runs.items()}
@@ -282,11 +283,11 @@ def facts(res: HrlResult) -> dict:
     for v, row in summary(res).items():
         f[v] = _variant_facts(res, v, row)
     for r in res.pretrain:
-        best = max(r.history, key=lambda h: h["success"]) if r.history else None
+        best = max(r.history, key=lambda h: h.success) if r.history else None
         f[f"pretrain_{r.task}_{r.seed}"] = {
-            "final": 100 * r.history[-1]["success"] if r.history else 0,
-            "best": 100 * best["success"] if best else 0,
-            "best_at": best["episode"] if best else None,
+            "final": 100 * r.history[-1].success if r.history else 0,
+            "best": 100 * best.success if best else 0,
+            "best_at": best.episode if best else None,
             "to50": episodes_to(r.history, 0.5), "to90": episodes_to(r.history, 0.9)}
     return f
 

@@ -18,6 +18,7 @@ from . import imitation_report
 from .base import Context, Result
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
+from .protocol import SkillFirst
 from ..seeds import EVAL_SEED, TASK_SEED
 from .protocol import run_study, success_vs_demos
 
@@ -115,8 +116,8 @@ def _base(ctx: _Sized, program: str, task: str, past_task: str | None = None,
     main = studies[0]
     vs = success_vs_demos(prog, ref, task, new, past, grid=ctx.size.grid,
                           episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
-    out = {"program": program, "task": task, "past_task": past_task,
-           "new_demos": len(new), "past_demos": len(past),
+    out: dict = {"program": program, "task": task, "past_task": past_task,
+                 "new_demos": len(new), "past_demos": len(past),
            "studies": [s.to_json() for s in studies], "success_vs_demos": vs}
     if baselines:
         target = main.success.rate if main.success else None
@@ -212,7 +213,7 @@ class StudyDoc:
     mean: float | None
     sem: float | None
     failed_orders: int
-    per_skill: dict[str, dict]  # mean_first, sem_first, never, modes
+    per_skill: dict[str, SkillFirst]
     skills_vs_demos: list[list[float]]  # [n, mean validated, sd]
     success: RateDoc | None
     blockers: dict[str, int]

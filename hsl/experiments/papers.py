@@ -9,6 +9,8 @@ success, and its protocol.
 
 from __future__ import annotations
 
+from typing import Any
+
 HILMT: dict[tuple[str, str | None, str], str] = {
     ("clear_table", None, "auto"): "11.2",
     ("set_table", "clear_table", "past"): "failed",
@@ -23,7 +25,7 @@ HILMT: dict[tuple[str, str | None, str], str] = {
     ("pyramid5", "pyramid1+pyramid2+pyramid3+pyramid4", "past"): "0 (zero-shot)",
 }
 
-HRL = {
+HRL: dict[str, Any] = {
     "title": "Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks",
     # episodes of pretraining until 90% test success on the base task (Fig. 5)
     "pretrain": {"push": 2200, "pick_and_place": 5500},

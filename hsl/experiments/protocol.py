@@ -17,6 +17,7 @@ from ..check.program import Program
 from ..demos.format import Demo
 from ..learn import curve, fit, learn
 from ..seeds import EVAL_SEED
+from .base import encode
 from .episodes import Rate, success_rate
 
 
@@ -30,13 +31,23 @@ def sem(values: Sequence[float]) -> float:
 
 
 @dataclass
+class SkillFirst:
+    """When one skill of a study first validated, over the study's orders."""
+
+    mean_first: float | None  # mean demonstrations until then (orders where it did; None: never)
+    sem_first: float  # their standard error (nan for fewer than two)
+    never: int  # orders where it never validated
+    modes: dict[str, int]  # the data mode it validated with -> in how many orders
+
+
+@dataclass
 class Study:
     label: str  # e.g. "hsl / per-skill"
     learner: str
     mode: str
     rule: str = "pooled"  # the validation rule behind ``counts`` (hsl.learn.rules)
     counts: list[int | None] = field(default_factory=list)
-    per_skill: dict[str, dict] = field(default_factory=dict)
+    per_skill: dict[str, SkillFirst] = field(default_factory=dict)
     skills_vs_demos: list[list[float]] = field(default_factory=list)  # [n, mean validated]
     success: Rate | None = None  # policies at each order's count, pooled over episodes
     blockers: dict[str, int] = field(default_factory=dict)
@@ -54,7 +65,7 @@ class Study:
                "mean": float(np.mean(done)) if done else None,
                "sem": sem(done) if len(done) > 1 else None,
                "failed_orders": sum(c is None for c in self.counts),
-               "per_skill": self.per_skill, "skills_vs_demos": self.skills_vs_demos,
+               "per_skill": encode(self.per_skill), "skills_vs_demos": self.skills_vs_demos,
                "success": self.success.to_json() if self.success else None,
                "blockers": self.blockers, "also": [a.to_json() for a in self.also]}
         return out
@@ -83,8 +94,8 @@ def _tally(st: Study, c, n: int) -> None:
     validated after each count of demonstrations (of ``n``)."""
     for s in c.skills:
         firsts = [o.first[s][0] for o in c.orders]
-        st.per_skill[s] = {"mean_first": _mean(firsts), "sem_first": sem(firsts),
-                           "never": sum(f is None for f in firsts), "modes": c.skill_modes(s)}
+        st.per_skill[s] = SkillFirst(_mean(firsts), sem(firsts), sum(f is None for f in firsts),
+                                     c.skill_modes(s))
     for o in c.orders:
         for b in o.blockers:
             st.blockers[b] = st.blockers.get(b, 0) + 1

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
+from .base import Experiment
 from .hrl_report import Hrl
 from .imitation import Imitation, clear_table, fetch, pyramid, set_table
 from .imitation_facts import FACTS
 from .real import RealTraces
 
-EXPERIMENTS = {e.name: e for e in (
+EXPERIMENTS: dict[str, Experiment[Any]] = {e.name: e for e in (
     Imitation("clear_table", "1. Clear Table", clear_table, FACTS["clear_table"]),
     Imitation("set_table", "2. Set Table after Clear Table (HIL-MT Table III)", set_table,
               FACTS["set_table"]),

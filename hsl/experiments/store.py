@@ -5,12 +5,8 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TypeVar
-
 from ..errors import DataError, UsageError
-from .base import Result
-
-R = TypeVar("R", bound=Result)
+from .base import R, Result
 
 
 def dumps(doc: dict) -> str:

@@ -155,7 +155,7 @@ def skill_fields(sig: SkillSig, enums: dict) -> dict:
 
 
 def field_json(f: Field, enums: dict, lo: float = -math.inf, hi: float = math.inf) -> dict:
-    d = {"name": f.name, "unit": f.unit, "type": f.type}
+    d: dict[str, object] = {"name": f.name, "unit": f.unit, "type": f.type}
     if f.type not in (REAL, BOOL):
         d["members"] = list(enums.get(f.type, ()))
     if math.isfinite(lo):

@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import HslError, HslRuntimeError, UsageError
 from ..interp import choose_bodies, run_episode
 from ..interp.codegen import compile_program
-from ..robot import load_adapter, user_code
+from ..robot import Robot, Teacher, load_adapter, user_code
 from .cli import DEFAULT_DEMOS
 from .offer import failure_reason
 from .server import TeachServer
@@ -25,11 +25,11 @@ from .web import Live, WebTeacher, tracked
 class _Suggest:
     """A robot teacher made per episode, after reset, whose choices the page shows."""
 
-    robot: object
+    robot: Robot
     kind: str
     seed: int | None
     options: dict
-    made: object = None
+    made: Teacher | None = None
 
     def body(self, skill: str):
         if self.made is None:

@@ -17,7 +17,7 @@ from typing import Any
 from ..check.program import Program
 from ..interp.bodies import Bodies, CodedActivation, CodedBody
 from ..errors import HslRuntimeError
-from ..robot import user_code
+from ..robot import Body, user_code
 from ..signature import BOOL, REAL, is_bool
 from .offer import by_name, field_json, prefilled, teleop_of
 from .session import Session
@@ -92,7 +92,8 @@ class _TrackedStep:
 
 def tracked(bodies: Bodies, stack: Stack) -> Bodies:
     """``bodies`` with every activation on ``stack``, same kinds (coded stays coded)."""
-    table = {n: _Tracked(n, b, bodies.kind(n), stack) for n, b in bodies.table.items()}
+    table: dict[str, Body] = {n: _Tracked(n, b, bodies.kind(n), stack)
+                              for n, b in bodies.table.items()}
     return Bodies(bodies.program, table, dict(bodies.kinds), bodies.has_teacher,
                   bodies.has_policy)
 
@@ -234,7 +235,7 @@ class _Asking:
                 error = str(e)
         t.teleop.end_jogs()
         self.chosen = op
-        fields = self.sig.returns if op[0] is None else self.sig.callee(op[0]).params
+        fields = self.sig.returns if op[0] is None else self.sig.called(op[0]).params
         t.last = {"skill": self.skill, "op": op[0], "args": t.values(fields, op[1]), "ret": None}
         t.session.publish({**t.base_state("busy"), "acting": op[0] or "return"})
         return op

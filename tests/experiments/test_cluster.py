@@ -4,6 +4,8 @@ with every worker (--jobs 1 on a cluster), give the results a run in this proces
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from hsl.experiments import hrl
@@ -15,8 +17,8 @@ JOBS = [hrl.Job("scratch", "toy_reach.hsl", "reach", seed, **TINY) for seed in (
 
 
 def _untimed(runs):
-    return [(r.kind, r.task, r.seed, r.episodes, [{k: v for k, v in h.items() if k != "wall"}
-                                                  for h in r.history]) for r in runs]
+    return [(r.kind, r.task, r.seed, r.episodes, [replace(h, wall=0.0) for h in r.history])
+            for r in runs]
 
 
 @pytest.fixture(scope="module")

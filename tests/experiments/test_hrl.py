@@ -14,8 +14,7 @@ from hsl.experiments.store import Store
 
 
 def test_episodes_to_fifty_percent():
-    hist = [{"episode": 100, "success": 0.2}, {"episode": 200, "success": 0.5},
-            {"episode": 300, "success": 0.9}]
+    hist = [hrl.Test(e, rate, {}, 0.0) for e, rate in ((100, 0.2), (200, 0.5), (300, 0.9))]
     assert hrl.episodes_to(hist) == 200
     assert hrl.episodes_to(hist, shift=2200) == 2400
     assert hrl.episodes_to(hist[:1]) is None
@@ -41,8 +40,8 @@ def test_the_paper_size_is_the_full_protocol_on_all_four_variants():
 
 
 def _run(kind, task, seed, ok_at=None, episodes=150):
-    h = [{"episode": e, "success": 1.0 if ok_at and e >= ok_at else 0.0,
-          "subgoal": {hrl.LOW: 0.5}} for e in (50, 100, 150)]
+    h = [hrl.Test(e, 1.0 if ok_at and e >= ok_at else 0.0, {hrl.LOW: 0.5}, 0.0)
+         for e in (50, 100, 150)]
     return hrl.Run(kind, task, seed, [], "fetch_push.hsl", "p.json", episodes, h, None, 1.0)
 
 

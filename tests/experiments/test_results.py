@@ -35,3 +35,20 @@ def test_another_schema_or_an_unknown_field_is_refused(tmp_path):
     (tmp_path / "clear_table.json").write_text("{")
     with pytest.raises(DataError, match="not a results file"):
         store.load("clear_table", kind)
+
+
+def test_rows_inside_results_are_typed():
+    """A study's per-skill rows and a training run's tests read back as dataclasses, and a row
+    with a field this hsl does not know is refused like any other."""
+    from hsl.experiments.hrl import Test
+    from hsl.experiments.protocol import SkillFirst
+    store = Store(RESULTS)
+    study = store.load("set_table", EXPERIMENTS["set_table"].result).runs[0].studies[0]
+    assert study.per_skill and all(isinstance(r, SkillFirst) for r in study.per_skill.values())
+    hrl = store.load("hrl", EXPERIMENTS["hrl"].result)
+    assert hrl.pretrain[0].history
+    assert all(isinstance(t, Test) for r in hrl.pretrain + hrl.training for t in r.history)
+    doc = json.loads((RESULTS / "hrl.json").read_text())
+    doc["pretrain"][0]["history"][0]["extra"] = 1
+    with pytest.raises(DataError, match="extra"):
+        EXPERIMENTS["hrl"].result.from_json(doc)
