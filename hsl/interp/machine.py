@@ -19,6 +19,7 @@ from ..errors import HslRuntimeError, StackEntry, UsageError, did_you_mean
 from ..robot import EpisodeEnd, RefusedAction, Robot, robot_act, user_code
 from ..signature import BOOL, is_bool, numeric
 from .bodies import Bodies, choose_bodies
+from .recorder import Recorder
 
 DEFAULT_MAX_DEPTH = 10_000
 RANGE_SLACK = 1e-9  # relative: values this close outside an action's range are clipped
@@ -31,7 +32,7 @@ class Episode:
     task: str
     seed: int | None
     success: bool
-    steps: list[Step]
+    records: Recorder = field(repr=False)  # the trace, read as ``steps``
     n_steps: int
     n_actions: int
     wall_time: float
@@ -39,6 +40,11 @@ class Episode:
     returned: tuple = ()
     error: HslRuntimeError | None = None
     kinds: dict[str, str] = field(default_factory=dict)  # skill -> coded/teacher/learned
+
+    @property
+    def steps(self) -> list[Step]:
+        """Every skill step of the run, in order (empty unless it was traced)."""
+        return self.records.steps()
 
     @property
     def outcome(self) -> dict:
@@ -142,7 +148,7 @@ def run_episode(program: Program, task: str, robot: Robot, options: RunOptions |
                                           learned_all=opts.learned_all, compiled=opts.compiled)
     m = _Machine(program, robot, bodies, opts, _budget(opts, robot, task), who)
     success = m.run(program.tasks[task])
-    return Episode(task, opts.seed, success, m.steps, m.n_steps, m.n_actions,
+    return Episode(task, opts.seed, success, m.records, m.n_steps, m.n_actions,
                    time.perf_counter() - t0, float(getattr(robot, "sim_time", 0.0)),
                    m.returned, m.error, {k: bodies.kind(k) for k in program.skills})
 
@@ -215,8 +221,10 @@ class _Machine:
         self.who = who  # names the teacher in messages: "robot toy: teacher 'oracle'"
         self.max_depth = DEFAULT_MAX_DEPTH if opts.max_depth is None else opts.max_depth
         self.robot_name = robot.manifest.name if robot.manifest else "robot"
-        self.steps: list[Step] = []
-        self.record = self.steps.append if opts.trace else None  # looked up once, not per step
+        self.records = Recorder()
+        # looked up once, not per step; see Recorder for what a head and an op hold
+        self.record = self.records.ops.extend if opts.trace else None
+        self.head = self.records.heads.extend
         self.n_steps = self.n_actions = 0
         self.stack: list[_Frame] = []
         self.returned: tuple = ()
@@ -312,13 +320,14 @@ class _Machine:
         send, actions, record, budget = f.act.send, self.actions, self.record, self.max_steps
         n = self.n_steps
         ret = f.ret if f.cnt else None
+        if record is not None:  # one head for the steps this call runs
+            self.head((f.skill, f.args, f.cnt, f.prev, len(self.stack) - 1, n))
         try:
             while True:
                 name, a = send(ret)
                 n += 1
                 if record is not None:
-                    record(_step(Step, (f.skill, f.args, f.cnt, f.prev, f.ret, name, a,
-                                        len(self.stack) - 1)))
+                    record((name, a, ret))
                 if n > budget:
                     raise _budget_error(budget)
                 act = actions.get(name)
@@ -344,7 +353,8 @@ class _Machine:
         name, a, pre = _split(op, f)
         self.n_steps += 1
         if self.record is not None:
-            self.record(Step(f.skill, f.args, f.cnt, f.prev, f.ret, name, a, len(self.stack) - 1))
+            self.head((f.skill, f.args, f.cnt, f.prev, len(self.stack) - 1, self.n_steps - 1))
+            self.record((name, a, f.ret))
         if self.n_steps > self.max_steps:
             raise _budget_error(self.max_steps)
         if name is None:
@@ -368,9 +378,6 @@ class _Machine:
             p.cnt += 1
         else:
             self.returned = a
-
-
-_step = tuple.__new__  # Step(...) without its Python-level __new__: one call fewer per step
 
 
 def _budget_error(budget: int) -> HslRuntimeError:

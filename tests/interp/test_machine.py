@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import sys
 
 import pytest
@@ -43,6 +44,26 @@ def test_counters_prev_and_returns_follow_fig2(sketch, toy):
         Step("Top", (2.0,), 3, "Move", (1.0,), None, (), 0),
     ]
     assert ep.n_steps == 8 and ep.n_actions == 5
+
+
+def test_a_trace_allocates_no_collected_object_per_step(sketch, toy):
+    """Tracing stays cheap: a long traced loop leaves no object per step for Python's garbage
+    collector to walk (a list of Step named tuples left one each); its steps are built when
+    read, the same as ever."""
+    prog = sketch("task count = L()\nskill L() calls Noop {\n    let n = 0\n"
+                  "    while n < 5000 {\n        Noop()\n        n = n + 1\n    }\n}")
+    gc.collect()
+    gc.disable()
+    try:
+        before = len(gc.get_objects())
+        ep = run_episode(prog, "count", toy, trace=True)
+        grown = len(gc.get_objects()) - before
+    finally:
+        gc.enable()
+    assert ep.n_steps == 5001 and grown < 500
+    assert ep.steps[:2] == [Step("L", (), 0, None, (), "Noop", (), 0),
+                            Step("L", (), 1, "Noop", (), "Noop", (), 0)]
+    assert ep.steps[-1] == Step("L", (), 5000, "Noop", (), None, (), 0)
 
 
 def test_calls_inside_expressions_are_steps_in_order(sketch, toy):
