@@ -103,12 +103,23 @@ class HslError(Exception):
     exit_code = 1
 
     def __init__(self, message: str, diagnostics: Sequence[Diagnostic] = (),
-                 sources: Mapping[str, str] | None = None):
+                 sources: Mapping[str, str] | None = None,
+                 option: str | tuple[str, ...] | None = None):
         super().__init__(message)
         self.message = message
         self.diagnostics = list(diagnostics)
         # The text of every file a diagnostic points into, so that render() can quote it.
         self.sources: dict[str, str] = dict(sources or {})
+        # The options that would change the outcome, by their names in the library (a
+        # parameter such as ``robot_dir``, a RunOptions field): library messages name no
+        # command-line flag, the command line adds each option's flag (hsl.cli.flags).
+        self.options: tuple[str, ...] = (option,) if isinstance(option, str) \
+            else tuple(option or ())
+
+    @property
+    def option(self) -> str | None:
+        """The first of :attr:`options`, or None."""
+        return self.options[0] if self.options else None
 
     def render(self, sources: dict[str, str] | None = None, color: bool = False) -> str:
         if not self.diagnostics:
@@ -164,12 +175,9 @@ class HslRuntimeError(HslError):
 
     def __init__(self, message: str, stack: Sequence[StackEntry] = (), hint: str | None = None,
                  option: str | None = None):
-        super().__init__(message)
+        super().__init__(message, option=option)  # a RunOptions field
         self.stack = list(stack)
         self.hint = hint
-        # The run option (hsl.interp.RunOptions field) that would change the outcome; the
-        # command line turns it into its flag, the interpreter names no flags itself.
-        self.option = option
 
     def render(self, sources: dict[str, str] | None = None, color: bool = False) -> str:
         out = []

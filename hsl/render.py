@@ -103,7 +103,8 @@ class Recorder:
                  fps: float | None = None, slowdown: float | None = None,
                  camera: str | None = None):
         if path.suffix not in VIDEO_SUFFIXES:
-            raise UsageError(f"--render {path}: the file must end in .gif or .mp4")
+            raise UsageError(f"{path}: a video's file name must end in .gif or .mp4",
+                             option="render")
         ensure_headless_gl()
         slowdown = float(slowdown or getattr(robot, "video_slowdown", 1.0))
         fps = fps or (25.0 if slowdown > 1 else 10.0)

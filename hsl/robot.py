@@ -211,7 +211,8 @@ def robot_folder(robot_dir: str | Path) -> Path:
     """``robot_dir`` checked to be a robot folder, or a usage error saying what it is instead."""
     p = Path(robot_dir)
     if p.is_file() and p.name == MANIFEST:
-        raise UsageError(f"{p}: pass the robot's folder, not its {MANIFEST} (--robot {p.parent})")
+        raise UsageError(f"{p}: that is a robot's {MANIFEST}; the robot is its folder, "
+                         f"{p.parent}", option="robot_dir")
     if not p.exists():
         raise UsageError(f"{p}: no such robot folder")
     if not p.is_dir():
@@ -234,8 +235,8 @@ def find_robot(name: str, robot_dir: str | Path | None = None) -> Path:
         if (root / name / MANIFEST).is_file():
             return root / name
     raise UnknownRobot(f"unknown robot '{name}' (known: {', '.join(known_robots()) or 'none'}); "
-                       f"pass --robot DIR for a robot of your own, or list the folders holding "
-                       f"your robots in {PATH_VARIABLE}")
+                       f"give the folder of a robot of your own, or list the folders holding "
+                       f"your robots in {PATH_VARIABLE}", option="robot_dir")
 
 
 # ---------------------------------------------------------------------------- protocols

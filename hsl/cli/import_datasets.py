@@ -48,7 +48,8 @@ def _builder(args, program, voc):
             f"{args.source} was not exported by hsl: it holds no skill steps, only an "
             "observation and an action per row, so it can fill only a leaf skill that takes "
             "no arguments, returns nothing and calls actions only (one activation per "
-            f"episode, calling one action at every row): {why}")
+            f"episode, calling one action at every row): {why}",
+            option=() if args.skill and args.action else ("skill", "action"))
     return (lambda ep, where: rebuild_leaf(ep, program.signatures, args.skill, args.action,
                                            program.name, program.robot or "", source, where),
             [args.action])

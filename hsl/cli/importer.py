@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 from collections import Counter
 
+from .flags import flags
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("import",
@@ -36,7 +38,8 @@ def _report(results, done, verbose: bool) -> None:
     """Each failure, each file when verbose, and the notes of the imported traces."""
     for r in results:
         if r.status == "failed":
-            print(f"error: {r.message}", file=sys.stderr)
+            said = flags(r.options)  # what the library names, as this command's flags
+            print(f"error: {r.message}" + (f" ({said})" if said else ""), file=sys.stderr)
         elif verbose:
             what = f"{r.task}, {r.steps} steps -> {r.output.name}" if r.output else r.message
             print(f"{r.status}: {r.path}: {what}", file=sys.stderr)

@@ -14,6 +14,7 @@ import sys
 
 from .. import __version__
 from ..errors import HslError
+from .flags import with_flags
 from ..headless import ensure_headless_gl
 
 # sub-command -> (module under hsl.cli, one-line help).  Each module has add_parser(sub),
@@ -109,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except HslError as e:
-        print(e.render(color=use_color(args)), file=sys.stderr)
+        print(with_flags(e).render(color=use_color(args)), file=sys.stderr)
         return e.exit_code
     except KeyboardInterrupt:
         print("hsl: interrupted", file=sys.stderr)

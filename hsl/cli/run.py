@@ -8,10 +8,11 @@ from pathlib import Path
 
 from ..check import check_file
 from ..demos.record import save_episode
-from ..errors import HslRuntimeError, UsageError
+from ..errors import UsageError
 from ..interp import run_episode
 from ..interp.codegen import compile_program
 from ..robot import find_robot, load_adapter, load_manifest, user_code
+from .flags import with_flags
 from .progress import Progress
 
 
@@ -50,19 +51,6 @@ def add_parser(sub) -> None:
     from ..teach.cli import add_arguments
     add_arguments(p)
     p.set_defaults(func=run)
-
-
-# The interpreter names the run option that would change an outcome; here it becomes a flag.
-FLAGS = {"teacher": "--teacher NAME or --policy FILE", "max_steps": "--max-steps N",
-         "max_depth": "--max-depth N", "learned_all": "--learned all"}
-
-
-def with_flag(e: HslRuntimeError) -> HslRuntimeError:
-    """``e`` with the command-line flag of its run option added to its hint."""
-    flag = FLAGS.get(e.option or "")
-    if flag and e.hint and flag not in e.hint:
-        e.hint = f"{e.hint} ({flag})"
-    return e
 
 
 def _line(args, i: int, seed: int, ep, saved) -> str:
@@ -135,8 +123,6 @@ def run(args) -> int:
             successes += ok
             failures += not ok
             bar.update(note=f"{successes} ok")
-    except HslRuntimeError as e:  # raised before an episode ran (e.g. no model of a skill)
-        raise with_flag(e) from None
     except KeyboardInterrupt:
         bar.close()
         kept = f"; the {i} finished before it are saved in {args.trace}" if args.trace else ""
@@ -165,7 +151,7 @@ def _episode(args, program, manifest, robot, recorder, grabber, how: dict, i: in
     if not args.quiet:
         bar.write(_line(args, i, seed, ep, saved))
     if ep.error is not None:
-        print(with_flag(ep.error).render(), file=sys.stderr)
+        print(with_flags(ep.error).render(), file=sys.stderr)
     elif not ep.success and not (args.quiet or args.json):
         _why(bar, robot)
     return bool(ep.success)

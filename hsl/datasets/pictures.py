@@ -67,7 +67,8 @@ def set_frames(demos: Sequence[Demo], actions: Sequence[str],
     have = [f for f in out if f is not None]
     if have and len(have) < len(out):
         raise UsageError(f"{len(have)} of {len(out)} demonstrations have frames: export "
-                         "those apart from the others, or leave the frames out (--no-frames)")
+                         "those apart from the others, or leave the frames out",
+                         option="frames")
     if len({f.shape[1:] for f in have}) > 1:
         raise UsageError("the demonstrations' frames have different sizes: export them apart")
     return out

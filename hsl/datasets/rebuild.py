@@ -133,7 +133,7 @@ def leaf_problem(signatures: dict[str, SkillSig], skill: str | None, action: str
         f"{s} (calls {', '.join(c.name for c in signatures[s].calls)})" for s in fits)
         if fits else "; this sketch has no such skill")
     if not skill or not action:
-        return "name the skill (--skill) and the action (--action) its rows are" + offer
+        return "name the skill and the action its rows are" + offer
     sig = signatures.get(skill)
     if sig is None:
         return f"the sketch has no skill {skill}" + offer

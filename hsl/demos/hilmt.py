@@ -373,6 +373,7 @@ class FileResult:
     steps: int = 0
     message: str = ""
     notes: Mapping[str, str] = field(default_factory=dict)
+    options: tuple[str, ...] = ()  # what would change the outcome (as HslError.options)
 
 
 def find_traces(paths: Sequence[str | Path]) -> list[Path]:
@@ -429,7 +430,7 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
         try:
             traces.append(read_trace(f))
         except DataError as e:
-            traces.append(FileResult(f, "failed", message=e.message))
+            traces.append(FileResult(f, "failed", message=e.message, options=e.options))
     chosen = _sketches_of(traces, program, robot_dir)
     seen, old_sigs = existing_sources(out)
     for p in {p.name: p for p in chosen.values() if p is not None}.values():
@@ -441,8 +442,8 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
             results.append(t)
         elif (program := chosen[t.path]) is None:
             results.append(FileResult(t.path, "failed", message=(
-                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
-                "--program FILE")))
+                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; name the "
+                "sketch to convert against"), options=("program",)))
         else:
             results.append(_import_one(t, program, out, seen, vers))
     return results
@@ -455,7 +456,8 @@ def _sketches_of(traces, program: Program | None, robot_dir) -> dict[Path, Progr
     programs = [program] if program else [check_file(sketch(n), robot_dir)
                                           for n in DEFAULT_SKETCHES if sketch(n).is_file()]
     if not programs:
-        raise UsageError("the bundled HIL-MT sketches are not installed; pass --program FILE")
+        raise UsageError("the bundled HIL-MT sketches are not installed; name the sketch to "
+                         "convert against", option="program")
 
     def pick(t: Trace) -> Program | None:
         root = t.steps[0].name
@@ -492,7 +494,8 @@ def _import_one(t: Trace, p: Program, out: Path, seen: dict[str, str], vers) -> 
     try:
         c = convert(t, p, vers)
     except DataError as e:
-        return FileResult(t.path, "failed", program=p.name, message=e.message)
+        return FileResult(t.path, "failed", program=p.name, message=e.message,
+                          options=e.options)
     try:
         dest = save(out, c.header, c.steps)
     except OSError as e:

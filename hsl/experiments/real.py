@@ -278,11 +278,11 @@ class RealTraces:
     def run(self, ctx: Context, size: RealSize) -> RealResult:
         data = ctx.data
         if data is None:
-            raise UsageError("hsl experiment hilmt_real needs the authors' traces: --data DIR "
-                             "(the data/ folder of BerkeleyAutomation/HIL-MT)")
+            raise UsageError("experiment hilmt_real needs the authors' traces: the data/ "
+                             "folder of BerkeleyAutomation/HIL-MT", option="data")
         if not (data / "dishes").is_dir() or not (data / "pyramid").is_dir():
-            raise UsageError(f"--data {data}: expected the authors' data/ folder (dishes/, "
-                             "pyramid/)")
+            raise UsageError(f"{data}: expected the authors' data/ folder (dishes/, "
+                             "pyramid/)", option="data")
         todo = experiments(list(size.learners), list(size.variants))
         if size.only:
             todo = [e for e in todo if e.name in size.only]

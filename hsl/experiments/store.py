@@ -29,8 +29,8 @@ class Store:
         try:
             doc = json.loads(path.read_text())
         except FileNotFoundError:
-            raise UsageError(f"{path}: no results of hsl experiment {name} (run it without "
-                             "--report-only first)") from None
+            raise UsageError(f"{path}: no results of hsl experiment {name}: run it first",
+                             option="report_only") from None
         except (OSError, ValueError) as e:
             raise DataError(f"{path}: not a results file ({type(e).__name__}: {e})") from None
         return kind.from_json(doc, str(path))

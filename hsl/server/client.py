@@ -60,8 +60,8 @@ class Reply:
 def token_from(token: str | None) -> str:
     token = token or os.environ.get(TOKEN_ENV, "")
     if not token:
-        raise UsageError(f"no API token: pass --token or set {TOKEN_ENV} (make one with "
-                         "'hsl token create' on the server)")
+        raise UsageError(f"no API token: give one or set {TOKEN_ENV} (make one with "
+                         "'hsl token create' on the server)", option="token")
     return token.strip()
 
 
@@ -130,7 +130,7 @@ class Client:
     def connect(server: str | None, token: str | None = None, **kw) -> Client:
         server = server or os.environ.get(SERVER_ENV, "")
         if not server:
-            raise UsageError(f"no server: pass --server URL or set {SERVER_ENV}")
+            raise UsageError(f"no server: give its URL or set {SERVER_ENV}", option="server")
         return Client(_base(server), token_from(token), **kw)
 
     # ------------------------------------------------------------------ transport

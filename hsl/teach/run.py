@@ -109,14 +109,14 @@ def run_web(args, on_ready=None) -> int:
             successes += ep.success
             print(cli_run._line(args, i, seed, ep, saved), flush=True)
             if ep.error is not None:
-                print(cli_run.with_flag(ep.error).render(), file=sys.stderr)
+                print(cli_run.with_flags(ep.error).render(), file=sys.stderr)
             result = _result(ep, robot, saved, pushed)
             if result["reason"] and ep.error is None:
                 print(f"  why: {result['reason']}", flush=True)
             teacher.dirty = True
             _episode_end(session, teacher, result, last=i + 1 == args.episodes)
     except HslRuntimeError as e:
-        raise cli_run.with_flag(e) from None
+        raise cli_run.with_flags(e) from None
     except TeacherLeft:
         print(f"hsl: the page was closed during episode {i + 1}: its trace was not saved; "
               f"the {i} finished before it are saved in {args.trace}", file=sys.stderr)

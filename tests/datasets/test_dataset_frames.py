@@ -117,6 +117,7 @@ def test_frames_of_some_demonstrations_only_are_a_clear_error(recorded, tmp_path
     assert main(["export", "lerobot", str(part), "-o", str(tmp_path / "le")]) == 2
     err = capsys.readouterr().err
     assert "2 of 3 demonstrations have frames" in err and "Traceback" not in err
+    assert "(--no-frames)" in err
     assert main(["export", "lerobot", str(part), "-o", str(tmp_path / "le"),
                  "--no-frames"]) == 0
     assert json.loads((tmp_path / "le" / "meta" / "info.json").read_text())["video_path"] is None

@@ -313,6 +313,7 @@ def test_a_foreign_dataset_gets_a_diagnostic_naming_what_it_can_fill(tmp_path, m
     err = capsys.readouterr().err
     assert "was not exported by hsl: it holds no skill steps" in err
     assert "Go (calls Move)" in err and "Traceback" not in err
+    assert "(--skill NAME and --action NAME)" in err
     assert main(argv + ["--skill", "Go", "--action", "Sense"]) == 2
     assert "Go does not call Sense" in capsys.readouterr().err
     assert main(argv + ["--skill", "Go", "--action", "Move"]) == 0

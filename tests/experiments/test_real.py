@@ -56,7 +56,7 @@ def test_the_study_runs_its_rows_on_the_folder_given(data, tmp_path):
 def test_the_command_needs_the_folder_and_never_records_where_it_was(data, tmp_path, capsys):
     docs = tmp_path / "docs"
     assert main(["experiment", "hilmt_real", "--docs", str(docs)]) == 2
-    assert "needs the authors' traces: --data DIR" in capsys.readouterr().err
+    assert "needs the authors' traces: the data/ folder" in capsys.readouterr().err
     assert main(["experiment", "hilmt_real", "--data", str(tmp_path), "--docs", str(docs)]) == 2
     assert "expected the authors' data/ folder" in capsys.readouterr().err
     assert main(["experiment", "hilmt_real", "--quick", "--set", "only=clear_table",

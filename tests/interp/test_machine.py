@@ -133,8 +133,8 @@ def test_depth_limit_is_a_clear_error(sketch, toy):
     assert len(ep.error.stack) == 50
     # the interpreter names the run option; only the command line names its flag
     assert ep.error.option == "max_depth" and "--max-depth" not in ep.error.render()
-    from hsl.cli.run import with_flag
-    assert "(--max-depth N)" in with_flag(ep.error).render()
+    from hsl.cli.flags import with_flags
+    assert "(--max-depth N)" in with_flags(ep.error).render()
 
 
 def test_step_budget_ends_an_endless_loop(sketch, toy):

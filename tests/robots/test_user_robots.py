@@ -14,7 +14,7 @@ from hsl.robot import find_robot, load_manifest, open_robot
 
 @pytest.mark.parametrize("what, reason", [
     ("missing", "no such robot folder"), ("empty", "an empty folder"),
-    ("yaml", "pass the robot's folder, not its robot.yaml")])
+    ("yaml", "that is a robot's robot.yaml")])
 def test_a_bad_robot_dir_is_refused_with_the_reason(tmp_path, plane, what, reason):
     arg = {"missing": tmp_path / "nope", "empty": tmp_path / "empty",
            "yaml": plane / "robot.yaml"}[what]

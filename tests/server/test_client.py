@@ -41,9 +41,11 @@ def test_cli_usage_errors(monkeypatch, capsys):
     monkeypatch.delenv("HSL_TOKEN", raising=False)
     monkeypatch.delenv("HSL_SERVER", raising=False)
     assert main(["status", "--server", "http://127.0.0.1:1", "--task", "t"]) == 2
-    assert "no API token" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no API token" in err and "(--token TOKEN)" in err
     assert main(["status", "--task", "t", "--token", "hsl_x"]) == 2
-    assert "no server" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no server" in err and "(--server URL)" in err
     assert main(["push", "nowhere", "--server", "http://127.0.0.1:1", "--task", "t",
                  "--token", "x", "--related", "a"]) == 2
 
