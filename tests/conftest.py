@@ -224,9 +224,17 @@ def _port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture
-def ray_head(tmp_path, monkeypatch):
-    """A Ray head on loopback with token authentication, owned and stopped by the test."""
+@pytest.fixture(scope="session")
+def ray_head(tmp_path_factory):
+    """A Ray head on loopback with token authentication, owned and stopped by the tests.
+
+    One per test process: a Ray driver keeps the first token it read, so a second head (with
+    its own token) could not be reached from the same process."""
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        yield from _ray_head(tmp_path_factory.mktemp("ray"), monkeypatch)
+
+
+def _ray_head(tmp_path, monkeypatch):
     import secrets
     import socket
     import time

@@ -94,12 +94,12 @@ def _decode_fields(tp: type, value: Any) -> Any:
     return tp(**{k: decode(hints[k], v) for k, v in value.items()})
 
 
-def run_each(fn: Callable, items: Sequence, jobs: int) -> Iterator:
-    """``fn(item)`` for every item, in order, as one task each: in this process with one job,
-    else through joblib, on this machine's cores or on the cluster the command opened
-    (``jobs == -1``: every worker)."""
-    from ..learn.parallel import iter_jobs
-    yield from iter_jobs([(fn, (item,)) for item in items], jobs)
+def run_each(fn: Callable, items: Sequence, jobs: int) -> Iterator[tuple[int, Any]]:
+    """``(i, fn(items[i]))`` for every item as it finishes, one task each: in this process with
+    one job, else on this machine's cores or on the cluster the command opened (``jobs ==
+    -1``: every worker)."""
+    from ..learn.parallel import iter_finished
+    yield from iter_finished([(fn, (item,)) for item in items], jobs)
 
 
 @dataclass

@@ -251,7 +251,8 @@ class Runs:
         todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
-        for j, doc in zip(todo, run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs)):
+        for i, doc in run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs):
+            j = todo[i]
             r = decode(Run, doc)
             if self.store:  # at once: a study stopped part-way keeps what finished
                 self.store.save_run(self.name, j.key,

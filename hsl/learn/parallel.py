@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import sys
 from dataclasses import dataclass
 from typing import Callable, Iterator, Sequence
 
@@ -113,17 +114,83 @@ def iter_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int) -> Iterator:
     """Results of ``(function, args)`` jobs, in submission order, whatever ran them.
 
     With one worker or one job nothing goes through joblib.  Results stream back as they
-    finish where the backend can return a generator; Ray's backend cannot (joblib refuses
-    ``return_as="generator"`` there), so with Ray they all arrive once the last is done.
+    finish (each as soon as those submitted before it are back).
     """
     if n_jobs == 1 or len(jobs) <= 1:
         for f, a in jobs:
             yield f(*a)
         return
     backend, _ = get_active_backend()
+    if _on_ray(backend):
+        yield from _in_order(_ray_finished(jobs, n_jobs))
+        return
     stream = getattr(backend, "supports_return_generator", False)
     yield from Parallel(n_jobs=n_jobs, return_as="generator" if stream else "list")(
         delayed(f)(*a) for f, a in jobs)
+
+
+def iter_finished(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int) -> Iterator[tuple]:
+    """``(index, result)`` of each job as it finishes, whatever ran it: for a caller that keeps
+    every result at once, so that a round stopped part-way keeps what had finished."""
+    if n_jobs == 1 or len(jobs) <= 1:
+        for i, (f, a) in enumerate(jobs):
+            yield i, f(*a)
+        return
+    backend, _ = get_active_backend()
+    if _on_ray(backend):
+        yield from _ray_finished(jobs, n_jobs)
+    elif getattr(backend, "supports_return_generator", False):
+        yield from Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
+            delayed(_indexed)(i, f, a) for i, (f, a) in enumerate(jobs))
+    else:
+        yield from enumerate(Parallel(n_jobs=n_jobs)(delayed(f)(*a) for f, a in jobs))
+
+
+def _indexed(i: int, f: Callable, a: tuple) -> tuple:
+    return i, f(*a)
+
+
+def _in_order(finished: Iterator[tuple]) -> Iterator:
+    """The results of ``(index, result)`` pairs in index order, each as soon as it can be."""
+    held: dict[int, object] = {}
+    nxt = 0
+    for i, r in finished:
+        held[i] = r
+        while nxt in held:
+            yield held.pop(nxt)
+            nxt += 1
+
+
+def _on_ray(backend) -> bool:
+    ray_backend = sys.modules.get("ray.util.joblib.ray_backend")  # loaded by cluster("ray://")
+    return ray_backend is not None and isinstance(backend, ray_backend.RayBackend)
+
+
+def _ray_finished(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int) -> Iterator[tuple]:
+    """Ray's own tasks, at most as many running as joblib would run: joblib's Ray backend
+    returns no generator (it refuses ``return_as="generator"``), so its results would all
+    arrive once the last is done, and a stopped round would keep none."""
+    import ray
+    limit = max(1, effective_n_jobs(n_jobs))
+    remote = {f: ray.remote(f) for f, _ in jobs}
+    pending: dict = {}  # object ref -> job index
+    nxt = 0
+    try:
+        while nxt < len(jobs) or pending:
+            while nxt < len(jobs) and len(pending) < limit:
+                f, a = jobs[nxt]
+                pending[remote[f].remote(*a)] = nxt
+                nxt += 1
+            (ref,), _ = ray.wait(list(pending), num_returns=1)
+            i = pending.pop(ref)
+            try:
+                value = ray.get(ref)
+            except ray.exceptions.RayTaskError as e:  # the job's own error, as joblib raises it
+                raise (e.cause if isinstance(e.cause, BaseException) else e) from None
+            yield i, value
+    finally:
+        for ref in pending:  # stopped (an error, an interrupt): the rest need not run on
+            ray.cancel(ref)
 
 
 def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,

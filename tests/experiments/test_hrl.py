@@ -122,6 +122,24 @@ def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, 
         hrl.Runs(_ctx(tmp_path)).all(transfer)
 
 
+def test_each_run_is_recorded_as_it_ends_so_a_stopped_round_keeps_it(tmp_path, monkeypatch):
+    """Runs come back in the order they end (the second job first here); the round is
+    stopped after that one: its record is kept, the unfinished run has none."""
+    js = [hrl.Job("scratch", "toy_reach.hsl", "reach", seed, 4, 16, 2, 8, 2, 2) for seed in (0, 1)]
+    done = encode(replace(_run("scratch", "reach", 1), program="toy_reach.hsl"))
+
+    def second_then_stop(fn, items, jobs):
+        assert [t.job for t in items] == js
+        yield 1, done
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(hrl, "run_each", second_then_stop)
+    runs = hrl.Runs(_ctx(tmp_path))
+    with pytest.raises(KeyboardInterrupt):
+        runs.all(js)
+    assert runs.reused(js[1]) is not None and runs.reused(js[0]) is None
+
+
 def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch, capsys):
     from hsl.cli.main import main
     docs = tmp_path / "docs"
