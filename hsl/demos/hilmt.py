@@ -287,7 +287,7 @@ def convert_steps(trace: Trace, sigs: Mapping[str, SkillSig],
             stack.pop()
             if stack:
                 stack[-1][3] = (s.name, s.sub_arg)
-        elif sig.callee(s.sub_name).kind == "skill":
+        elif sig.called(s.sub_name).kind == "skill":
             stack.append([s.sub_name, op_args, 0, None])
     return out, notes, [f[0] for f in stack]
 
@@ -328,7 +328,7 @@ def convert(trace: Trace, program: Program, versions: Mapping[str, str] | None =
     steps, notes, active = convert_steps(trace, program.signatures, program.enums, program.name)
     task = choose_task(trace, steps, program)
     n_actions = sum(1 for s in steps
-                    if s.op is not None and program.signatures[s.skill].callee(s.op).kind
+                    if s.op is not None and program.signatures[s.skill].called(s.op).kind
                     == "action")
     counts = {msg: f"{n} step{'s' if n != 1 else ''}" for msg, n in notes.items()}
     if trace.act_mismatches:
@@ -373,6 +373,7 @@ class FileResult:
     steps: int = 0
     message: str = ""
     notes: Mapping[str, str] = field(default_factory=dict)
+    options: tuple[str, ...] = ()  # what would change the outcome (as HslError.options)
 
 
 def find_traces(paths: Sequence[str | Path]) -> list[Path]:
@@ -429,7 +430,7 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
         try:
             traces.append(read_trace(f))
         except DataError as e:
-            traces.append(FileResult(f, "failed", message=e.message))
+            traces.append(FileResult(f, "failed", message=e.message, options=e.options))
     chosen = _sketches_of(traces, program, robot_dir)
     seen, old_sigs = existing_sources(out)
     for p in {p.name: p for p in chosen.values() if p is not None}.values():
@@ -439,12 +440,12 @@ def import_traces(paths: Sequence[str | Path], out: str | Path,
     for t in traces:
         if isinstance(t, FileResult):
             results.append(t)
-        elif chosen[t.path] is None:
+        elif (program := chosen[t.path]) is None:
             results.append(FileResult(t.path, "failed", message=(
-                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; pass "
-                "--program FILE")))
+                f"{t.path}: no bundled sketch starts with skill {t.steps[0].name}; name the "
+                "sketch to convert against"), options=("program",)))
         else:
-            results.append(_import_one(t, chosen[t.path], out, seen, vers))
+            results.append(_import_one(t, program, out, seen, vers))
     return results
 
 
@@ -455,7 +456,8 @@ def _sketches_of(traces, program: Program | None, robot_dir) -> dict[Path, Progr
     programs = [program] if program else [check_file(sketch(n), robot_dir)
                                           for n in DEFAULT_SKETCHES if sketch(n).is_file()]
     if not programs:
-        raise UsageError("the bundled HIL-MT sketches are not installed; pass --program FILE")
+        raise UsageError("the bundled HIL-MT sketches are not installed; name the sketch to "
+                         "convert against", option="program")
 
     def pick(t: Trace) -> Program | None:
         root = t.steps[0].name
@@ -492,7 +494,8 @@ def _import_one(t: Trace, p: Program, out: Path, seen: dict[str, str], vers) -> 
     try:
         c = convert(t, p, vers)
     except DataError as e:
-        return FileResult(t.path, "failed", program=p.name, message=e.message)
+        return FileResult(t.path, "failed", program=p.name, message=e.message,
+                          options=e.options)
     try:
         dest = save(out, c.header, c.steps)
     except OSError as e:

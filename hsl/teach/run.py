@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import HslError, HslRuntimeError, UsageError
 from ..interp import choose_bodies, run_episode
 from ..interp.codegen import compile_program
-from ..robot import load_adapter, user_code
+from ..robot import Robot, Teacher, load_adapter, user_code
 from .cli import DEFAULT_DEMOS
 from .offer import failure_reason
 from .server import TeachServer
@@ -25,11 +25,11 @@ from .web import Live, WebTeacher, tracked
 class _Suggest:
     """A robot teacher made per episode, after reset, whose choices the page shows."""
 
-    robot: object
+    robot: Robot
     kind: str
     seed: int | None
     options: dict
-    made: object = None
+    made: Teacher | None = None
 
     def body(self, skill: str):
         if self.made is None:
@@ -109,14 +109,14 @@ def run_web(args, on_ready=None) -> int:
             successes += ep.success
             print(cli_run._line(args, i, seed, ep, saved), flush=True)
             if ep.error is not None:
-                print(cli_run.with_flag(ep.error).render(), file=sys.stderr)
+                print(cli_run.with_flags(ep.error).render(), file=sys.stderr)
             result = _result(ep, robot, saved, pushed)
             if result["reason"] and ep.error is None:
                 print(f"  why: {result['reason']}", flush=True)
             teacher.dirty = True
             _episode_end(session, teacher, result, last=i + 1 == args.episodes)
     except HslRuntimeError as e:
-        raise cli_run.with_flag(e) from None
+        raise cli_run.with_flags(e) from None
     except TeacherLeft:
         print(f"hsl: the page was closed during episode {i + 1}: its trace was not saved; "
               f"the {i} finished before it are saved in {args.trace}", file=sys.stderr)
