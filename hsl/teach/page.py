@@ -7,39 +7,22 @@ other origin, no plug-ins, no framing.  Data is shown with textContent only.
 from __future__ import annotations
 
 import html
-import json
-from importlib import resources
 
-from ..units import DISPLAY
-from ..view.page import _sha256
+from ..units import DISPLAY, ZERO
+from ..webpage import asset, document, embed_json, policy, script
 
-
-def _asset(name: str) -> str:
-    return resources.files("hsl.teach").joinpath("static", name).read_text(encoding="utf-8")
-
-
-SCRIPT = _asset("teach.js")
-STYLE = _asset("teach.css")
+SCRIPT = script("// hsl teach: the live page of `hsl run --teacher web`.  Plain DOM, no libraries, "
+                "no other\n// origin; every value is shown with textContent, never parsed as "
+                "HTML.\n", asset("hsl.teach", "teach.js"))
+STYLE = asset("hsl.teach", "teach.css")
 # In the page (a <meta> element cannot say frame-ancestors) and, framing refused, as a header.
-META_CSP = (f"default-src 'none'; script-src {_sha256(SCRIPT)}; style-src {_sha256(STYLE)}; "
-            "img-src 'self' data:; connect-src 'self'; base-uri 'none'; form-action 'none'")
+META_CSP = policy(SCRIPT, STYLE, img="'self' data:", connect="'self'")
 CSP = META_CSP + "; frame-ancestors 'none'"
 
 
 def page(title: str) -> str:
-    units = json.dumps({k: list(v) for k, v in DISPLAY.items()}).replace("<", "\\u003c")
-    return f"""<!doctype html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="{html.escape(META_CSP, quote=False)}">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<title>hsl teach: {html.escape(title)}</title>
-<link rel="icon" href="data:,">
-<style>{STYLE}</style>
-</head>
-<body>
-<header><h1>hsl teach</h1><span id="title">{html.escape(title)}</span>
+    units = embed_json({"units": {k: list(v) for k, v in DISPLAY.items()}, "zero": ZERO})
+    body = f"""<header><h1>hsl teach</h1><span id="title">{html.escape(title)}</span>
 <span id="episode"></span><span id="role" class="role"></span></header>
 <main>
 <section id="view">
@@ -58,7 +41,5 @@ def page(title: str) -> str:
 buttons, arguments pre-filled) or return. Keys: arrows / w a s d q e jog (shift: 5 times),
 Enter records the jog, Backspace undoes the last jog, l looks again.</footer>
 <script id="units" type="application/json">{units}</script>
-<script>{SCRIPT}</script>
-</body>
-</html>
 """
+    return document(f"hsl teach: {title}", META_CSP, STYLE, body, SCRIPT)

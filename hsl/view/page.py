@@ -7,15 +7,13 @@ the data it shows contains.
 
 from __future__ import annotations
 
-import base64
-import hashlib
 import html
 import json
-from importlib import resources
 from typing import Any
 
 from .. import __version__
 from ..units import DISPLAY, ZERO
+from ..webpage import asset, document, embed_json, policy as page_policy, script as page_script
 
 FORMAT_VERSION = 1
 
@@ -26,35 +24,20 @@ SCRIPTS = ("base.js", "flame.js", "table.js", "timeline.js", "compare.js", "lear
 _PREAMBLE = """// hsl view: timeline, comparison and learning views of the data in this page.
 // Plain DOM, canvas and SVG; no network, no libraries.  Data is shown with textContent
 // only, never parsed as HTML, so a skill name in a file cannot inject markup.
-"use strict";
-(function () {
 """
 
 
 def _asset(name: str) -> str:
-    return resources.files("hsl.view").joinpath("static", name).read_text(encoding="utf-8")
+    return asset("hsl.view", name)
 
 
 def script() -> str:
-    return _PREAMBLE + "".join(_asset(n) for n in SCRIPTS) + "})();\n"
-
-
-def _sha256(text: str) -> str:
-    digest = hashlib.sha256(text.encode("utf-8")).digest()
-    return "'sha256-" + base64.b64encode(digest).decode("ascii") + "'"
-
-
-def embed_json(data: Any) -> str:
-    """JSON safe inside a <script> element: no '<', '>' or '&' that could end it."""
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
-    return text.replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e")
+    return page_script(_PREAMBLE, *(_asset(n) for n in SCRIPTS))
 
 
 def policy() -> str:
     """The page's Content-Security-Policy: its own script and style, data: pictures."""
-    return (f"default-src 'none'; script-src {_sha256(script())}; "
-            f"style-src {_sha256(_asset('viewer.css'))}; img-src data:; base-uri 'none'; "
-            "form-action 'none'")
+    return page_policy(script(), _asset("viewer.css"))
 
 
 DATA_OPEN = '<script id="hsl-data" type="application/json">'
@@ -84,25 +67,11 @@ def render(data: dict[str, Any], title: str) -> str:
     code, style = script(), _asset("viewer.css")
     payload = {"hsl_view": FORMAT_VERSION, "hsl_version": __version__, "title": title,
                "units": {k: list(v) for k, v in DISPLAY.items()}, "zero": ZERO, **data}
-    csp = policy()
-    return f"""<!doctype html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="{html.escape(csp, quote=False)}">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<meta name="generator" content="hsl {html.escape(__version__)}">
-<title>hsl view: {html.escape(title)}</title>
-<link rel="icon" href="data:,">
-<style>{style}</style>
-</head>
-<body>
-<header><h1>hsl view</h1><span class="title" id="page-title"></span>
+    body = f"""<header><h1>hsl view</h1><span class="title" id="page-title"></span>
 <nav class="tabs" id="tabs"></nav></header>
 <main id="main"><noscript>This page needs JavaScript to draw its views.</noscript></main>
 <div class="tip" id="tip" hidden></div>
 {DATA_OPEN}{embed_json(payload)}</script>
-<script>{code}</script>
-</body>
-</html>
 """
+    return document(f"hsl view: {title}", page_policy(code, style), style, body, code,
+                    meta=f'<meta name="generator" content="hsl {html.escape(__version__)}">\n')

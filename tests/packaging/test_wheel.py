@@ -33,3 +33,13 @@ def test_the_installed_hsl_runs_a_bundled_sketch_from_another_directory(installe
     assert len(list((tmp_path / "demos").glob("reach-*.jsonl"))) == 2
     r = hsl(installed_hsl, "check", "programs/table.hsl", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+
+
+def test_the_wheel_ships_the_pages_scripts(installed_hsl, tmp_path):
+    """The viewer's and the teaching page's scripts, their common part included."""
+    python = installed_hsl.parent / "python"
+    code = ("from hsl.teach.page import page; from hsl.view.page import render; "
+            "print(all('function el(' in p for p in (page('t'), render({}, 't'))))")
+    out = subprocess.run([str(python), "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "True"

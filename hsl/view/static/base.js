@@ -1,61 +1,14 @@
 // The page's data, value formatting and one recorded run (steps, spans, call stacks).
 const DATA = JSON.parse(document.getElementById("hsl-data").textContent);
-// Data keyed by names a file chose (skills, actions, units) has no prototype, so that a name
-// like "constructor", "__proto__" or "toString" is only a key, never a built-in.
-function byName(o) { return Object.assign(Object.create(null), o || {}); }
 // A value a file chose as text, whatever it is (an object's own "toString" is not called).
 function txt(v) { return typeof v === "string" ? v : String(JSON.stringify(v) ?? v); }
 const UNITS = byName(DATA.units); // SI unit -> [display name, factor], as hsl.units.DISPLAY
 const ROW = 22; // px, one table row (matches --row in the CSS)
 
 // ------------------------------------------------------------------ small helpers
-function el(tag, attrs, ...kids) {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs || {})) {
-    if (v === null || v === undefined || v === false) continue;
-    if (k === "class") e.className = v;
-    else if (k === "text") e.textContent = v;
-    else if (k.startsWith("on")) e.addEventListener(k.slice(2), v);
-    else e.setAttribute(k, v === true ? "" : v);
-  }
-  for (const k of kids.flat(Infinity)) {
-    if (k === null || k === undefined || k === false) continue;
-    e.append(k instanceof Node ? k : document.createTextNode(String(k)));
-  }
-  return e;
-}
-const svgNS = "http://www.w3.org/2000/svg";
-function svg(tag, attrs, ...kids) {
-  const e = document.createElementNS(svgNS, tag);
-  for (const [k, v] of Object.entries(attrs || {})) {
-    if (k === "text") e.textContent = v; else e.setAttribute(k, v);
-  }
-  for (const k of kids.flat(Infinity)) if (k) e.append(k);
-  return e;
-}
+// (el, svg, byName and value formatting: the common part, hsl/static/common.js)
 function clamp(x, lo, hi) { return Math.max(lo, Math.min(hi, x)); }
-
-// Python's "{:.Ng}" (hsl.units.show formats values with it).
-function fmtG(x, p) {
-  let t = x.toPrecision(p);
-  if (t.includes("e")) {
-    let [m, e] = t.split("e");
-    if (m.includes(".")) m = m.replace(/\.?0+$/, "");
-    const n = parseInt(e, 10);
-    return m + "e" + (n < 0 ? "-" : "+") + String(Math.abs(n)).padStart(2, "0");
-  }
-  return t.includes(".") ? t.replace(/\.?0+$/, "") : t;
-}
-// A value as a person reads it: 0.012 m -> "1.2cm", 1.5708 rad -> "90°" (hsl.units.show).
-function show(v, unit) {
-  if (typeof v !== "number") return String(v);
-  const [name, f] = UNITS[unit || ""] || [unit || "", 1];
-  const x = Math.abs(v) < DATA.zero ? 0 : v * f; // rounding residue shows as 0 (hsl.units.ZERO)
-  let t;
-  if (Number.isInteger(x) && Math.abs(x) < 1e9) t = String(x === 0 ? 0 : x);
-  else t = fmtG(x, Math.abs(x) >= 1e-3 || x === 0 ? 4 : 3);
-  return t + name;
-}
+function show(v, unit) { return showIn(UNITS, DATA.zero, v, unit); }
 // How a run ended: "error" when it stopped on an error, else success or failure.
 function outcomeText(o) { return o.error ? "error" : o.success ? "success" : "failure"; }
 // Who chose the run's steps: its teacher, its policy (hsl run --policy records it), or both.
