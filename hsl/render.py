@@ -106,11 +106,11 @@ class Recorder:
             raise UsageError(f"{path}: a video's file name must end in .gif or .mp4",
                              option="render")
         ensure_headless_gl()
-        slowdown = float(slowdown or getattr(robot, "video_slowdown", 1.0))
-        fps = fps or (25.0 if slowdown > 1 else 10.0)
-        self.path, self.fps, self.slowdown = path, fps, slowdown
+        slow = float(slowdown) if slowdown else float(getattr(robot, "video_slowdown", 1.0))
+        fps = fps or (25.0 if slow > 1 else 10.0)
+        self.path, self.fps, self.slowdown = path, fps, slow
         self.frames: list[np.ndarray] = []
-        self.robot = _RenderingRobot(robot, self.frames, size, fps * slowdown, camera)
+        self.robot = _RenderingRobot(robot, self.frames, size, fps * slow, camera)
 
     def finish(self) -> Path:
         hook = getattr(self.robot._robot, "set_frame_hook", None)

@@ -9,6 +9,8 @@ literals and variables are renamed, so no program text can reach Python itself.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import GeneratorType
+from typing import Any, Callable
 
 from ..check.program import Program, SkillInfo
 from ..syntax import ast as A
@@ -192,7 +194,7 @@ class CompiledSkill:
     """A coded body as a generator function plus the map back to hsl source lines."""
 
     name: str
-    func: object  # (*args) -> generator of operations
+    func: Callable[..., GeneratorType[Any, Any, Any]]  # (*args) -> generator of operations
     linemap: tuple[int, ...]
     filename: str
     source: str

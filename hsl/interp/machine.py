@@ -48,8 +48,9 @@ class Episode:
 
     @property
     def outcome(self) -> dict:
-        out = {"success": self.success, "steps": self.n_steps, "actions": self.n_actions,
-               "wall_time": round(self.wall_time, 4), "sim_time": round(self.sim_time, 4)}
+        out: dict[str, object] = {
+            "success": self.success, "steps": self.n_steps, "actions": self.n_actions,
+            "wall_time": round(self.wall_time, 4), "sim_time": round(self.sim_time, 4)}
         if self.error is not None:
             out["error"] = self.error.message
         return out
@@ -428,12 +429,12 @@ def _action(robot: Robot, spec, enums):
     returns = f"robot's {spec.name}"
     name = spec.name
     if not spec.args and not fields:
-        def run(a: tuple, pre) -> tuple:
+        def run_plain(a: tuple, pre) -> tuple:
             # No arguments to check, nothing returned: the common Noop-like action.
             ret = pre if pre is not None else robot_act(what, robot, name, a)
             return ret if type(ret) is tuple and not ret else _check_values(ret, fields,
                                                                             returns)
-        return run
+        return run_plain
 
     def run(a: tuple, pre) -> tuple:
         return _act(robot, spec, a, pre, enums, what, fields, returns)

@@ -221,7 +221,7 @@ def _advice(p: Problem, verdict: str, curve, band: Band | None) -> str:
     seen = (f"more demonstrations did not help: {wh} of {nh} held-out steps wrong with {dh} "
             f"of them, {w} of {n} with {d}")
     others = ", ".join(f"'model {f}'" for f in _other_families(p))
-    if verdict == "boundary":
+    if verdict == "boundary" and band is not None:
         return (f"{seen}, and {round(100 * band.share)}% of the wrong steps have {band.column} "
                 f"within {band.text()} ({100 * band.width:.1f}% of its range): a boundary "
                 f"the {p.spec.text} model cannot draw, not a lack of data; try another "

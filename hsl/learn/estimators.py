@@ -133,6 +133,9 @@ class _RegressorFit:
 class _Poly:
     """Shared expansion: optional standardisation, then polynomial features."""
 
+    scale: bool  # parameters of the estimators that share it
+    degree: int
+
     def _expand(self, X: np.ndarray) -> np.ndarray:
         if self.scale:
             X = (X - self.mean_) / self.scale_
@@ -309,6 +312,8 @@ def _row_key(row: np.ndarray) -> bytes:
 
 
 class _Table:
+    keys_: np.ndarray  # fitted by the estimators that share it
+
     def _make_index(self) -> None:
         self._index = {_row_key(r): i for i, r in enumerate(self.keys_)}
 

@@ -130,12 +130,12 @@ def describe_failure(layout: Layout, s: Scores, tol: np.ndarray) -> str:
     if s.op_errors:
         parts.append(f"{s.op_errors} of {s.n} operations wrong")
     for j in np.nonzero(s.wrong)[0]:
-        parts.append(f"{s.wrong[j]} of {s.count[j]} {column_name(layout, j)} wrong")
-    j = worst_column(layout, s, tol)
-    if j is not None:
-        unit = layout.out_cols[j].field.unit
-        parts.append(f"RMSE {show(float(s.rmse[j]), unit)} > {show(float(tol[j]), unit)} "
-                     f"({column_name(layout, j)})")
+        parts.append(f"{s.wrong[j]} of {s.count[j]} {column_name(layout, int(j))} wrong")
+    w = worst_column(layout, s, tol)
+    if w is not None:
+        unit = layout.out_cols[w].field.unit
+        parts.append(f"RMSE {show(float(s.rmse[w]), unit)} > {show(float(tol[w]), unit)} "
+                     f"({column_name(layout, w)})")
     return ", ".join(parts) or "no held-out steps"
 
 

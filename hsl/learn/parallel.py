@@ -11,6 +11,7 @@ where the jobs ran: they are collected in submission order and every job is dete
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import sys
 from dataclasses import dataclass
@@ -57,7 +58,7 @@ def _ray(address: str) -> Cluster:
         # Ray Client starts a server process per connection; on a loaded head that start
         # can time out, and the next connection gets a new one.
         try:
-            ray.init(address=address, logging_level="ERROR", log_to_driver=False)
+            ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
             break
         except (ConnectionError, OSError, TimeoutError, RuntimeError) as e:
             ray.shutdown()

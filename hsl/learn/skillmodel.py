@@ -31,6 +31,7 @@ from .features import Layout, SkillData, decode, encode_input
 from ..modelspec import ChoiceSpec, FamilySpec, Spec, TimedSpec
 
 
+
 def component(spec: Spec, kind: str, layout: Layout, learner: str = "hsl"):
     """The estimator of family ``spec`` for a classifier (``kind="clf"``) or regressor."""
     if isinstance(spec, TimedSpec):
@@ -64,6 +65,14 @@ def _shared_targets(layout: Layout, data: SkillData, k: int) -> np.ndarray:
     return out
 
 
+def _made(spec: Spec | None, layout: Layout | None) -> tuple[Spec, Layout]:
+    """A model's spec and layout: None only until they are given (scikit-learn's constructor
+    convention, every parameter with a default)."""
+    if spec is None or layout is None:
+        raise ValueError("the model has no spec or layout")
+    return spec, layout
+
+
 class SkillModel(BaseEstimator):
     """Chooser + output models of one skill for a non-choice ``spec``."""
 
@@ -74,13 +83,13 @@ class SkillModel(BaseEstimator):
         self.learner = learner
 
     def fit(self, data: SkillData):
-        lay, spec = self.layout, self.spec
+        spec, lay = _made(self.spec, self.layout)
         if data.n == 0:
             raise ValueError("no training steps")
         shared = learners.get(self.learner).shared_outputs
         self.chooser_ = component(spec, "clf", lay, self.learner)._fit(data.X, data.op)
         chosen = self.chooser_._predict(data.X) if shared else data.op
-        self.outputs_ = []
+        self.outputs_: list[dict[str, Any] | None] = []
         for k in range(len(lay.ops)):
             rows = chosen == k
             real, enum = _cols(lay, k)
@@ -104,7 +113,7 @@ class SkillModel(BaseEstimator):
 
     def predict_outputs(self, X: np.ndarray, ops: np.ndarray) -> np.ndarray:
         """Target rows for the given operations (other blocks NaN; enums as indices)."""
-        lay = self.layout
+        _, lay = _made(self.spec, self.layout)
         Y = np.full((len(X), len(lay.out_cols)), np.nan)
         for k in np.unique(ops):
             rows = ops == k
@@ -134,14 +143,14 @@ class SkillModel(BaseEstimator):
 
     @property
     def family(self) -> str:
-        return self.spec.text
+        return _made(self.spec, self.layout)[0].text
 
     # ---------------------------------------------- a model kind of policy files (.kinds)
 
     kind = "skill"
 
     def as_body(self) -> "LearnedBody":
-        return LearnedBody(self.layout, self)
+        return LearnedBody(_made(self.spec, self.layout)[1], self)
 
     def to_state(self) -> dict:
         outs: list[dict | None] = []
@@ -154,7 +163,7 @@ class SkillModel(BaseEstimator):
                 outs.append({"real": None if o["real"] is None else
                              est_state.to_state(o["real"]),
                              "enum": [est_state.to_state(c) for c in o["enum"]]})
-        return {"kind": "skill", "spec": S.to_json(self.spec),
+        return {"kind": "skill", "spec": S.to_json(_made(self.spec, self.layout)[0]),
                 "chooser": est_state.to_state(self.chooser_), "outputs": outs}
 
     @classmethod
@@ -245,22 +254,25 @@ class ChoiceModel(BaseEstimator):
         self.seed = seed
 
     def fit(self, data: SkillData):
+        spec, lay = _made(self.spec, self.layout)
+        tol = self.tol
+        if not isinstance(spec, ChoiceSpec) or tol is None:
+            raise ValueError("a choice model needs a choice specification and tolerances")
         split = metrics.splits(data, self.folds, learners.get(self.learner).fold_by, self.seed)
         self.scores_ = []
         self.chosen_ = 0
         if split:
             # The first option that validates is taken, so the ones after it need no scores.
-            for opt in self.spec.options:
-                self.scores_.append(cross_scores(make_model(opt, self.layout, self.learner),
+            for opt in spec.options:
+                self.scores_.append(cross_scores(make_model(opt, lay, self.learner),
                                                  data, split))
-                if metrics.validated(self.scores_[-1], self.tol):
+                if metrics.validated(self.scores_[-1], tol):
                     break
-            ok = [i for i, s in enumerate(self.scores_) if metrics.validated(s, self.tol)]
+            ok = [i for i, s in enumerate(self.scores_) if metrics.validated(s, tol)]
             self.chosen_ = ok[0] if ok else min(
                 range(len(self.scores_)), key=lambda i: (metrics.badness(self.scores_[i],
-                                                                         self.tol), i))
-        self.model_ = make_model(self.spec.options[self.chosen_], self.layout,
-                                 self.learner).fit(data)
+                                                                         tol), i))
+        self.model_ = make_model(spec.options[self.chosen_], lay, self.learner).fit(data)
         return self
 
     def predict_ops(self, X):
@@ -281,10 +293,10 @@ class ChoiceModel(BaseEstimator):
     kind = "choice"
 
     def as_body(self) -> "LearnedBody":
-        return LearnedBody(self.layout, self)
+        return LearnedBody(_made(self.spec, self.layout)[1], self)
 
     def to_state(self) -> dict:
-        return {"kind": "choice", "spec": S.to_json(self.spec), "chosen": self.chosen_,
+        return {"kind": "choice", "spec": S.to_json(_made(self.spec, self.layout)[0]), "chosen": self.chosen_,
                 "model": self.model_.to_state()}
 
     @classmethod

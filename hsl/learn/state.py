@@ -67,7 +67,7 @@ def _array(v, kind: str) -> np.ndarray:
         raise ValueError("a number out of range in an array") from None
 
 
-def _build(d: dict):
+def _build(d: object):
     if not isinstance(d, dict) or d.get("type") not in _CLASSES:
         raise ValueError(f"unknown estimator {d.get('type') if isinstance(d, dict) else d!r}")
     cls = _CLASSES[d["type"]]
@@ -154,8 +154,8 @@ def _check_shapes(est) -> None:
 
 
 def _poly_shapes(est, n: int, name: str) -> None:
-    if est.scale and (np.shape(getattr(est, "mean_", None)) != (n,)
-                      or np.shape(getattr(est, "scale_", None)) != (n,)
+    if est.scale and (np.asarray(getattr(est, "mean_", None)).shape != (n,)
+                      or np.asarray(getattr(est, "scale_", None)).shape != (n,)
                       or np.any(est.scale_ == 0)):
         raise ValueError(f"{name}: scaling does not match {n} features")
     p = est._expand(np.zeros((1, n))).shape[1]

@@ -111,8 +111,8 @@ def _undetermined(est, Xtr: np.ndarray, Xte: np.ndarray, layout: Layout):
         for key in np.unique(kte):
             m = np.nonzero(kte == key)[0]
             if key not in ktr:
-                for j in m:
-                    yield int(j), f"no training step had counter {int(key)}"
+                for i in m:
+                    yield int(i), f"no training step had counter {int(key)}"
                 continue
             inner = est.estimators_[int(np.searchsorted(est.keys_, key))]
             for j, r in _undetermined(inner, Xtr[ktr == key], Xte[m], layout):
@@ -152,8 +152,8 @@ def _outside_span(est, Xtr: np.ndarray, Xte: np.ndarray, layout: Layout):
     if not off.any():
         return
     labels = _feature_names(est, layout)
-    for j in np.nonzero(off)[0]:
-        yield int(j), f"{labels[int(np.argmax(np.abs(R[j])))]} outside what training varied"
+    for i in np.nonzero(off)[0]:
+        yield int(i), f"{labels[int(np.argmax(np.abs(R[i])))]} outside what training varied"
 
 
 def _feature_names(est, layout: Layout) -> list[str]:

@@ -193,7 +193,7 @@ def _verdict(p: Problem, mode: str, s: Scores, own: Scores | None, rule) -> tupl
     if metrics.validated(s, p.tol):  # only the determination is missing
         what = f"past data ({_plural(n_past)})" if mode == "past" else _plural(n_new)
         if not s.gaps.steps:
-            return False, (f"{what}: {' and '.join(sorted(s.unseen))} never held out: "
+            return False, (f"{what}: {' and '.join(sorted(s.unseen or ()))} never held out: "
                            "needs demonstrations that show it")
         return False, (f"{what}: {_plural(s.gaps.steps, 'held-out step')} the training "
                        f"demonstrations of their folds cannot determine, e.g. "
@@ -308,19 +308,18 @@ def choose(p: Problem, tried: list[ModeResult], rule: str | None = None) -> Mode
     for r in tried:
         if (r.ok(rule) if rule else r.validated):
             return r
-    scored = [r for r in tried if r.scores is not None]
-    if not scored:
-        return None
-    return min(scored, key=lambda r: metrics.badness(r.scores, p.tol))
+    scored = [(metrics.badness(r.scores, p.tol), i) for i, r in enumerate(tried)
+              if r.scores is not None]
+    return tried[min(scored)[1]] if scored else None  # the first of the least bad
 
 
-def final_fits(probs: dict[str, Problem], chosen: dict[str, str], *, learner: str,
+def final_fits(probs: dict[str, Problem], chosen: Mapping[str, str | None], *, learner: str,
                folds: int, seed: int, jobs: int) -> dict:
-    """Fit each skill on all the data of its chosen mode."""
-    names = [s for s in probs if chosen.get(s) and train_data(probs[s], chosen[s]).n]
-    work = [(_fit, (probs[s].spec, probs[s].layout, learner, probs[s].tol, folds, seed,
-                    train_data(probs[s], chosen[s]))) for s in names]
-    return dict(zip(names, _run(work, jobs)))
+    """Fit each skill on all the data of its chosen mode (none: not fitted)."""
+    data = {s: d for s in probs if (m := chosen.get(s)) and (d := train_data(probs[s], m)).n}
+    work = [(_fit, (probs[s].spec, probs[s].layout, learner, probs[s].tol, folds, seed, d))
+            for s, d in data.items()]
+    return dict(zip(data, _run(work, jobs)))
 
 
 def past_scores_by_demo(p: Problem, model, determined: bool = False) -> dict[int, Scores]:

@@ -132,6 +132,8 @@ class TrainActivation(HacActivation):
         if self.ctx.test or self.level.frozen:
             return
         spec, lv = self.spec, self.level
+        # called once a step of this level has acted: its state and action are set
+        assert self.state is not None and self.action is not None
         ha, missed = self.action, False
         if spec.child is not None:
             child = self.agent.levels[spec.child].spec

@@ -44,11 +44,13 @@ class HacActivation:
 
     def __init__(self, spec: HacSpec, params: dict, args: tuple, norm=None):
         self.spec, self.params, self.args, self.norm = spec, params, tuple(args), norm
-        self.goal = None
+        self.goal: np.ndarray | None = None
         if all(k == "arg" for k, _ in spec.goal):
             self.goal = np.asarray([args[i] for _, i in spec.goal], np.float32)
         self.n_actions = 0
-        self.state = self.achieved = self.action = None
+        self.state: np.ndarray | None = None
+        self.achieved: np.ndarray | None = None
+        self.action: np.ndarray | None = None
         self.reached = False
 
     def step(self, cnt: int, prev: str | None, ret: tuple):

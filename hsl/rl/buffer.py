@@ -33,7 +33,7 @@ class ReplayBuffer:
 
     def __init__(self, capacity: int, state_dim: int, action_dim: int, goal_dim: int):
         self.capacity = int(capacity)
-        self.data = {
+        self.data: dict[str, np.ndarray] = {
             "s": np.zeros((capacity, state_dim), np.float32),
             "a": np.zeros((capacity, action_dim), np.float32),
             "r": np.zeros((capacity,), np.float32),

@@ -14,6 +14,7 @@ import json
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -27,6 +28,11 @@ from ..learn.features import make_layout
 from ..learn.policy import Entry, Policy
 from ..seeds import EVAL_SEED, train_seed
 from .policyio import HacModel
+
+if TYPE_CHECKING:
+    from ..check.program import Program
+    from ..robot import Robot
+    from .agent import HacConfig
 
 CKPT_SCHEMA = 1
 
@@ -46,26 +52,30 @@ class TrainResult:
 def load_init(paths, program, only=()) -> tuple[dict[str, HacModel], dict[str, Entry]]:
     """Skills from other policies, matched by name and signature: (RL holes, other skills);
     with ``only``, just those skills (the paper transfers the action level alone)."""
-    hac, other = {}, {}
+    hac: dict[str, HacModel] = {}
+    other: dict[str, Entry] = {}
     for path in paths:
         pol = Policy.load(path, program, shared=True, only=only)
         for name, e in pol.entries.items():
-            (hac if isinstance(e.model, HacModel) else other)[name] = e
-    return {n: e.model for n, e in hac.items()}, other
+            if isinstance(e.model, HacModel):
+                hac[name] = e.model
+            else:
+                other[name] = e
+    return hac, other
 
 
 @dataclass
 class Trainer:
-    program: object
+    program: Program
     task: str
-    robot: object
-    config: object  # hsl.rl.agent.HacConfig
+    robot: Robot
+    config: HacConfig
     seed: int = 0
     init: tuple = ()
     init_skills: tuple = ()  # take only these skills from ``init``
     freeze: tuple = ()
     out: Path | None = None
-    progress: object = None  # callable(str)
+    progress: Callable[[str], None] | None = None
 
     def __post_init__(self):
         from .agent import HacAgent
@@ -117,7 +127,8 @@ class Trainer:
 
     def evaluate(self, n: int) -> dict:
         from .agent import Rollout
-        ok, stats = 0, {}
+        ok = 0
+        stats: dict[str, list[int]] = {}  # level -> [subgoals given, reached]
         for i in range(n):
             ctx = Rollout(test=True)
             ep = self.run(ctx, EVAL_SEED + i)
@@ -179,7 +190,8 @@ class Trainer:
 
     def policy(self) -> Policy:
         enc = encoding("hsl")
-        last = self.history[-1] if self.history else {"success": 0.0, "subgoal": {}}
+        last: dict[str, Any] = self.history[-1] if self.history else {"success": 0.0,
+                                                                       "subgoal": {}}
         entries = dict(self.fixed)
         for name in self.specs:
             sig = self.program.signatures[name]
@@ -198,9 +210,10 @@ class Trainer:
         if self.out is None:
             return
         from .update import flatten
-        arrays, meta = {}, {"schema": CKPT_SCHEMA, "episode": self.episode, "task": self.task,
-                            "seed": self.seed, "history": self.history,
-                            "config": asdict(self.config), "levels": {}}
+        arrays: dict[str, Any] = {}  # savez's keywords: array names
+        meta: dict[str, Any] = {"schema": CKPT_SCHEMA, "episode": self.episode,
+                                "task": self.task, "seed": self.seed, "history": self.history,
+                                "config": asdict(self.config), "levels": {}}
         for k, (name, lv) in enumerate(sorted(self.agent.levels.items())):
             for i, x in enumerate(flatten(lv.state)):
                 arrays[f"L{k}_state_{i}"] = x

@@ -127,5 +127,7 @@ def learn_step(st: dict, raw: dict, norm: tuple, hyper: Hyper, tau: float):
     apply ``update`` to each in turn, then move the targets ``tau`` of the way."""
     s, g = normalize(norm, raw["s"], raw["g"], jnp)
     s2, _ = normalize(norm, raw["s2"], raw["g"], jnp)
-    st, metrics = update_many.__wrapped__(st, {**raw, "s": s, "g": g, "s2": s2}, hyper)
-    return soft_update.__wrapped__(st, tau), metrics
+    # jax.jit keeps the function it compiles as __wrapped__ (functools.wraps); its types omit it
+    st, metrics = update_many.__wrapped__(  # type: ignore[attr-defined]
+        st, {**raw, "s": s, "g": g, "s2": s2}, hyper)
+    return soft_update.__wrapped__(st, tau), metrics  # type: ignore[attr-defined]
