@@ -6,7 +6,7 @@ from typing import Any
 
 from .base import Experiment
 from .hrl_report import Hrl
-from .imitation import Imitation, clear_table, fetch, pyramid, set_table
+from .imitation import FETCH_RUNS, Imitation, clear_table, fetch, pyramid, set_table
 from .imitation_facts import FACTS
 from .real import RealTraces
 
@@ -16,7 +16,7 @@ EXPERIMENTS: dict[str, Experiment[Any]] = {e.name: e for e in (
               FACTS["set_table"]),
     Imitation("pyramid", "3. Pyramids", pyramid, FACTS["pyramid"]),
     Imitation("fetch", "4. Fetch: reusing low-level skills on harder variants", fetch,
-              FACTS["fetch"]),
+              FACTS["fetch"], runs=FETCH_RUNS),
     Hrl(),
     RealTraces(),
 )}
