@@ -24,6 +24,7 @@ FLAGS = {
     "action": "--action NAME",
     "data": "--data DIR",
     "report_only": "without --report-only",
+    "runs": "--runs NAME[,NAME]",
 }
 
 

@@ -292,7 +292,7 @@ class Imitation:
     study: Callable[[_Sized], dict]
     facts: Callable[[ImitationResult], dict] = lambda r: {}
     sizes: dict = field(default_factory=lambda: dict(SIZES))
-    result: type = ImitationResult
+    result: type[ImitationResult] = ImitationResult
     alone: bool = False
     runs: tuple[str, ...] = ()  # the names of the runs ``--runs`` may choose (none: all run)
 
@@ -317,23 +317,25 @@ class Imitation:
             return None, None
         unknown = sorted(set(ctx.runs) - set(self.runs))
         if unknown:
-            raise UsageError(f"--runs {unknown[0]}: experiment {self.name} has no run of that "
+            raise UsageError(f"{unknown[0]}: experiment {self.name} has no run of that "
                              "name" + (f" (runs: {', '.join(self.runs)})" if self.runs else
-                                       " (its runs are not named: rerun it whole)"))
+                                       " (its runs are not named: rerun it whole)"),
+                             option="runs")
         if ctx.results is None:
-            raise UsageError("--runs: no results folder to take the other runs from")
+            raise UsageError("no results folder to take the runs not rerun from", option="runs")
         prev = Store(ctx.results).load(self.name, self.result)
         if prev.size != size:
-            raise UsageError(f"--runs: the stored results of {self.name} are of size "
-                             f"{prev.size_name}, not this command's (rerun it whole)")
+            raise UsageError(f"the stored results of {self.name} are of size "
+                             f"{prev.size_name}, not this command's (rerun it whole)",
+                             option="runs")
         stored = {r.task: r for r in prev.runs}
-        kept = {}
+        kept: dict[str, dict] = {}
         for name in self.runs:
             if name in ctx.runs:
                 continue
             if name not in stored:
-                raise UsageError(f"--runs: the stored results of {self.name} have no run "
-                                 f"{name} to keep (add it to --runs)")
+                raise UsageError(f"the stored results of {self.name} have no run {name} to "
+                                 "keep (rerun it too)", option="runs")
             kept[name] = encode(stored[name])
         return kept, prev
 
