@@ -74,7 +74,7 @@ def main() -> int:
     ap.add_argument("--jogs", type=int, default=20, help="jogs timed at the first MoveBaseRel")
     a = ap.parse_args()
     ensure_headless_gl()
-    from hsl.teach.run import run_web
+    from hsl.cli.run import run_web
     out = Path(os.environ.get("TMPDIR", "/tmp")) / "hsl-teach-bench"
     args = build_parser("run").parse_args(
         ["run", PROGRAM, a.task, "--teacher", "web", "--suggest", "oracle", "--seed",

@@ -47,7 +47,7 @@ def main() -> int:
     ap.add_argument("--out", default=str(ROOT / "docs" / "img"))
     a = ap.parse_args()
     ensure_headless_gl()
-    from hsl.teach.run import run_web
+    from hsl.cli.run import run_web
     tmp = tempfile.mkdtemp(prefix="hsl-teach-shot-")
     args = build_parser("run").parse_args(
         ["run", str(ROOT / "programs" / "pyramid.hsl"), "pyramid3", "--teacher", "web",

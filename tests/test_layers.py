@@ -25,12 +25,6 @@ LAYERS = (
                "hsl.teach")),
     ("cli", ("hsl.cli",)),
 )
-# Imports still to be taken apart; one not listed here fails the test.  hsl.teach.run is the
-# command line's --teacher web and reads hsl.cli.run's option handling.
-KNOWN_UP = {("hsl.teach.run", "hsl.cli.run")}
-KNOWN_CYCLES = (
-    {"hsl.cli.run", "hsl.teach.run"},
-)
 
 
 def modules(root: Path, top: str = "hsl") -> dict[str, tuple[Path, bool]]:
@@ -151,11 +145,11 @@ def test_the_reader_sees_imports_inside_functions_but_not_type_checking_ones(tmp
 def test_every_import_goes_down_the_layers():
     up = [f"{m} imports {t} (line {line}): {LAYERS[layer(m)][0]} is below {LAYERS[layer(t)][0]}"
           for m, ts in sorted(imports(ROOT).items()) for t, line in sorted(ts)
-          if layer(t) > layer(m) and (m, t) not in KNOWN_UP]
+          if layer(t) > layer(m)]
     assert not up, "imports against the layer order:\n" + "\n".join(up)
 
 
 def test_no_modules_import_each_other():
     graph = {m: {t for t, _ in ts} for m, ts in imports(ROOT).items()}
-    new = [sorted(c) for c in cycles(graph) if c not in KNOWN_CYCLES]
-    assert not new, f"modules importing each other (round a loop): {new}"
+    found = [sorted(c) for c in cycles(graph)]
+    assert not found, f"modules importing each other (round a loop): {found}"

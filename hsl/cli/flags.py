@@ -25,6 +25,9 @@ FLAGS = {
     "data": "--data DIR",
     "report_only": "without --report-only",
     "runs": "--runs NAME[,NAME]",
+    "suggest": "--suggest TEACHER",
+    "port": "--port N",
+    "viewer": "--viewer",
 }
 
 

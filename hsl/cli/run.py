@@ -48,9 +48,24 @@ def add_parser(sub) -> None:
     p.add_argument("--max-depth", type=int, metavar="N", help="call-depth limit (default 10000)")
     p.add_argument("--json", action="store_true", help="print one JSON object per episode")
     p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
-    from ..teach.cli import add_arguments
-    add_arguments(p)
+    _teaching_arguments(p)
     p.set_defaults(func=run)
+
+
+def _teaching_arguments(p) -> None:
+    g = p.add_argument_group("teaching in person (--teacher web, --teacher keyboard)")
+    g.add_argument("--port", type=int, default=0, metavar="N", help="--teacher web: serve "
+                   "the page on 127.0.0.1:N (default: a free port, printed)")
+    g.add_argument("--suggest", metavar="TEACHER", help="--teacher web: show what this "
+                   "teacher of the robot (e.g. oracle) would choose, next to the buttons")
+    g.add_argument("--page-timeout", type=float, default=30.0, metavar="S", help="--teacher "
+                   "web: end the run when the driving page has been closed this long (30 s)")
+    g.add_argument("--push", metavar="URL", help="--teacher web: upload every finished "
+                   "demonstration to a learning server (hsl serve) task URL; the token from "
+                   "--token or $HSL_TOKEN")
+    g.add_argument("--token", help="the learning server's API token for --push")
+    g.add_argument("--viewer", action="store_true", help="--teacher keyboard: open MuJoCo's "
+                   "passive viewer beside the terminal (needs a display)")
 
 
 def _line(args, i: int, seed: int, ep, saved) -> str:
@@ -97,7 +112,6 @@ def load_policy(ref: str, program):
 
 def run(args) -> int:
     if args.teacher == "web":
-        from ..teach.run import run_web
         return run_web(args)
     program, manifest = _program_and_robot(args)
     policy = load_policy(args.policy, program) if args.policy else None
@@ -106,8 +120,7 @@ def run(args) -> int:
     options = _options(args.teacher_option)
     robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
                       manifest)
-    from ..teach.viewer import with_viewer
-    robot = with_viewer(args, robot)
+    robot = _with_viewer(args, robot)
     how = dict(teacher=args.teacher, policy=policy, learned_all=args.learned == "all",
                trace=bool(args.trace), max_steps=args.max_steps, max_depth=args.max_depth,
                teacher_options=options, compiled=compile_program(program))
@@ -157,6 +170,17 @@ def _episode(args, program, manifest, robot, recorder, grabber, how: dict, i: in
     return bool(ep.success)
 
 
+def _with_viewer(args, robot):
+    """``robot`` shown in MuJoCo's passive viewer when --viewer asks for one."""
+    if not args.viewer:
+        return robot
+    if args.teacher != "keyboard":
+        raise UsageError("--viewer goes with --teacher keyboard (--teacher web shows the "
+                         "robot in its page)")
+    from ..teach.viewer import viewed
+    return viewed(robot)
+
+
 def _program_and_robot(args):
     """The checked program and its robot's manifest, refusing what cannot be run."""
     if args.episodes < 1:
@@ -202,3 +226,86 @@ def _save(args, program, ep, manifest, grabber) -> Path:
         frames.save(saved, grabber.frames,
                     frames.frame_steps(ep.steps, manifest.actions, len(grabber.frames)))
     return saved
+
+
+DEFAULT_DEMOS = "demos"  # where --teacher web saves without --trace
+
+
+def run_web(args, on_ready=None) -> int:
+    """``hsl run --teacher web``: episodes taught from a live page; ``on_ready(url)`` is called
+    once the page is served (tests)."""
+    from ..teach.run import Kept, TeachOptions, teach
+    from ..teach.session import TeacherLeft
+    if args.render:
+        raise UsageError("--teacher web shows the robot live; --render records videos of "
+                         "unattended runs only")
+    program, manifest = _program_and_robot(args)
+    options = TeachOptions(
+        task=args.task, episodes=args.episodes, seed=args.seed,
+        policy=load_policy(args.policy, program) if args.policy else None,
+        learned_all=args.learned == "all", max_steps=args.max_steps,
+        max_depth=args.max_depth, suggest=args.suggest,
+        teacher_options=_options(args.teacher_option), port=args.port,
+        page_timeout=args.page_timeout)
+    pusher = _pusher(args, program) if args.push else None
+    args.trace = args.trace or DEFAULT_DEMOS
+    robot = user_code(f"robot {manifest.name}: {manifest.adapter}", load_adapter(manifest),
+                      manifest)
+    kept: list = []
+
+    def ready(url: str) -> None:
+        print(f"teach {args.task} at {url}  (open it in a browser; Ctrl-C stops)", flush=True)
+        if on_ready is not None:
+            on_ready(url)
+
+    def keep(done) -> Kept:
+        saved = _save(args, program, done.ep, manifest, grabber)
+        pushed = pusher(saved) if pusher else ""
+        kept.append(saved)
+        print(_line(args, done.episode, done.seed, done.ep, saved), flush=True)
+        if done.ep.error is not None:
+            print(with_flags(done.ep.error).render(), file=sys.stderr)
+        elif done.reason:
+            print(f"  why: {done.reason}", flush=True)
+        return Kept(saved, pushed)
+    try:
+        robot, grabber, _ = _recording(args, robot)
+        successes = teach(program, robot, options, keep, ready)
+    except TeacherLeft:
+        print(f"hsl: the page was closed during episode {len(kept) + 1}: its trace was not "
+              f"saved; the {len(kept)} finished before it are saved in {args.trace}",
+              file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"hsl: interrupted during episode {len(kept) + 1}: its trace was not saved; the "
+              f"{len(kept)} finished before it are saved in {args.trace}", file=sys.stderr)
+        return 130
+    finally:
+        robot.close()
+    print(f"{successes}/{args.episodes} episodes succeeded "
+          f"({100.0 * successes / args.episodes:.0f}%)")
+    return 0 if successes == args.episodes else 1
+
+
+def _pusher(args, program):
+    """Upload a saved demonstration to the learning server's task (registered once)."""
+    from ..errors import HslError
+    from ..server.client import Client, split_task_url, token_from
+    server, task = split_task_url(args.push)
+    client = Client(server, token_from(args.token))
+    source = Path(program.path).read_text(encoding="utf-8")
+    registered = []
+
+    def push(saved: Path) -> str:
+        try:
+            if not registered:
+                client.register(task, source, Path(program.path).name, args.task)
+                registered.append(task)
+            r = client.upload(task, saved.read_text(encoding="utf-8"))
+        except HslError as e:  # the demonstration is saved here all the same
+            print(f"hsl: --push: {e.message}", file=sys.stderr)
+            return f"not pushed: {e.message}"
+
+        what = "already on" if r.get("duplicate") else "pushed to"
+        return f"{what} {server} task {task} as demonstration {r.get('number')}"
+    return push

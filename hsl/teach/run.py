@@ -1,24 +1,65 @@
-"""`hsl run PROGRAM TASK --teacher web`: episodes taught from a live page on loopback.
+"""Episodes taught from a live page on loopback: :func:`teach`, the one entry point.
 
-The interpreter runs on this (the main) thread, as for every other teacher, so the robot and
-its renderers are only ever touched here; the page's server answers from its own threads.
+The interpreter runs on the caller's (the main) thread, as for every other teacher, so the robot
+and its renderers are only ever touched there; the page's server answers from its own threads.
+Saving, uploading and telling the person what happened are the caller's (``keep``).
 """
 
 from __future__ import annotations
 
-import sys
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..errors import HslError, HslRuntimeError, UsageError
+from ..errors import UsageError
 from ..interp import choose_bodies, run_episode
 from ..interp.codegen import compile_program
-from ..robot import Robot, Teacher, load_adapter, user_code
-from .cli import DEFAULT_DEMOS
+from ..robot import Robot, Teacher
 from .offer import failure_reason
 from .server import TeachServer
-from .session import Session, TeacherLeft
+from .session import Session
 from .web import Live, WebTeacher, tracked
+
+if TYPE_CHECKING:
+    from ..check.program import Program
+    from ..interp.machine import Episode
+    from ..learn import Policy
+
+
+@dataclass(frozen=True)
+class TeachOptions:
+    """What :func:`teach` runs, what fills the holes the person does not, and the page."""
+
+    task: str
+    episodes: int = 1
+    seed: int = 0  # episode i uses seed + i
+    policy: Policy | None = None
+    learned_all: bool = False  # the policy's models replace coded bodies too
+    max_steps: int | None = None
+    max_depth: int | None = None
+    suggest: str | None = None  # a teacher of the robot whose choices the page shows
+    teacher_options: Mapping[str, object] = field(default_factory=dict)  # for ``suggest``
+    port: int = 0  # 0: a free port
+    page_timeout: float = 30.0  # s the driving page may be gone before the run ends
+
+
+@dataclass(frozen=True)
+class Finished:
+    """An episode at its end: what ``keep`` saves."""
+
+    episode: int  # from 0
+    seed: int
+    ep: Episode
+    reason: str  # why it failed ("" when it succeeded): the error's message or the robot's
+
+
+@dataclass(frozen=True)
+class Kept:
+    """Where ``keep`` saved an episode, and what uploading it said ("" when not uploaded)."""
+
+    path: Path | None = None
+    pushed: str = ""
 
 
 @dataclass
@@ -28,7 +69,7 @@ class _Suggest:
     robot: Robot
     kind: str
     seed: int | None
-    options: dict
+    options: Mapping[str, object]
     made: Teacher | None = None
 
     def body(self, skill: str):
@@ -37,100 +78,80 @@ class _Suggest:
         return self.made.body(skill)
 
 
-def _suggest_kind(args, manifest) -> str | None:
-    kind = args.suggest
+def _suggest_kind(kind: str | None, manifest) -> str | None:
     if kind is None:
         return None
     if kind in ("web", "keyboard") or kind not in manifest.teachers:
         offered = [t for t in manifest.teachers if t != "keyboard"]
-        raise UsageError(f"--suggest {kind}: robot {manifest.name} has no such teacher to ask "
-                         f"(it has: {', '.join(offered) or 'none'})")
+        raise UsageError(f"robot {manifest.name} has no such teacher to ask (it has: "
+                         f"{', '.join(offered) or 'none'}): {kind}", option="suggest")
     return kind
 
 
-def _server(args, session: Session, title: str) -> TeachServer:
+def _serve(session: Session, title: str, port: int) -> TeachServer:
     try:
-        return TeachServer(session, title, port=args.port).start()
+        return TeachServer(session, title, port=port).start()
     except OSError as e:
-        raise UsageError(f"--port {args.port}: cannot serve there ({e.strerror})") from None
+        raise UsageError(f"cannot serve the page on port {port} ({e.strerror})",
+                         option="port") from None
 
 
-def _result(ep, robot, saved, pushed: str) -> dict:
-    reason = ""
-    if ep.error is not None:
-        reason = ep.error.message
-    elif not ep.success:
-        reason = failure_reason(robot) or "the robot's success test says the task is not done"
-    return {"success": ep.success, "reason": reason, "path": str(saved) if saved else "",
-            "steps": ep.n_steps, "actions": ep.n_actions, "pushed": pushed}
+def teach(program: Program, robot: Robot, options: TeachOptions,
+          keep: Callable[[Finished], Kept], on_ready: Callable[[str], None] | None = None
+          ) -> int:
+    """Run ``options.episodes`` episodes of ``options.task`` on ``robot``, the holes filled by
+    a person from a page on 127.0.0.1; the number that succeeded.  ``on_ready(url)`` is called
+    once the page is served, ``keep`` after each episode, before the page shows its end.
 
-
-def run_web(args, on_ready=None) -> int:
-    """Run the episodes; ``on_ready(url)`` is called once the page is served (tests)."""
-    from ..cli import run as cli_run
-    if args.render:
-        raise UsageError("--teacher web shows the robot live; --render records videos of "
-                         "unattended runs only")
-    program, manifest = cli_run._program_and_robot(args)
-    policy = cli_run.load_policy(args.policy, program) if args.policy else None
-    options = cli_run._options(args.teacher_option)
-    suggest = _suggest_kind(args, manifest)
-    pusher = _pusher(args, program) if args.push else None
-    args.trace = args.trace or DEFAULT_DEMOS
+    Raises UsageError (naming its option) before anything is served, and
+    :class:`~hsl.teach.session.TeacherLeft` when the driving page has been gone for
+    ``options.page_timeout``.  The caller closes ``robot``."""
+    suggest = _suggest_kind(options.suggest, robot.manifest)
     compiled = compile_program(program)
-    session = Session(args.page_timeout)
-    server = _server(args, session, f"{Path(args.program).name} {args.task}")
+    session = Session(options.page_timeout)
+    server = _serve(session, f"{Path(program.path).name} {options.task}", options.port)
     try:
-        robot = user_code(f"robot {manifest.name}: {manifest.adapter}",
-                          load_adapter(manifest), manifest)
-    except BaseException:
-        server.stop()
-        raise
-    robot, grabber, _ = cli_run._recording(args, robot)
-    print(f"teach {args.task} at {server.url}  (open it in a browser; Ctrl-C stops)",
-          flush=True)
-    if on_ready is not None:
-        on_ready(server.url)
-    successes = i = 0
-    try:
-        for i in range(args.episodes):
-            seed = args.seed + i
-            info = {"program": program.name, "task": args.task, "seed": seed, "episode": i,
-                    "episodes": args.episodes}
-            hint = _Suggest(robot, suggest, seed, options) if suggest else None
-            teacher = WebTeacher(session, program, robot, info, hint, f"{suggest} teacher")
-            bodies = choose_bodies(program, teacher=teacher, policy=policy,
-                                   learned_all=args.learned == "all", compiled=compiled)
-            ep = run_episode(program, args.task, Live(robot, teacher), seed=seed,
-                             bodies=tracked(bodies, teacher.stack), trace=True,
-                             max_steps=args.max_steps, max_depth=args.max_depth)
-            saved = cli_run._save(args, program, ep, manifest, grabber)
-            pushed = pusher(saved) if pusher else ""
-            successes += ep.success
-            print(cli_run._line(args, i, seed, ep, saved), flush=True)
-            if ep.error is not None:
-                print(cli_run.with_flags(ep.error).render(), file=sys.stderr)
-            result = _result(ep, robot, saved, pushed)
-            if result["reason"] and ep.error is None:
-                print(f"  why: {result['reason']}", flush=True)
-            teacher.dirty = True
-            _episode_end(session, teacher, result, last=i + 1 == args.episodes)
-    except HslRuntimeError as e:
-        raise cli_run.with_flags(e) from None
-    except TeacherLeft:
-        print(f"hsl: the page was closed during episode {i + 1}: its trace was not saved; "
-              f"the {i} finished before it are saved in {args.trace}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"hsl: interrupted during episode {i + 1}: its trace was not saved; the {i} "
-              f"finished before it are saved in {args.trace}", file=sys.stderr)
-        return 130
+        if on_ready is not None:
+            on_ready(server.url)
+        successes = 0
+        for i in range(options.episodes):
+            successes += _episode(program, robot, options, session, compiled, suggest, keep, i)
+        return successes
     finally:
         server.stop()
-        robot.close()
-    print(f"{successes}/{args.episodes} episodes succeeded "
-          f"({100.0 * successes / args.episodes:.0f}%)")
-    return 0 if successes == args.episodes else 1
+
+
+def _episode(program, robot, options: TeachOptions, session: Session, compiled,
+             suggest: str | None, keep, i: int) -> bool:
+    """Episode ``i`` taught, kept and shown at its end; whether it succeeded."""
+    seed = options.seed + i
+    info = {"program": program.name, "task": options.task, "seed": seed, "episode": i,
+            "episodes": options.episodes}
+    hint = _Suggest(robot, suggest, seed, options.teacher_options) if suggest else None
+    teacher = WebTeacher(session, program, robot, info, hint, f"{suggest} teacher")
+    bodies = choose_bodies(program, teacher=teacher, policy=options.policy,
+                           learned_all=options.learned_all, compiled=compiled)
+    ep = run_episode(program, options.task, Live(robot, teacher), seed=seed,
+                     bodies=tracked(bodies, teacher.stack), trace=True,
+                     max_steps=options.max_steps, max_depth=options.max_depth)
+    reason = _reason(ep, robot)
+    kept = keep(Finished(i, seed, ep, reason))
+    if ep.error is not None:  # as ``keep`` showed it (a command line adds the option's flag)
+        reason = ep.error.message
+    result = {"success": ep.success, "reason": reason,
+              "path": str(kept.path) if kept.path else "", "steps": ep.n_steps,
+              "actions": ep.n_actions, "pushed": kept.pushed}
+    teacher.dirty = True
+    _episode_end(session, teacher, result, last=i + 1 == options.episodes)
+    return bool(ep.success)
+
+
+def _reason(ep: Episode, robot) -> str:
+    if ep.error is not None:
+        return ep.error.message
+    if not ep.success:
+        return failure_reason(robot) or "the robot's success test says the task is not done"
+    return ""
 
 
 _END_IDS = iter(range(-1, -10**9, -1))  # end screens' question ids: apart from the asks'
@@ -153,27 +174,3 @@ def _episode_end(session: Session, teacher: WebTeacher, result: dict, last: bool
         session.publish(state, teacher.frames)
         if session.receive().get("kind") == "next":
             return
-
-
-def _pusher(args, program):
-    """Upload a saved demonstration to the learning server's task (registered once)."""
-    from ..server.client import Client, split_task_url, token_from
-    server, task = split_task_url(args.push)
-    client = Client(server, token_from(args.token))
-    source = Path(program.path).read_text(encoding="utf-8")
-    registered = []
-
-    def push(saved: Path) -> str:
-        try:
-            if not registered:
-                client.register(task, source, Path(program.path).name, args.task)
-                registered.append(task)
-            r = client.upload(task, saved.read_text(encoding="utf-8"))
-        except HslError as e:  # the demonstration is saved here all the same
-            print(f"hsl: --push: {e.message}", file=sys.stderr)
-            return f"not pushed: {e.message}"
-
-        what = "already on" if r.get("duplicate") else "pushed to"
-        return f"{what} {server} task {task} as demonstration {r.get('number')}"
-    return push
-

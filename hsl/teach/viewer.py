@@ -1,9 +1,9 @@
-"""`hsl run --teacher keyboard --viewer`: MuJoCo's passive viewer beside the terminal.
+"""MuJoCo's passive viewer beside the terminal, for the keyboard teacher.
 
 The viewer shows the robot's own model and data; it is refreshed after every action and,
 while the person jogs (which moves the robot without an action), about 30 times a second
-from a thread of its own.  A window needs a display: without one this is a usage error
-that points to the page (--teacher web), which needs none.
+from a thread of its own.  A window needs a display: without one :func:`viewed` refuses, and
+says the web teacher's page needs none.
 """
 
 from __future__ import annotations
@@ -23,16 +23,12 @@ def has_display() -> bool:
                                             or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def with_viewer(args, robot):
-    """``robot`` shown in a passive viewer when --viewer asks for one."""
-    if not args.viewer:
-        return robot
-    if args.teacher != "keyboard":
-        raise UsageError("--viewer goes with --teacher keyboard (--teacher web shows the "
-                         "robot in its page)")
+def viewed(robot) -> Viewed:
+    """``robot`` shown in a passive viewer; a UsageError when there is no display."""
     if not has_display():
-        raise UsageError("--viewer opens a window, and there is no display here (DISPLAY "
-                         "is not set); --teacher web shows the robot in a browser instead")
+        raise UsageError("the viewer opens a window, and there is no display here (DISPLAY "
+                         "is not set); the web teacher shows the robot in a browser instead",
+                         option="viewer")
     return Viewed(robot)
 
 
@@ -53,8 +49,8 @@ class Viewed:
         out = self._robot.reset(task, seed)
         scene = teleop_of(self._robot).mujoco()
         if scene is None:
-            raise UsageError(f"robot {self._robot.manifest.name} offers no MuJoCo scene for "
-                             "--viewer")
+            raise UsageError(f"robot {self._robot.manifest.name} offers no MuJoCo scene to "
+                             "show in a viewer", option="viewer")
         model, data = scene
         if model is not self._model:
             self._close_viewer()

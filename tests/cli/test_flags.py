@@ -15,8 +15,6 @@ from hsl.errors import HslError
 
 HSL = Path(__file__).resolve().parents[2] / "hsl"
 FLAG = re.compile(r"(?<![\w-])--[a-z][a-z-]*")
-# Command-line code outside hsl/cli: they read the parsed command line (``args``) themselves.
-READS_ARGS = {"teach/run.py", "teach/viewer.py"}
 
 
 def _calls():
@@ -35,7 +33,7 @@ def _calls():
 
 def test_library_errors_name_no_flag():
     found = [f"{rel}:{s.lineno}: {s.value[:60]!r}" for rel, call in _calls()
-             if rel not in READS_ARGS for s in ast.walk(call)
+             for s in ast.walk(call)
              if isinstance(s, ast.Constant) and isinstance(s.value, str) and FLAG.search(s.value)]
     assert not found, "name the option (option=...) instead of the flag:\n" + "\n".join(found)
 
@@ -61,6 +59,7 @@ def _cases(tmp_path):
     from hsl.render import Recorder
     from hsl.robot import find_robot
     from hsl.server.client import Client, token_from
+    from hsl.teach.viewer import viewed
     (tmp_path / "r").mkdir()
     (tmp_path / "r" / "robot.yaml").write_text("name: r\n")
     return {
@@ -70,12 +69,14 @@ def _cases(tmp_path):
         "a video file name": (lambda: Recorder(None, tmp_path / "v.txt"), "render"),
         "no token": (lambda: token_from(None), "token"),
         "no server": (lambda: Client.connect(None, "t"), "server"),
+        "no display for a viewer": (lambda: viewed(None), "viewer"),
     }
 
 
 def test_a_library_call_names_the_option_and_the_command_line_its_flag(tmp_path, monkeypatch):
-    for var in ("HSL_TOKEN", "HSL_SERVER", "HSL_ROBOT_PATH"):
+    for var in ("HSL_TOKEN", "HSL_SERVER", "HSL_ROBOT_PATH", "DISPLAY", "WAYLAND_DISPLAY"):
         monkeypatch.delenv(var, raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
     for what, (call, option) in _cases(tmp_path).items():
         e = _raised(call)
         assert e.options == (option,) and not FLAG.search(e.message), what

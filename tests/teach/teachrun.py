@@ -79,7 +79,7 @@ class WebRun:
 
 def start_web(argv: list[str]) -> WebRun:
     """Start `hsl run ARGV --teacher web ...` (argv after 'run'); return once it serves."""
-    from hsl.teach.run import run_web
+    from hsl.cli.run import run_web
     ensure_headless_gl()
     args = build_parser("run").parse_args(["run", *argv])
     ready: queue.Queue = queue.Queue()

@@ -96,7 +96,7 @@ def test_usage_errors_before_anything_is_served(capsys):
         s.listen()
         busy = s.getsockname()[1]
         assert main(["run", REACH, "reach", "--teacher", "web", "--port", str(busy)]) == 2
-    assert f"--port {busy}: cannot serve there" in capsys.readouterr().err
+    assert f"cannot serve the page on port {busy}" in capsys.readouterr().err
     assert main(["run", REACH, "reach", "--teacher", "web", "--render", "x.gif"]) == 2
 
 
