@@ -24,8 +24,6 @@ ensure_headless_gl()  # before MuJoCo is imported
 import gymnasium as gym
 import mujoco
 
-from hsl.check import check_file
-from hsl.interp import run_episode
 from hsl.render import write_png
 from hsl.robot import open_robot
 from hsl.robots.fetch import envs, scripted, views
@@ -34,22 +32,14 @@ from hsl.robots.fetch.crossing import unsupported
 
 def oracle_crossing(robot, task: str, seed: int, size) -> np.ndarray:
     """The frame after the Move that leaves the cube nearest the obstacle's line."""
-    best, act = [np.inf, None], robot.act
+    best = [np.inf, None]
 
-    def watching(name, args):
-        out = act(name, args)
-        if name == "Move":
-            u = robot.env.unwrapped
-            off = abs(float(u._utils.get_site_xpos(u.model, u.data, "object0")[1]) - envs.MIDLINE)
-            if off < best[0]:
-                best[:] = off, robot.render(*size)
-        return out
-    robot.act = watching
-    try:
-        run_episode(check_file(str(ROOT / "programs" / f"{task}.hsl")), task, robot, seed=seed,
-                    teacher="oracle")
-    finally:
-        del robot.act
+    def look():
+        u = robot.env.unwrapped
+        off = abs(float(u._utils.get_site_xpos(u.model, u.data, "object0")[1]) - envs.MIDLINE)
+        if off < best[0]:
+            best[:] = off, robot.render(*size)
+    scripted.watched_oracle(robot, task, seed, look)
     return best[1]
 
 

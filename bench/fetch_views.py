@@ -10,39 +10,21 @@ how many see all three, and how many of the starts and of the first three Moves 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-from hsl.check import check_file
-from hsl.interp import run_episode
 from hsl.robot import open_robot
-from hsl.robots.fetch import views
+from hsl.robots.fetch import scripted, views
 
-ROOT = Path(__file__).resolve().parent.parent
 TASKS = ("push_gap", "push_gate", "pick_and_place_wall", "pick_and_place_table", "push",
          "pick_and_place")
 
 
 def watch(robot, task: str, seed: int, cameras) -> dict[str, list[bool]]:
     """Per camera, at the start and after every Move: whether it sees all three."""
-    seen, act = {c: [] for c in cameras}, robot.act
+    seen = {c: [] for c in cameras}
 
     def look():
         for c in cameras:
             seen[c].append(all(views.in_view(robot.env.unwrapped, c)))
-
-    def watching(name, args):
-        if name == "Move" and not seen[cameras[0]]:
-            look()  # the start, before the first Move
-        out = act(name, args)
-        if name == "Move":
-            look()
-        return out
-    robot.act = watching
-    try:
-        run_episode(check_file(str(ROOT / "programs" / f"{task}.hsl")), task, robot, seed=seed,
-                    teacher="oracle")
-    finally:
-        del robot.act
+    scripted.watched_oracle(robot, task, seed, look)
     return seen
 
 

@@ -8,6 +8,9 @@
 - ``over_bridge(env)``: the cube set on the bridge and pushed slowly across.
 
 Each returns the cube's path, its centre every 8 ms, for ``crossing.crossing``.
+
+- ``watched_oracle(robot, task, seed, look)``: the oracle's episode of a bundled sketch on
+  the fetch robot, ``look()`` called at the start and after every Move (cameras, frames).
 """
 
 from __future__ import annotations
@@ -106,3 +109,28 @@ def over_bridge(env, seed: int = 0) -> list[np.ndarray]:
     gap = u.landmarks["gap"]
     place_cube(u, (gap[2] + 0.035, cube_position(u)[1]))
     return _push(env, 0.4, gap[1] + 0.08)
+
+
+def watched_oracle(robot, task: str, seed: int, look):
+    """The oracle's episode of ``task`` (its bundled sketch, ``programs/TASK.hsl``) on the
+    fetch robot, calling ``look()`` at the start (the arm in its start pose, before the first
+    Move) and after every Move; the episode."""
+    from hsl.bundled import sketch
+    from hsl.check import check_file
+    from hsl.interp import run_episode
+    act, started = robot.act, []
+
+    def watching(name, args):
+        if name == "Move" and not started:
+            started.append(True)
+            look()
+        out = act(name, args)
+        if name == "Move":
+            look()
+        return out
+    robot.act = watching  # this instance only, for this episode
+    try:
+        return run_episode(check_file(str(sketch(f"{task}.hsl"))), task, robot, seed=seed,
+                           teacher="oracle")
+    finally:
+        del robot.act

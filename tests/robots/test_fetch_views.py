@@ -14,10 +14,8 @@ import pytest  # noqa: E402
 
 pytest.importorskip("gymnasium_robotics")
 
-from hsl.check import check_file  # noqa: E402
-from hsl.interp import run_episode  # noqa: E402
 from hsl.robot import open_robot  # noqa: E402
-from hsl.robots.fetch import views  # noqa: E402
+from hsl.robots.fetch import scripted, views  # noqa: E402
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 
@@ -32,28 +30,14 @@ def fetch():
 def _watch(fetch, task, seed, cameras=(views.DEFAULT, "side")):
     """Per camera, at the start and after every Move of the oracle's episode: (cube seen, goal
     seen, obstacle seen, the cube's y)."""
-    seen, act = {c: [] for c in cameras}, fetch.act
+    seen = {c: [] for c in cameras}
 
     def look():
         u = fetch.env.unwrapped
         y = float(u.data.geom_xpos[u.model.geom("object0").id][1])
         for c in cameras:
             seen[c].append((*views.in_view(u, c), y))
-
-    def watching(name, args):
-        if name == "Move" and not seen[cameras[0]]:
-            look()  # the start: the arm in its start pose
-        out = act(name, args)
-        if name == "Move":
-            look()
-        return out
-    fetch.act = watching
-    try:
-        ep = run_episode(check_file(str(PROGRAMS / f"{task}.hsl")), task, fetch, seed=seed,
-                         teacher="oracle")
-    finally:
-        del fetch.act
-    assert ep.success
+    assert scripted.watched_oracle(fetch, task, seed, look).success
     return {c: [np.array(v) for v in zip(*rows)] for c, rows in seen.items()}
 
 
