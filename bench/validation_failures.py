@@ -8,8 +8,8 @@ recorded once into --out and reused), seeded random orders, and the policy at th
 every skill first validates under --rule, run on the experiment's held-out seeds (5 per
 order). For every failed episode, each learned skill is then run alone (every other skill
 coded, holes by the oracle teacher) on the same seed: the skills whose policy fails alone are
-the culprits.  Target (the issue this answers): under the default rule, >= 95% of those
-episodes succeed on every bundled task.
+the culprits.  Target: under the default rule, >= 95% of those episodes succeed on every
+bundled task.
 
 Measured (2 shared cores, heavily loaded; seed 0, 10 orders, 50 episodes):
 - pyramid2, pooled: counts 8 5 6 2 7 2 6 2 2 2, 18 episodes failed, all in the orders that
@@ -26,9 +26,9 @@ Measured (2 shared cores, heavily loaded; seed 0, 10 orders, 50 episodes):
   9, count 3) has MoveToPos alone as the culprit. pyramid4: counts 4 5 2 2 3 3 4 2 2 4,
   49/50; the failure (order 2, count 2) is MoveToPos's alone, not on a miss (it looked again
   after each of the episode's four).
-A MoveDish run alone once failed too: its ``ok`` return, typed real, was learned by least
-squares as 1e-16 rather than 0, which the coded MoveDishes loop read as true; it is a bool
-now, learned as a choice between 0 and 1.
+A MoveDish run alone failed too while its ``ok`` return was typed real: least squares
+learned it as 1e-16 rather than 0, which the coded MoveDishes loop read as true.  ``ok`` is a
+bool, learned as a choice between 0 and 1.
 """
 
 from __future__ import annotations

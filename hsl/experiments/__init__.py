@@ -5,7 +5,8 @@ from a context and a size to a typed, versioned result (:class:`.base.Result`), 
 figures and report section from that result alone.  :mod:`.registry` lists them; :mod:`.store`
 keeps their results (docs/results/); :mod:`.report` assembles docs/results.md; the commentary
 is Markdown in ``notes/`` whose numbers are fields of the results (:mod:`.prose`); the papers'
-own figures are one table (:mod:`.papers`).  The studies: :mod:`.imitation` (the first paper's
-protocol in simulation), :mod:`.real` (on the authors' real traces), :mod:`.hrl` (the second
-paper's transfer with HAC, run by run).
+own figures are one table (:mod:`.papers`).  The studies: :mod:`.imitation` (HIL-MT's
+protocol in simulation), :mod:`.real` (on HIL-MT's authors' real traces), :mod:`.hrl` (the
+transfer with HAC of *Transfer of Hierarchical Reinforcement Learning Structures for Robotic
+Manipulation Tasks*, run by run).
 """

@@ -1,4 +1,4 @@
-"""The first paper's experiments rerun in simulation (Clear Table, Set Table, the pyramids, and
+"""HIL-MT's experiments rerun in simulation (Clear Table, Set Table, the pyramids, and
 the same protocol on the Fetch arm): demonstrations until every skill validates, and the
 success of the policies learned, against baselines.  Each is one :class:`Imitation` record in
 :data:`IMITATION`."""
@@ -285,7 +285,7 @@ def _decoded(doc: dict) -> tuple[list[TaskRun], ZeroShot | None]:
 
 @dataclass(frozen=True)
 class Imitation:
-    """One experiment of the first paper's protocol (the :class:`~.base.Experiment` shape)."""
+    """One experiment of HIL-MT's protocol (the :class:`~.base.Experiment` shape)."""
 
     name: str
     title: str

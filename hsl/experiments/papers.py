@@ -1,9 +1,10 @@
 """The papers' own figures, one table: what every section of the report compares with.
 
-HIL-MT (the first paper), Table III: demonstrations until every skill validates on the real
-robot, keyed by (new task, past tasks joined by +, data mode), as the paper prints them.
-*Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks*
-(the second paper), Figs. 5-6: episodes until 90% (pretraining) and 50% (variants) test
+HIL-MT (*Multi-Task Hierarchical Imitation Learning for Home Automation*), Table III:
+demonstrations until every skill validates on the real robot, keyed by (new task, past tasks
+joined by +, data mode), as the paper prints them.
+*Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks*,
+Figs. 5-6: episodes until 90% (pretraining) and 50% (variants) test
 success, and its protocol.
 """
 
