@@ -48,7 +48,8 @@ def _builder(args, program, voc):
             f"{args.source} was not exported by hsl: it holds no skill steps, only an "
             "observation and an action per row, so it can fill only a leaf skill that takes "
             "no arguments, returns nothing and calls actions only (one activation per "
-            f"episode, calling one action at every row): {why}")
+            f"episode, calling one action at every row): {why}",
+            option=() if args.skill and args.action else ("skill", "action"))
     return (lambda ep, where: rebuild_leaf(ep, program.signatures, args.skill, args.action,
                                            program.name, program.robot or "", source, where),
             [args.action])
@@ -60,11 +61,9 @@ def run(args) -> int:
     from ..demos.format import save
     from ..errors import DataError
     program = check_file(args.program, args.robot)
-    if args.format == "minari":
-        from ..datasets.minari_io import read
-    else:
-        from ..datasets.lerobot_io import read
-    episodes, voc = read(args.source)
+    from ..datasets import lerobot_io, minari_io
+    reader = minari_io if args.format == "minari" else lerobot_io
+    episodes, voc = reader.read(args.source)
     build, actions = _builder(args, program, voc)
     done, failed = 0, 0
     for j, ep in enumerate(episodes):

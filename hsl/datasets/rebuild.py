@@ -52,7 +52,7 @@ def decode_step(row: np.ndarray, voc: Vocabulary, where: str) -> Step:
     """The skill step of :func:`hsl.datasets.episodes.encode_step`'s numbers."""
     skill = _name(row[0], voc.skills, "skill", where)
     sig = voc.signatures.get(skill or "")
-    if sig is None:
+    if skill is None or sig is None:
         raise DataError(f"{where}: skill {skill} has no signature in the dataset")
     depth = _count(row[1], MAX_DEPTH, "depth", where)
     cnt = _count(row[2], MAX_COUNT, "counter", where)
@@ -133,7 +133,7 @@ def leaf_problem(signatures: dict[str, SkillSig], skill: str | None, action: str
         f"{s} (calls {', '.join(c.name for c in signatures[s].calls)})" for s in fits)
         if fits else "; this sketch has no such skill")
     if not skill or not action:
-        return "name the skill (--skill) and the action (--action) its rows are" + offer
+        return "name the skill and the action its rows are" + offer
     sig = signatures.get(skill)
     if sig is None:
         return f"the sketch has no skill {skill}" + offer
@@ -156,7 +156,7 @@ def rebuild_leaf(ep: EpisodeRows, signatures: dict[str, SkillSig], skill: str, a
     """One activation of ``skill`` calling ``action`` at every row, the previous row's
     observation as the action's returns (checked by :func:`leaf_problem`)."""
     sig = signatures[skill]
-    c, callee, enums = ep.columns, sig.callee(action), sig.enum_members
+    c, callee, enums = ep.columns, sig.called(action), sig.enum_members
     steps: list[Step] = []
     for t in range(ep.n):
         here = f"{where}: action {t + 1}"

@@ -1,4 +1,4 @@
-"""The first paper's experiments rerun in simulation (Clear Table, Set Table, the pyramids, and
+"""HIL-MT's experiments rerun in simulation (Clear Table, Set Table, the pyramids, and
 the same protocol on the Fetch arm): demonstrations until every skill validates, and the
 success of the policies learned, against baselines.  Each is one :class:`Imitation` record in
 :data:`IMITATION`."""
@@ -6,20 +6,24 @@ success of the policies learned, against baselines.  Each is one :class:`Imitati
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
 from ..bundled import sketch
 from ..check import check_file
+from ..errors import UsageError
 from ..learn import learn
 from ..learn.rules import RULES
 from . import imitation_report
-from .base import Context, Result
+from .base import Context, Result, encode
 from .episodes import record, success_rate
 from .flat import flat_program, flatten
+from .protocol import SkillFirst
 from ..seeds import EVAL_SEED, TASK_SEED
+from .prose import words
 from .protocol import run_study, success_vs_demos
+from .store import Store
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,16 @@ class _Sized:
 
     ctx: Context
     size: Size
+    # the stored result's runs by name (JSON, as the studies return them), where the command
+    # reruns only some of a study's named runs
+    kept: dict[str, dict] | None = None
+
+    def run(self, name: str, fn: Callable[..., dict], *args, **kwargs) -> dict:
+        """Named run ``name``: ``fn(*args, **kwargs)``, or its stored record if the command
+        reruns other runs only."""
+        if self.kept is not None and name in self.kept:
+            return self.kept[name]
+        return fn(*args, **kwargs)
 
     @property
     def jobs(self) -> int:
@@ -115,8 +129,8 @@ def _base(ctx: _Sized, program: str, task: str, past_task: str | None = None,
     main = studies[0]
     vs = success_vs_demos(prog, ref, task, new, past, grid=ctx.size.grid,
                           episodes=ctx.size.eval_episodes * 2, jobs=ctx.jobs)
-    out = {"program": program, "task": task, "past_task": past_task,
-           "new_demos": len(new), "past_demos": len(past),
+    out: dict = {"program": program, "task": task, "past_task": past_task,
+                 "new_demos": len(new), "past_demos": len(past),
            "studies": [s.to_json() for s in studies], "success_vs_demos": vs}
     if baselines:
         target = main.success.rate if main.success else None
@@ -153,13 +167,18 @@ def pyramid(ctx: _Sized) -> dict:
                                         "not_validated": not_validated}}
 
 
+# The fetch variants and the base task whose demonstrations each reuses.
+FETCH_VARIANTS = {"push_gate": "push", "push_gap": "push", "pick_and_place_wall": "pick_and_place",
+                  "pick_and_place_table": "pick_and_place"}
+FETCH_RUNS = ("push", "pick_and_place", *FETCH_VARIANTS)  # named by task (hsl experiment --runs)
+
+
 def fetch(ctx: _Sized) -> dict:
-    runs = [_base(ctx, "push.hsl", "push", baselines=True),
-            _base(ctx, "pick_and_place.hsl", "pick_and_place", baselines=False)]
-    for variant, base in (("push_gate", "push"), ("push_gap", "push"),
-                          ("pick_and_place_wall", "pick_and_place"),
-                          ("pick_and_place_table", "pick_and_place")):
-        runs.append(_fetch_transfer(ctx, variant, base))
+    runs = [ctx.run("push", _base, ctx, "push.hsl", "push", baselines=True),
+            ctx.run("pick_and_place", _base, ctx, "pick_and_place.hsl", "pick_and_place",
+                    baselines=False)]
+    runs += [ctx.run(variant, _fetch_transfer, ctx, variant, base)
+             for variant, base in FETCH_VARIANTS.items()]
     return {"runs": runs}
 
 
@@ -212,7 +231,7 @@ class StudyDoc:
     mean: float | None
     sem: float | None
     failed_orders: int
-    per_skill: dict[str, dict]  # mean_first, sem_first, never, modes
+    per_skill: dict[str, SkillFirst]
     skills_vs_demos: list[list[float]]  # [n, mean validated, sd]
     success: RateDoc | None
     blockers: dict[str, int]
@@ -266,22 +285,59 @@ def _decoded(doc: dict) -> tuple[list[TaskRun], ZeroShot | None]:
 
 @dataclass(frozen=True)
 class Imitation:
-    """One experiment of the first paper's protocol (the :class:`~.base.Experiment` shape)."""
+    """One experiment of HIL-MT's protocol (the :class:`~.base.Experiment` shape)."""
 
     name: str
     title: str
     study: Callable[[_Sized], dict]
     facts: Callable[[ImitationResult], dict] = lambda r: {}
     sizes: dict = field(default_factory=lambda: dict(SIZES))
-    result: type = ImitationResult
+    result: type[ImitationResult] = ImitationResult
     alone: bool = False
+    runs: tuple[str, ...] = ()  # the names of the runs ``--runs`` may choose (none: all run)
 
     def run(self, ctx: Context, size: Size) -> ImitationResult:
         t0 = time.perf_counter()
-        runs, zero = _decoded(self.study(_Sized(ctx, size)))
-        return ImitationResult(experiment=self.name, title=self.title, command="",
-                               size_name="", seconds=round(time.perf_counter() - t0, 1),
-                               size=size, runs=runs, zero_shot=zero)
+        kept, prev = self._kept(ctx, size)
+        runs, zero = _decoded(self.study(_Sized(ctx, size, kept)))
+        res = ImitationResult(experiment=self.name, title=self.title, command="",
+                              size_name="", seconds=round(time.perf_counter() - t0, 1),
+                              size=size, runs=runs, zero_shot=zero)
+        if not kept:  # every run ran
+            return res
+        rerun = [name for name in self.runs if name not in kept]
+        ran_as = (f"a rerun of {words(rerun)} only; {words(list(kept))} "
+                  f"are taken from the result of `{prev.command}`"
+                  + (f", which ran as {prev.ran_as}" if prev.ran_as else ""))
+        return replace(res, ran_as=ran_as, run_seconds=round(sum(r.seconds for r in runs), 1))
+
+    def _kept(self, ctx: Context, size: Size):
+        """The stored result's records of the runs this command does not rerun."""
+        if ctx.runs is None:
+            return None, None
+        unknown = sorted(set(ctx.runs) - set(self.runs))
+        if unknown:
+            raise UsageError(f"{unknown[0]}: experiment {self.name} has no run of that "
+                             "name" + (f" (runs: {', '.join(self.runs)})" if self.runs else
+                                       " (its runs are not named: rerun it whole)"),
+                             option="runs")
+        if ctx.results is None:
+            raise UsageError("no results folder to take the runs not rerun from", option="runs")
+        prev = Store(ctx.results).load(self.name, self.result)
+        if prev.size != size:
+            raise UsageError(f"the stored results of {self.name} are of size "
+                             f"{prev.size_name}, not this command's (rerun it whole)",
+                             option="runs")
+        stored = {r.task: r for r in prev.runs}
+        kept: dict[str, dict] = {}
+        for name in self.runs:
+            if name in ctx.runs:
+                continue
+            if name not in stored:
+                raise UsageError(f"the stored results of {self.name} have no run {name} to "
+                                 "keep (rerun it too)", option="runs")
+            kept[name] = encode(stored[name])
+        return kept, prev
 
     def figures(self, result: ImitationResult, img: Path) -> list[str]:
         return imitation_report.figures(result, img)

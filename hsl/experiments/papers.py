@@ -1,13 +1,16 @@
 """The papers' own figures, one table: what every section of the report compares with.
 
-HIL-MT (the first paper), Table III: demonstrations until every skill validates on the real
-robot, keyed by (new task, past tasks joined by +, data mode), as the paper prints them.
-*Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks*
-(the second paper), Figs. 5-6: episodes until 90% (pretraining) and 50% (variants) test
+HIL-MT (*Multi-Task Hierarchical Imitation Learning for Home Automation*), Table III:
+demonstrations until every skill validates on the real robot, keyed by (new task, past tasks
+joined by +, data mode), as the paper prints them.
+*Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks*,
+Figs. 5-6: episodes until 90% (pretraining) and 50% (variants) test
 success, and its protocol.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 HILMT: dict[tuple[str, str | None, str], str] = {
     ("clear_table", None, "auto"): "11.2",
@@ -23,7 +26,7 @@ HILMT: dict[tuple[str, str | None, str], str] = {
     ("pyramid5", "pyramid1+pyramid2+pyramid3+pyramid4", "past"): "0 (zero-shot)",
 }
 
-HRL = {
+HRL: dict[str, Any] = {
     "title": "Transfer of Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks",
     # episodes of pretraining until 90% test success on the base task (Fig. 5)
     "pretrain": {"push": 2200, "pick_and_place": 5500},
