@@ -4,7 +4,9 @@ every skill validates; report how many that took (per order and per skill).
 Work is saved where the answer cannot change: a skill's result depends only on which of the
 demonstrations so far call it (cached on that set); the past-data model is fitted once and
 scored per demonstration; and once a skill has validated it is only re-checked when every
-skill still pending validates, since only then can the count stop.
+skill still pending validates, since only then can the count stop.  A skill model fitted to
+rows it was fitted to before (the folds of one prefix and of the next share most training
+sets) takes that fit again (hsl.learn.reuse).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from ..check.program import Program
 from ..demos.format import Demo
-from . import metrics, rules as rules_mod
+from . import metrics, reuse, rules as rules_mod
 from .data import Problem, problems
 from .features import SkillData
 from .learner import check_options
@@ -97,6 +99,7 @@ class _Oracle:
         self.cache: dict[tuple, tuple[ModeResult, ...]] = {}
         self.past_scores: dict[str, dict] = {}
         self.groups = {s: set(np.unique(p.new.group).tolist()) for s, p in probs.items()}
+        self.fits = reuse.FitMemo()  # the fits of every check, for those that come back
 
     def _past(self, s: str, groups: frozenset) -> ModeResult:
         p = self.probs[s].subset(groups)
@@ -147,6 +150,18 @@ class _Oracle:
               rule: str | None = None) -> dict[str, ModeResult]:
         """Per skill, its result under ``rule`` (default: the first) on the demonstrations of
         ``prefix``: the first mode validated under it, else the last tried."""
+        with reuse.reusing(self.fits):
+            self._check(skills, prefix)
+        rule = rule or self.rules[0]
+        out = {}
+        for s in skills:
+            tried_s = self.cache[(s, frozenset(self.groups[s] & prefix))]
+            ok = [r for r in tried_s if r.ok(rule)]
+            out[s] = _as(ok[0] if ok else tried_s[-1], rule)
+        return out
+
+    def _check(self, skills: Sequence[str], prefix: set[int]) -> None:
+        """Fill the cache for ``skills`` on ``prefix``."""
         todo, early = self._past_first(skills, prefix)
         rest = [m for m in self.modes if m != "past"]
         if todo and rest:
@@ -159,13 +174,6 @@ class _Oracle:
         elif todo:
             for s, key in todo.items():
                 self.cache[(s, key)] = tuple(early[s]) or (ModeResult("new", False, ""),)
-        rule = rule or self.rules[0]
-        out = {}
-        for s in skills:
-            tried_s = self.cache[(s, frozenset(self.groups[s] & prefix))]
-            ok = [r for r in tried_s if r.ok(rule)]
-            out[s] = _as(ok[0] if ok else tried_s[-1], rule)
-        return out
 
 
 def _as(r: ModeResult, rule: str) -> ModeResult:

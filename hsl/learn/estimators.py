@@ -32,7 +32,7 @@ from sklearn.utils import get_tags
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
-from . import logistic
+from . import logistic, lstsq
 
 # Least squares treats singular values below CUTOFF x the largest as zero.  The number is
 # sklearn's default, but it means something else here: on *standardised* features every
@@ -266,10 +266,16 @@ class PolyRegressor(_Poly, _RegressorFit, RegressorMixin, BaseEstimator):
         # low-degree terms, e.g. the exact linear copy of an input over a quadratic
         # interpolant of it (measured: fetch Reach's returned positions, 1 cm -> 1e-15 m).
         d = self._degree_weights(Z.shape[1])
-        lin = LinearRegression(tol=self.cutoff, fit_intercept=not self.bias_column)
-        lin.fit(Z * d, yu, sample_weight=w)
-        self.coef_ = np.atleast_2d(lin.coef_) * d
-        self.intercept_ = np.atleast_1d(np.asarray(lin.intercept_, float)) \
+        Zd = Z * d
+        # hsl.learn.lstsq gives LinearRegression's numbers without its overhead
+        fitted = lstsq.fit(Zd, yu, w, self.cutoff, not self.bias_column)
+        if fitted is None:
+            lin = LinearRegression(tol=self.cutoff, fit_intercept=not self.bias_column)
+            lin.fit(Zd, yu, sample_weight=w)
+            fitted = lin.coef_, lin.intercept_
+        coef, intercept = fitted
+        self.coef_ = np.atleast_2d(coef) * d
+        self.intercept_ = np.atleast_1d(np.asarray(intercept, float)) \
             * np.ones(self.coef_.shape[0])
         self.n_outputs_ = 0 if y.ndim == 1 else y.shape[1]  # 0: a 1-d target
         return self

@@ -24,7 +24,7 @@ from sklearn.base import BaseEstimator
 
 from . import learners
 from .. import modelspec as S
-from . import estimators, metrics
+from . import estimators, metrics, reuse
 from . import state as est_state
 from .estimators import Timed
 from .features import Layout, SkillData, decode, encode_input
@@ -74,9 +74,22 @@ class SkillModel(BaseEstimator):
         self.learner = learner
 
     def fit(self, data: SkillData):
-        lay, spec = self.layout, self.spec
         if data.n == 0:
             raise ValueError("no training steps")
+        memo = reuse.current()
+        if memo is None:
+            return self._fit(data)
+        key = (self.spec, self.layout, self.learner, reuse.rows_digest(data.X, data.op, data.Y))
+        state = memo.get(key)
+        if state is None:
+            self._fit(data)
+            memo.put(key, (self.chooser_, self.outputs_))
+        else:  # fitted to these very rows before (hsl.learn.reuse): the same fit
+            self.chooser_, self.outputs_ = state
+        return self
+
+    def _fit(self, data: SkillData):
+        lay, spec = self.layout, self.spec
         shared = learners.get(self.learner).shared_outputs
         self.chooser_ = component(spec, "clf", lay, self.learner)._fit(data.X, data.op)
         chosen = self.chooser_._predict(data.X) if shared else data.op
