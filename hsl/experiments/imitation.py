@@ -13,6 +13,7 @@ from typing import Callable
 from ..bundled import sketch
 from ..check import check_file
 from ..learn import learn
+from ..learn.curve import CurveMemo
 from ..learn.rules import RULES
 from . import imitation_report
 from .base import Context, Result
@@ -101,12 +102,13 @@ def _base(ctx: _Sized, program: str, task: str, past_task: str | None = None,
     new = ctx.demos(program, task)
     past = ctx.demos(program, past_task) if past_task else []
     studies = []
+    memo = CurveMemo()  # the studies' curves share their validation results
     for mode in modes:
         label = "hsl / " + {"auto": "per-skill", "new": "new only", "past": "past only",
                             "joint": "joint"}[mode] if past_task else "hsl"
         studies.append(run_study(label, prog, ref, task, new, past, mode=mode,
                                  orders=ctx.size.orders, eval_episodes=ctx.size.eval_episodes,
-                                 jobs=ctx.jobs, log=ctx.log, rules=HSL_RULES))
+                                 jobs=ctx.jobs, log=ctx.log, rules=HSL_RULES, memo=memo))
     if baselines:
         studies.append(run_study("HIL-MT learner", prog, ref, task, new, past, learner="hilmt",
                                  mode="auto", orders=ctx.size.orders,

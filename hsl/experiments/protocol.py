@@ -16,6 +16,7 @@ import numpy as np
 from ..check.program import Program
 from ..demos.format import Demo
 from ..learn import curve, fit, learn
+from ..learn.curve import CurveMemo
 from ..seeds import EVAL_SEED
 from .episodes import Rate, success_rate
 
@@ -64,12 +65,13 @@ def run_study(label: str, program: Program, program_ref, task: str, new: Sequenc
               past: Sequence[Demo] = (), *, learner: str = "hsl", mode: str = "auto",
               orders: int = 10, seed: int = 0, eval_episodes: int = 10, jobs: int = 1,
               learned_all: bool = True, log: Callable[[str], None] = lambda s: None,
-              rules: Sequence[str] | None = None) -> Study:
+              rules: Sequence[str] | None = None, memo: CurveMemo | None = None) -> Study:
     """Curve + success of the policy each order ends with (held-out seeds, all skills learned),
     under each of ``rules`` (default: the learner's own rule; the first is the study, the
-    others its ``also``).  Policies are fitted and run once per distinct (count, modes)."""
+    others its ``also``).  Policies are fitted and run once per distinct (count, modes).
+    ``memo``: shared by the studies of one set of demonstrations (hsl.learn.curve)."""
     c = curve(program, new, past, mode=mode, orders=orders, seed=seed, learner=learner,
-              jobs=jobs, rules=rules)
+              jobs=jobs, rules=rules, memo=memo)
     rates: dict[tuple, Rate] = {}
     studies = [_judged(label, c.under(r), program, program_ref, task, new, past, learner, mode,
                        seed, eval_episodes, jobs, learned_all, log, rates)

@@ -6,7 +6,9 @@ demonstrations so far call it (cached on that set); the past-data model is fitte
 scored per demonstration; and once a skill has validated it is only re-checked when every
 skill still pending validates, since only then can the count stop.  A skill model fitted to
 rows it was fitted to before (the folds of one prefix and of the next share most training
-sets) takes that fit again (hsl.learn.reuse).
+sets) takes that fit again (hsl.learn.reuse).  Curves of other data modes of the same problems
+(an experiment's per-skill, new-only and joint studies) take each other's validation results
+of a skill on a set of demonstrations in a mode through a :class:`CurveMemo`.
 """
 
 from __future__ import annotations
@@ -84,6 +86,25 @@ class CurveResult:
         return out
 
 
+@dataclass
+class CurveMemo:
+    """Validation results of curves, by what they depend on: the problems (their rows, layouts,
+    families, tolerances), learner, folds, seed and rules; then by (skill, demonstrations,
+    mode).  Give one to the curves of several data modes of the same demonstrations: the
+    results one found, another takes instead of fitting again (the same results)."""
+
+    results: dict[tuple, dict[tuple, tuple[ModeResult, ...]]] = field(default_factory=dict)
+
+    def of(self, probs: Mapping[str, Problem], learner: str, folds: int, seed: int,
+           rules: Sequence[str]) -> dict[tuple, tuple[ModeResult, ...]]:
+        key = (learner, folds, seed, tuple(rules)) + tuple(
+            (s, p.layout, p.spec, reuse.rows_digest(p.tol, p.new.X, p.new.op, p.new.Y,
+                                                     p.new.group, p.past.X, p.past.op,
+                                                     p.past.Y, p.past.group))
+            for s, p in sorted(probs.items()))
+        return self.results.setdefault(key, {})
+
+
 class _Oracle:
     """Validation of a skill on a subset of new demonstrations, cached and incremental.
 
@@ -91,8 +112,11 @@ class _Oracle:
     rules cost little more than one."""
 
     def __init__(self, probs: dict[str, Problem], mode: str, learner: str, folds: int,
-                 seed: int, jobs: int, rules: Sequence[str]):
+                 seed: int, jobs: int, rules: Sequence[str],
+                 shared: dict[tuple, tuple[ModeResult, ...]] | None = None):
         self.probs, self.modes = probs, modes_for(mode)
+        # (skill, demonstrations, mode) -> what evaluate() found: shared with other curves
+        self.shared = {} if shared is None else shared
         self.learner, self.folds, self.seed, self.jobs = learner, folds, seed, jobs
         self.rules = tuple(rules)
         self.determined = any(rules_mod.get(r).determined for r in self.rules)
@@ -125,6 +149,26 @@ class _Oracle:
         if not key:
             return self.cache.setdefault((s, key), (ModeResult("new", False, "not called yet"),))
         return None
+
+    def _evaluate(self, todo: dict[str, frozenset], modes: Sequence[str]) -> dict[str, list]:
+        """:func:`evaluate` of the ``todo`` skills on their demonstrations, mode by mode as it
+        goes (a skill stops at the first mode that passes under every rule), taking the
+        results of a (skill, demonstrations, mode) that ``shared`` holds."""
+        tried: dict[str, list[ModeResult]] = {s: [] for s in todo}
+        pending = list(todo)
+        for m in modes:
+            need = [s for s in pending if (s, todo[s], m) not in self.shared]
+            if need:
+                got = evaluate({s: self.probs[s].subset(todo[s]) for s in need}, [m],
+                               learner=self.learner, folds=self.folds, seed=self.seed,
+                               jobs=self.jobs, rules=self.rules)
+                for s in need:
+                    self.shared[(s, todo[s], m)] = tuple(got[s])
+            for s in pending:
+                tried[s].extend(self.shared[(s, todo[s], m)])
+            pending = [s for s in pending if not all(any(r.ok(rule) for r in tried[s])
+                                                     for rule in self.rules)]
+        return tried
 
     def _past_first(self, skills: Sequence[str], prefix: set[int]) -> tuple[dict, dict]:
         """The skills whose result on ``prefix`` is not known yet, each with its key, after
@@ -165,9 +209,7 @@ class _Oracle:
         todo, early = self._past_first(skills, prefix)
         rest = [m for m in self.modes if m != "past"]
         if todo and rest:
-            sub = {s: self.probs[s].subset(k) for s, k in todo.items()}
-            tried = evaluate(sub, rest, learner=self.learner, folds=self.folds, seed=self.seed,
-                             jobs=self.jobs, rules=self.rules)
+            tried = self._evaluate(todo, rest)
             for s, key in todo.items():
                 self.cache[(s, key)] = tuple(early[s] + tried[s]) or \
                     (ModeResult("new", False, ""),)
@@ -188,9 +230,10 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
           mode: str = "auto", orders: int = 10, seed: int = 0, learner: str = "hsl",
           jobs: int = 1, folds: int = 20, skills: Sequence[str] | None = None,
           progress: Callable[[str], None] | None = None,
-          rules: Sequence[str] | None = None) -> CurveResult:
+          rules: Sequence[str] | None = None, memo: CurveMemo | None = None) -> CurveResult:
     """Demonstrations needed until every skill validates, over ``orders`` seeded orders,
-    under each of ``rules`` (default: the learner's rule; the first gives ``orders``)."""
+    under each of ``rules`` (default: the learner's rule; the first gives ``orders``).
+    ``memo``: shared with curves of other modes of the same demonstrations."""
     check_options(mode, learner, folds, jobs)
     rules = rules_for(learner, rules)
     probs = problems(program, new_demos, past_demos, learner, skills)
@@ -201,10 +244,11 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     perms = [[int(i) for i in rng.permutation(n)] for _ in range(orders)]
     names = [d.name for d in new_demos]
     sub = {s: probs[s] for s in need}
+    shared = (memo or CurveMemo()).of(sub, learner, folds, seed, rules)
     workers = min(orders, n_workers(jobs))
     results: list[dict[str, OrderResult]] = []
     if workers <= 1:
-        oracle = _Oracle(sub, mode, learner, folds, seed, jobs, rules)
+        oracle = _Oracle(sub, mode, learner, folds, seed, jobs, rules, shared)
         for perm in perms:
             results.append({r: _one_order(oracle, need, perm, names, r) for r in rules})
             _report(progress, len(results), orders, results[-1][rules[0]], n)
@@ -213,9 +257,10 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
         # keeps both cores busy, where fold-level jobs leave one idle between small fits.
         chunks = [perms[i::workers] for i in range(workers)]
         gen = iter_jobs([(_run_orders, (sub, need, mode, learner, folds, seed, chunk, names,
-                                        rules)) for chunk in chunks], workers)
+                                        rules, shared)) for chunk in chunks], workers)
         by_perm: dict[int, dict[str, OrderResult]] = {}
-        for w, chunk_results in enumerate(gen):
+        for w, (chunk_results, found) in enumerate(gen):
+            shared.update(found)
             for j, r in enumerate(chunk_results):
                 by_perm[w + j * workers] = r
                 _report(progress, len(by_perm), orders, r[rules[0]], n)
@@ -224,10 +269,13 @@ def curve(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
     return CurveResult(by_rule[rules[0]], n, mode, learner, need, skipped, rules[0], by_rule)
 
 
-def _run_orders(probs, need, mode, learner, folds, seed, perms, names,
-                rules) -> list[dict[str, OrderResult]]:
-    oracle = _Oracle(probs, mode, learner, folds, seed, 1, rules)
-    return [{r: _one_order(oracle, need, perm, names, r) for r in rules} for perm in perms]
+def _run_orders(probs, need, mode, learner, folds, seed, perms, names, rules,
+                shared) -> tuple[list[dict[str, OrderResult]], dict]:
+    """The orders of one worker, and the validation results it found (for ``shared``)."""
+    known = dict(shared)
+    oracle = _Oracle(probs, mode, learner, folds, seed, 1, rules, known)
+    out = [{r: _one_order(oracle, need, perm, names, r) for r in rules} for perm in perms]
+    return out, {k: v for k, v in known.items() if k not in shared}
 
 
 def _report(progress, done: int, orders: int, r: OrderResult, n: int) -> None:

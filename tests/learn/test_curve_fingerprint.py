@@ -3,6 +3,7 @@ work: every order's count, each skill's first count and mode, the blockers, unde
 rules.  The fingerprints were computed before it, with hsl.learn as it was."""
 
 import hashlib
+import importlib
 import json
 
 import pytest
@@ -10,6 +11,8 @@ from learnsynth import drive_demos, drive_program, dx_rule
 
 from hsl.learn import curve
 from hsl.learn.rules import RULES
+
+curve_mod = importlib.import_module("hsl.learn.curve")  # the module, not the function
 
 
 def _shifted(k, g):  # past demonstrations that disagree with the new ones
@@ -44,3 +47,27 @@ def test_curve_results_are_unchanged(name):
     c = curve(prog, new, past, mode=mode, orders=2, seed=0, rules=tuple(RULES))
     assert {r: [o.count for o in v] for r, v in c.by_rule.items()} == counts
     assert fingerprint(c) == digest
+
+
+def test_curves_of_other_modes_share_results_and_give_the_same():
+    """The studies of one set of demonstrations share a CurveMemo: a curve takes what another
+    found (no fit of its own where it has it) and its results are those of a curve alone."""
+    prog = drive_program("table | quadratic")
+    new = drive_demos(prog, 6, seed=3, noise=0.004, calls=2)
+    past = drive_demos(prog, 4, seed=11, rule=dx_rule, prefix="p", calls=2)
+    memo = curve_mod.CurveMemo()
+    alone = {m: curve(prog, new, past, mode=m, orders=2, seed=0, rules=tuple(RULES))
+             for m in ("auto", "joint")}
+    shared = {m: curve(prog, new, past, mode=m, orders=2, seed=0, rules=tuple(RULES),
+                       memo=memo) for m in ("auto", "joint")}
+    for m in alone:
+        assert fingerprint(shared[m]) == fingerprint(alone[m])
+    (results,) = memo.results.values()
+    assert any(mode == "joint" for _, _, mode in results)
+    calls = []
+    real = curve_mod.evaluate
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(curve_mod, "evaluate", lambda *a, **k: calls.append(1) or real(*a, **k))
+        again = curve(prog, new, past, mode="joint", orders=2, seed=0, rules=tuple(RULES),
+                      memo=memo)
+    assert not calls and fingerprint(again) == fingerprint(alone["joint"])
