@@ -41,18 +41,25 @@ def _average(A: np.ndarray, w: np.ndarray) -> np.ndarray:
     return np.multiply(A, wgt).sum(axis=0) / wgt.sum(axis=0)
 
 
+def _applies(X: np.ndarray, y: np.ndarray, w: np.ndarray) -> bool:
+    """Whether :func:`fit` solves this problem: dense C-ordered float64 rows, as many targets
+    and weights as rows, all finite (else LinearRegression's own checks say what is wrong)."""
+    if _compute_lwork is None or X.ndim != 2 or not X.flags.c_contiguous:
+        return False
+    if not X.dtype == y.dtype == w.dtype == np.float64:
+        return False
+    m, n = X.shape
+    return m > 0 and n > 0 and len(y) == len(w) == m and bool(
+        np.isfinite(X).all() and np.isfinite(y).all())
+
+
 def fit(X: np.ndarray, y: np.ndarray, w: np.ndarray, cutoff: float,
         fit_intercept: bool = True) -> tuple[np.ndarray, np.ndarray | float] | None:
     """``(coef_, intercept_)`` of ``LinearRegression(tol=cutoff, fit_intercept=...)`` fitted
     to C-ordered float64 ``X`` (rows x features), ``y`` (rows, or rows x outputs) and positive
     weights ``w``; None where this path does not apply.  ``X`` and ``y`` are not changed."""
-    if _compute_lwork is None or X.ndim != 2 or not X.flags.c_contiguous or \
-            X.dtype != np.float64 or y.dtype != np.float64 or w.dtype != np.float64:
+    if not _applies(X, y, w):
         return None
-    m, n = X.shape
-    if m == 0 or n == 0 or len(y) != m or len(w) != m or not (
-            np.isfinite(X).all() and np.isfinite(y).all()):
-        return None  # LinearRegression's own checks say what is wrong
     X, y = X.copy(), y.copy()
     if fit_intercept:
         x_offset = _average(X, w)
@@ -62,6 +69,18 @@ def fit(X: np.ndarray, y: np.ndarray, w: np.ndarray, cutoff: float,
     sw = np.sqrt(w)
     X *= sw[:, None]
     y *= sw if y.ndim == 1 else sw[:, None]
+    coef = _gelsd(X, y, cutoff)
+    if coef is None:  # pragma: no cover - arguments are built above
+        return None
+    if not fit_intercept:
+        return coef, 0.0
+    return coef, y_offset - x_offset @ (coef if coef.ndim == 1 else coef.T)
+
+
+def _gelsd(X: np.ndarray, y: np.ndarray, cutoff: float) -> np.ndarray | None:
+    """scipy's ``lstsq(X, y, cond=cutoff)`` (driver gelsd) past its checks, transposed as
+    LinearRegression keeps it: (outputs, features), or (features,) for 1-d ``y``."""
+    m, n = X.shape
     nrhs = y.shape[1] if y.ndim == 2 else 1
     if m < n:  # LAPACK writes the (longer) solution into b
         b = np.zeros((n, nrhs) if y.ndim == 2 else n)
@@ -71,9 +90,6 @@ def fit(X: np.ndarray, y: np.ndarray, w: np.ndarray, cutoff: float,
     x, _, _, info = _GELSD(X, y, lwork, iwork, cutoff, False, False)
     if info > 0:
         raise LinAlgError("SVD did not converge in Linear Least Squares")
-    if info < 0:  # pragma: no cover - arguments are built above
+    if info < 0:  # pragma: no cover
         return None
-    coef = (x[:n] if m > n else x).T
-    if not fit_intercept:
-        return coef, 0.0
-    return coef, y_offset - x_offset @ (coef if coef.ndim == 1 else coef.T)
+    return (x[:n] if m > n else x).T
