@@ -37,7 +37,9 @@ def add_parser(sub) -> None:
     p.add_argument("--runs", metavar="NAME[,NAME]",
                    help="rerun only these of the experiment's named runs (fetch: its tasks), "
                    "taking the others from its stored results of the same size; named in the "
-                   "results")
+                   "results. Without it every run runs; either way a run whose record "
+                   "(results/NAME/SIZE/RUN.json) has the same settings and code is reused, "
+                   "so a stopped study resumes")
     p.add_argument("--out", default="out/experiments", metavar="DIR",
                    help="working folder: recorded demonstrations, trained policies (default "
                    "out/experiments)")

@@ -25,7 +25,7 @@ from ..errors import UsageError
 from .base import Context, Result, decode, encode, run_each
 # crossing and cube_path: hrl.crossing as well, where the study's commentary names it
 from .gap import GapStudy, crossing, cube_path, gap_study  # noqa: F401
-from .store import Store
+from .store import Records, digest
 
 SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetch_push.hsl"),
              ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
@@ -199,15 +199,10 @@ def train(task: _Task) -> dict:
 def code_digest() -> str:
     """Which version of the agent a run was trained with (hsl.rl, what a reinforce clause
     means, the seeds): a record made by other code is not reused."""
-    import hashlib
-
     from .. import rl
     root = Path(rl.__file__).parent
-    h = hashlib.sha256()
-    for f in sorted([*root.glob("*.py"), root.parent / "rlspec.py", root.parent / "seeds.py"]):
-        if f.exists():
-            h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
+    files = sorted([*root.glob("*.py"), root.parent / "rlspec.py", root.parent / "seeds.py"])
+    return digest((f.name, f) for f in files if f.exists())
 
 
 def line(r: Run) -> str:
@@ -218,25 +213,17 @@ def line(r: Run) -> str:
 
 
 class Runs:
-    """The study's runs: reused from their records in the results folder where one of an
-    equal job is there, else run (one task each) and recorded as soon as they end."""
+    """The study's runs: reused from their records (store.Records: same job, same
+    :func:`code_digest`) where there is one, else run (one task each) and recorded as soon
+    as they end."""
 
     def __init__(self, ctx: Context, name: str = "hrl"):
         self.ctx = ctx
-        self.name = f"{name}/{ctx.size_name}" if ctx.size_name else name  # a folder per size
         self.work = ctx.out / name  # the policies
-        self.store = Store(ctx.results) if ctx.results is not None else None
-        self.code = code_digest()
-
-    def _record(self, key: str, j: Job) -> dict | None:
-        """The record of ``key`` if it was made by this job with this code."""
-        rec = self.store.load_run(self.name, key) if self.store else None
-        if not rec or rec.get("job") != encode(j) or rec.get("code") != self.code:
-            return None
-        return rec
+        self.records = Records(ctx, name, code_digest())
 
     def reused(self, j: Job) -> Run | None:
-        rec = self._record(j.key, j)
+        rec = self.records.get(j.key, j)
         if rec is None or rec["run"].get("error"):
             return None
         return replace(decode(Run, rec["run"]), reused=True)
@@ -254,9 +241,7 @@ class Runs:
         for i, doc in run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs):
             j = todo[i]
             r = decode(Run, doc)
-            if self.store:  # at once: a study stopped part-way keeps what finished
-                self.store.save_run(self.name, j.key,
-                                    {"job": encode(j), "code": self.code, "run": doc})
+            self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
             self.ctx.log(line(r))
             done[j] = r
         return [done[j] for j in js]
@@ -264,13 +249,11 @@ class Runs:
     def gap(self, j: Job, critic: bool) -> GapStudy:
         """The Push-Gap study of run ``j``'s policy, reused from its record like a run."""
         key = "gap_" + j.key
-        rec = self._record(key, j)
+        rec = self.records.get(key, j)
         if rec and rec.get("critic") == critic:
             return decode(GapStudy, rec["gap"])
         g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic)
-        if self.store:
-            self.store.save_run(self.name, key, {"job": encode(j), "code": self.code,
-                                                 "critic": critic, "gap": encode(g)})
+        self.records.put(key, j, critic=critic, gap=g)
         return g
 
     def _check_inits(self, todo: list[Job]) -> None:

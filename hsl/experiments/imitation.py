@@ -1,16 +1,23 @@
 """The first paper's experiments rerun in simulation (Clear Table, Set Table, the pyramids, and
 the same protocol on the Fetch arm): demonstrations until every skill validates, and the
-success of the policies learned, against baselines.  Each is one :class:`Imitation` record in
-:data:`IMITATION`."""
+success of the policies learned, against baselines.  Each is one :class:`Imitation` entry of
+the registry.
+
+A study is a few named runs (one task's studies each, or the zero-shot test).  Every finished
+run is recorded in the results folder (results/NAME/SIZE/RUN.json, store.Records) and reused
+by the next command while its settings (:meth:`_Sized.job`) and :func:`code_digest` are the
+same, so a study stopped part-way resumes run by run.
+"""
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
-from ..bundled import sketch
+from ..bundled import programs_dir, robots_dir, sketch
 from ..check import check_file
 from ..errors import UsageError
 from ..learn import learn
@@ -23,7 +30,7 @@ from .protocol import SkillFirst
 from ..seeds import EVAL_SEED, TASK_SEED
 from .prose import words
 from .protocol import run_study, success_vs_demos
-from .store import Store
+from .store import Records, Store, digest
 
 
 @dataclass(frozen=True)
@@ -58,6 +65,37 @@ TASK_INDEX = {t: i for i, t in enumerate(
      "reach"])}
 
 
+# What a run's numbers are made of, besides its settings: the learner, the seeds, the
+# protocol's modules here, the bundled robots (scenes, simulation, oracle) and sketches, and
+# the libraries that simulate and fit.  Not the language's implementation (parse, check,
+# interp), the command line or the reports: their changes must keep every result (the
+# machine's tests and the recorded-demonstration pins say so), and a digest over them would
+# void every record at nearly every commit.
+_PROTOCOL = ("imitation.py", "protocol.py", "episodes.py", "flat.py")
+_LIBRARIES = ("numpy", "scipy", "scikit-learn", "mujoco", "gymnasium", "gymnasium-robotics")
+
+
+def code_digest() -> str:
+    """Which version of what an imitation run depends on (see above) it was made with."""
+    hsl = Path(__file__).resolve().parents[1]
+    files = [*sorted((hsl / "learn").rglob("*.py")), hsl / "seeds.py", hsl / "modelspec.py",
+             *(hsl / "experiments" / f for f in _PROTOCOL)]
+    named = [(str(f.relative_to(hsl.parent)), f) for f in files]
+    for label, folder, exts in (("robots", robots_dir(), ("*.py", "*.hsl", "*.yaml", "*.xml")),
+                                ("programs", programs_dir(), ("*.hsl",))):
+        if folder is not None:
+            found = sorted(f for ext in exts for f in folder.rglob(ext))
+            named += [(f"{label}/{f.relative_to(folder)}", f) for f in found]
+    return digest(named, [f"{lib} {_version(lib)}" for lib in _LIBRARIES])
+
+
+def _version(lib: str) -> str:
+    try:
+        return metadata.version(lib)
+    except metadata.PackageNotFoundError:
+        return "absent"
+
+
 @dataclass
 class _Sized:
     """A context at one size: what the studies below read."""
@@ -67,13 +105,36 @@ class _Sized:
     # the stored result's runs by name (JSON, as the studies return them), where the command
     # reruns only some of a study's named runs
     kept: dict[str, dict] | None = None
+    records: Records | None = None  # finished runs' records, reused and written by run()
+    reused: list[str] = field(default_factory=list)  # the runs taken from their records
 
     def run(self, name: str, fn: Callable[..., dict], *args, **kwargs) -> dict:
-        """Named run ``name``: ``fn(*args, **kwargs)``, or its stored record if the command
-        reruns other runs only."""
+        """Named run ``name``, ``fn(self, *args, **kwargs)``: taken from the stored result if
+        the command reruns other runs only, else from its record if one of this job is
+        there, else run and recorded as soon as it ends."""
         if self.kept is not None and name in self.kept:
             return self.kept[name]
-        return fn(*args, **kwargs)
+        job = self.job(fn, args, kwargs)
+        rec = self.records.get(name, job) if self.records else None
+        if rec is not None:
+            self.log(f"{name}: reused from its record")
+            self.reused.append(name)
+            return rec["run"]
+        out = fn(self, *args, **kwargs)
+        if self.records:
+            self.records.put(name, job, run=out)
+        return out
+
+    def job(self, fn: Callable, args: tuple, kwargs: dict) -> dict:
+        """Everything a run's numbers depend on but the code: which study with which
+        arguments, the whole size, the first seed of each task it records demonstrations of
+        and of its held-out episodes, the validation rules and the flat baseline's budget."""
+        values = [*args, *kwargs.values()]
+        values += [v for a in values if isinstance(a, tuple) for v in a]
+        tasks = sorted({a for a in values if isinstance(a, str) and a in TASK_INDEX})
+        return {"run": fn.__name__, "args": args, "kwargs": kwargs, "size": self.size,
+                "seeds": {t: TASK_SEED * TASK_INDEX[t] for t in tasks},
+                "eval_seed": EVAL_SEED, "rules": HSL_RULES, "flat_budget": FLAT_BUDGET}
 
     @property
     def jobs(self) -> int:
@@ -140,31 +201,35 @@ def _base(ctx: _Sized, program: str, task: str, past_task: str | None = None,
 
 
 def clear_table(ctx: _Sized) -> dict:
-    return {"runs": [_base(ctx, "table.hsl", "clear_table")]}
+    return {"runs": [ctx.run("clear_table", _base, "table.hsl", "clear_table")]}
 
 
 def set_table(ctx: _Sized) -> dict:
-    return {"runs": [_base(ctx, "table.hsl", "set_table", "clear_table",
-                           modes=("auto", "past", "new", "joint"))]}
+    return {"runs": [ctx.run("set_table", _base, "table.hsl", "set_table", "clear_table",
+                             modes=("auto", "past", "new", "joint"))]}
 
 
 def pyramid(ctx: _Sized) -> dict:
-    runs = [_base(ctx, "pyramid.hsl", t, baselines=t == "pyramid3")
+    runs = [ctx.run(t, _base, "pyramid.hsl", t, baselines=t == "pyramid3")
             for t in ("pyramid2", "pyramid3", "pyramid4")]
-    runs.append(_base(ctx, "pyramid.hsl", "pyramid4", "pyramid3", modes=("auto", "joint", "new"),
-                      baselines=False))
-    # Zero-shot: every skill trained on all demonstrations of Pyramid2-4, run on Pyramid5.
+    runs.append(ctx.run("pyramid4_after_pyramid3", _base, "pyramid.hsl", "pyramid4", "pyramid3",
+                        modes=("auto", "joint", "new"), baselines=False))
+    zero = ctx.run("zero_shot", _zero_shot, ("pyramid2", "pyramid3", "pyramid4"), "pyramid5")
+    return {"runs": runs, "zero_shot": zero}
+
+
+def _zero_shot(ctx: _Sized, train: tuple[str, ...], task: str) -> dict:
+    """Every skill trained on all demonstrations of the ``train`` tasks, run on ``task``."""
     prog = check_file(sketch("pyramid.hsl"))
-    demos = [d for t in ("pyramid2", "pyramid3", "pyramid4") for d in ctx.demos("pyramid.hsl", t)]
+    demos = [d for t in train for d in ctx.demos("pyramid.hsl", t)]
     res = learn(prog, demos, jobs=ctx.jobs)
-    rate = success_rate(sketch("pyramid.hsl"), "pyramid5",
+    rate = success_rate(sketch("pyramid.hsl"), task,
                         range(EVAL_SEED, EVAL_SEED + ctx.size.zero_shot), policy=res.policy,
                         learned_all=True, jobs=ctx.jobs)
     not_validated = [s for s, r in res.reports.items() if not r.validated]
-    ctx.log(f"zero-shot pyramid5: {rate.successes}/{rate.episodes}")
-    return {"runs": runs, "zero_shot": {"train_demos": len(demos), "task": "pyramid5",
-                                        "success": rate.to_json(),
-                                        "not_validated": not_validated}}
+    ctx.log(f"zero-shot {task}: {rate.successes}/{rate.episodes}")
+    return {"train_demos": len(demos), "task": task, "success": rate.to_json(),
+            "not_validated": not_validated}
 
 
 # The fetch variants and the base task whose demonstrations each reuses.
@@ -174,10 +239,10 @@ FETCH_RUNS = ("push", "pick_and_place", *FETCH_VARIANTS)  # named by task (hsl e
 
 
 def fetch(ctx: _Sized) -> dict:
-    runs = [ctx.run("push", _base, ctx, "push.hsl", "push", baselines=True),
-            ctx.run("pick_and_place", _base, ctx, "pick_and_place.hsl", "pick_and_place",
+    runs = [ctx.run("push", _base, "push.hsl", "push", baselines=True),
+            ctx.run("pick_and_place", _base, "pick_and_place.hsl", "pick_and_place",
                     baselines=False)]
-    runs += [ctx.run(variant, _fetch_transfer, ctx, variant, base)
+    runs += [ctx.run(variant, _fetch_transfer, variant, base)
              for variant, base in FETCH_VARIANTS.items()]
     return {"runs": runs}
 
@@ -299,17 +364,27 @@ class Imitation:
     def run(self, ctx: Context, size: Size) -> ImitationResult:
         t0 = time.perf_counter()
         kept, prev = self._kept(ctx, size)
-        runs, zero = _decoded(self.study(_Sized(ctx, size, kept)))
+        sized = _Sized(ctx, size, kept, Records(ctx, self.name, code_digest()))
+        runs, zero = _decoded(self.study(sized))
         res = ImitationResult(experiment=self.name, title=self.title, command="",
                               size_name="", seconds=round(time.perf_counter() - t0, 1),
                               size=size, runs=runs, zero_shot=zero)
-        if not kept:  # every run ran
+        said = []
+        if kept:
+            rerun = [name for name in self.runs if name not in kept]
+            said.append(f"a rerun of {words(rerun)} only; {words(list(kept))} "
+                        f"are taken from the result of `{prev.command}`"
+                        + (f", which ran as {prev.ran_as}" if prev.ran_as else ""))
+        if sized.reused:
+            n = len(sized.reused)
+            reused = (f"{words(sized.reused)} {'is' if n == 1 else 'are'} reused from "
+                      f"{'its record' if n == 1 else 'their records'} of an earlier command "
+                      "with the same settings and code")
+            said.append(reused if kept else "a resumption: " + reused)
+        if not said:  # every run ran
             return res
-        rerun = [name for name in self.runs if name not in kept]
-        ran_as = (f"a rerun of {words(rerun)} only; {words(list(kept))} "
-                  f"are taken from the result of `{prev.command}`"
-                  + (f", which ran as {prev.ran_as}" if prev.ran_as else ""))
-        return replace(res, ran_as=ran_as, run_seconds=round(sum(r.seconds for r in runs), 1))
+        return replace(res, ran_as="; ".join(said),
+                       run_seconds=round(sum(r.seconds for r in runs), 1))
 
     def _kept(self, ctx: Context, size: Size):
         """The stored result's records of the runs this command does not rerun."""

@@ -1,12 +1,15 @@
 """The results folder (docs/results/): one NAME.json per experiment, and for a study that is
-finished run by run, one NAME/RUN.json per finished run."""
+finished run by run, one NAME/SIZE/RUN.json per finished run (:class:`Records`)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
+from typing import Any, Iterable
+
 from ..errors import DataError, UsageError
-from .base import R, Result
+from .base import Context, R, Result, encode
 
 
 def dumps(doc: dict) -> str:
@@ -60,3 +63,46 @@ class Store:
         tmp.write_text(dumps(doc))
         tmp.replace(path)  # a run stopped while writing leaves no half a record
         return path
+
+
+def digest(files: Iterable[tuple[str, Path]], also: Iterable[str] = ()) -> str:
+    """Which version of the code and data a run was made with: a hash of each named file's
+    bytes, in the order given, and of ``also`` (e.g. library versions)."""
+    h = hashlib.sha256()
+    for name, f in files:
+        h.update(name.encode() + b"\0" + f.read_bytes())
+    for text in also:
+        h.update(text.encode() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as it reads back from its JSON (tuples as lists), so records compare."""
+    return json.loads(json.dumps(encode(value)))
+
+
+class Records:
+    """A study's finished runs, one file each: ``{"job": its settings, "code": the digest
+    of the code and data it ran with, ...what it recorded}``.  A record is reused only while
+    both equal the present run's, so other settings, seeds or sizes, or other code, run it
+    anew; each is written as its run ends, atomically, so a study stopped part-way keeps
+    every run that finished.  Without a results folder nothing is kept."""
+
+    def __init__(self, ctx: Context, name: str, code: str):
+        # a folder per size: a quick run's records never replace a full one's
+        self.folder = f"{name}/{ctx.size_name}" if ctx.size_name else name
+        self.store = Store(ctx.results) if ctx.results is not None else None
+        self.code = code
+
+    def get(self, key: str, job: Any) -> dict | None:
+        """The record of run ``key`` if it was made by ``job`` with this code."""
+        rec = self.store.load_run(self.folder, key) if self.store else None
+        if not isinstance(rec, dict) or rec.get("job") != _plain(job) \
+                or rec.get("code") != self.code:
+            return None
+        return rec
+
+    def put(self, key: str, job: Any, **data: Any) -> None:
+        if self.store:
+            self.store.save_run(self.folder, key,
+                                {"job": _plain(job), "code": self.code, **encode(data)})

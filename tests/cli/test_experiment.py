@@ -64,7 +64,7 @@ def test_jobs_defaults_to_one_and_a_cluster_widens_it_to_every_worker():
 
 def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
     """The fetch experiment with stand-in runs: each records its name and ``new_demos``."""
-    def one(task):
+    def one(sized, task):
         ran.append(task)
         return {"program": f"{task}.hsl", "task": task, "past_task": None,
                 "new_demos": new_demos, "past_demos": 0, "studies": [study],
@@ -89,6 +89,10 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     _tiny_fetch(monkeypatch, ran, new_demos=5)
     assert main(args) == 0
     _tiny_fetch(monkeypatch, ran := [], new_demos=7)
+    # the named runs' records are of the same settings and code: reused, not rerun ...
+    assert main([*args, "--runs", "push_gap,push"]) == 0 and ran == []
+    # ... until the code changes (as the stand-in runs did)
+    monkeypatch.setattr(imitation, "code_digest", lambda: "changed")
     assert main([*args, "--runs", "push_gap,push"]) == 0
     assert ran == ["push", "push_gap"]
     res = json.loads((docs / "results" / "fetch.json").read_text())
