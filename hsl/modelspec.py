@@ -171,7 +171,8 @@ def _resolve(m: A.ModelSpec, problems: list[Problem]) -> Spec | None:
             inner = _resolve(m.inner, problems)
             return None if inner is None else timed(inner, m.cap, m.span, m.inner.span)
         opts = [_resolve(o, problems) for o in m.options]
-        return None if None in opts else choice(tuple(opts), m.span)  # type: ignore[arg-type]
+        known = tuple(o for o in opts if o is not None)  # every option's problem is reported
+        return choice(known, m.span) if len(known) == len(opts) else None
     except _Refused as e:
         problems.append(e.problem)
         return None
