@@ -80,14 +80,20 @@ class WebRun:
 def start_web(argv: list[str]) -> WebRun:
     """Start `hsl run ARGV --teacher web ...` (argv after 'run'); return once it serves."""
     from hsl.cli.run import run_web
-    ensure_headless_gl()
     args = build_parser("run").parse_args(["run", *argv])
+    return start(lambda on_ready: run_web(args, on_ready=on_ready))
+
+
+def start(run) -> WebRun:
+    """Start ``run(on_ready)``, which serves a teaching page, in a daemon thread; return once
+    it serves."""
+    ensure_headless_gl()
     ready: queue.Queue = queue.Queue()
     done: queue.Queue = queue.Queue()
 
     def main():
         try:
-            done.put(run_web(args, on_ready=ready.put))
+            done.put(run(ready.put))
         except BaseException as e:  # noqa: BLE001 - reported to the test
             ready.put(None)
             done.put(e)

@@ -8,7 +8,7 @@ import urllib.error
 import urllib.parse
 
 import pytest
-from teachrun import start_web
+from teachrun import start, start_web
 
 from hsl.demos.format import load_set
 from hsl.interp import run_episode
@@ -84,6 +84,33 @@ def test_a_closed_page_ends_the_run_keeping_finished_demonstrations(tmp_path, ca
     assert len(load_set(tmp_path)) == 1
     err = capsys.readouterr().err
     assert "page was closed during episode 2" in err and "the 1 finished before it" in err
+
+
+def test_the_library_leaves_keeping_and_telling_to_its_caller(tmp_path, capsys):
+    from hsl.teach.run import Kept, TeachOptions, teach
+    program = check_file(REACH)
+    kept = []
+
+    def keep(done):
+        kept.append(done)
+        return Kept(tmp_path / "kept.jsonl", "pushed nowhere")
+
+    def run_on_toy(on_ready):
+        robot = open_robot("toy")
+        try:
+            return teach(program, robot, TeachOptions("reach", seed=3, suggest="oracle",
+                                                      page_timeout=3), keep, on_ready)
+        finally:
+            robot.close()
+    run = start(run_on_toy)
+    while (st := run.until("ask", "over"))["phase"] == "ask":
+        assert run.follow(st) == 204
+    assert st["result"]["path"] == str(tmp_path / "kept.jsonl")
+    assert st["result"]["pushed"] == "pushed nowhere" and st["result"]["reason"] == ""
+    assert run.result() == 1  # episodes that succeeded
+    assert [(d.episode, d.seed, d.ep.success) for d in kept] == [(0, 3, True)]
+    assert capsys.readouterr() == ("", "")  # printing is the command line's
+    assert not list(tmp_path.iterdir())  # and so is saving
 
 
 def test_usage_errors_before_anything_is_served(capsys):
