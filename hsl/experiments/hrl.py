@@ -25,7 +25,7 @@ from ..errors import UsageError
 from .base import Context, Result, decode, encode, run_each
 # crossing and cube_path: hrl.crossing as well, where the study's commentary names it
 from .gap import GapStudy, crossing, cube_path, gap_study  # noqa: F401
-from .store import Store
+from .store import Records, digest
 
 SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetch_push.hsl"),
              ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
@@ -96,6 +96,19 @@ class Job:
 
 
 @dataclass
+class Test:
+    """One test of a training run (a row of hsl train's history)."""
+
+    episode: int  # training episodes before it
+    success: float  # the task's success rate on the held-out test episodes
+    subgoal: dict[str, float]  # per level: how often it reached the subgoals it was given
+    wall: float  # seconds since the run started
+
+
+NO_TEST = Test(0, 0.0, {}, 0.0)  # what a run that was never tested reports
+
+
+@dataclass
 class Run:
     """What one training run recorded: its test history and what it cost."""
 
@@ -106,10 +119,14 @@ class Run:
     program: str
     policy: str  # the policy file it wrote (in the working folder)
     episodes: int
-    history: list[dict]  # {"episode", "success", "subgoal": {level: rate}, "wall"} per test
+    history: list[Test]
     error: str | None
     seconds: float
     reused: bool = False
+
+    @property
+    def last(self) -> Test:
+        return self.history[-1] if self.history else NO_TEST
 
 
 @dataclass(kw_only=True)
@@ -159,7 +176,7 @@ def train(task: _Task) -> dict:
     from ..robot import open_robot
     j, out = task.job, Path(task.out)
     program = check_file(sketch(f"rl/{j.program}"), j.robot_dir)
-    robot = open_robot(program.manifest.name, j.robot_dir)
+    robot = open_robot(program.robot_name, j.robot_dir)
     cfg = HacConfig(batch=j.batch, updates=j.updates, warmup=j.warmup)
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
@@ -175,68 +192,56 @@ def train(task: _Task) -> dict:
             episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
-    return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes, history,
-                      error, round(time.perf_counter() - t0, 1)))
+    return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
+                      decode(list[Test], history), error, round(time.perf_counter() - t0, 1)))
 
 
 def code_digest() -> str:
     """Which version of the agent a run was trained with (hsl.rl, what a reinforce clause
     means, the seeds): a record made by other code is not reused."""
-    import hashlib
-
     from .. import rl
     root = Path(rl.__file__).parent
-    h = hashlib.sha256()
-    for f in sorted([*root.glob("*.py"), root.parent / "rlspec.py", root.parent / "seeds.py"]):
-        if f.exists():
-            h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
+    files = sorted([*root.glob("*.py"), root.parent / "rlspec.py", root.parent / "seeds.py"])
+    return digest((f.name, f) for f in files if f.exists())
 
 
 def line(r: Run) -> str:
-    last = r.history[-1] if r.history else {"success": 0, "subgoal": {}}
+    last = r.last
     return (f"{r.kind} {r.task} seed {r.seed}: {r.episodes} episodes, test success "
-            f"{100 * last['success']:.0f}%, {LOW} {100 * last['subgoal'].get(LOW, 0):.0f}% "
+            f"{100 * last.success:.0f}%, {LOW} {100 * last.subgoal.get(LOW, 0):.0f}% "
             f"({r.seconds} s)" + (f"; {r.error}" if r.error else ""))
 
 
 class Runs:
-    """The study's runs: reused from their records in the results folder where one of an
-    equal job is there, else run (one task each) and recorded as soon as they end."""
+    """The study's runs: reused from their records (store.Records: same job, same
+    :func:`code_digest`) where there is one, else run (one task each) and recorded as soon
+    as they end."""
 
     def __init__(self, ctx: Context, name: str = "hrl"):
         self.ctx = ctx
-        self.name = f"{name}/{ctx.size_name}" if ctx.size_name else name  # a folder per size
         self.work = ctx.out / name  # the policies
-        self.store = Store(ctx.results) if ctx.results is not None else None
-        self.code = code_digest()
-
-    def _record(self, key: str, j: Job) -> dict | None:
-        """The record of ``key`` if it was made by this job with this code."""
-        rec = self.store.load_run(self.name, key) if self.store else None
-        if not rec or rec.get("job") != encode(j) or rec.get("code") != self.code:
-            return None
-        return rec
+        self.records = Records(ctx, name, code_digest())
 
     def reused(self, j: Job) -> Run | None:
-        rec = self._record(j.key, j)
+        rec = self.records.get(j.key, j)
         if rec is None or rec["run"].get("error"):
             return None
         return replace(decode(Run, rec["run"]), reused=True)
 
     def all(self, js: list[Job]) -> list[Run]:
-        done = {j: self.reused(j) for j in js}
-        for r in done.values():
+        done: dict[Job, Run] = {}
+        for j in js:
+            r = self.reused(j)
             if r is not None:
                 self.ctx.log(line(r) + " (reused)")
-        todo = [j for j in js if done[j] is None]
+                done[j] = r
+        todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
-        for j, doc in zip(todo, run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs)):
+        for i, doc in run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs):
+            j = todo[i]
             r = decode(Run, doc)
-            if self.store:  # at once: a study stopped part-way keeps what finished
-                self.store.save_run(self.name, j.key,
-                                    {"job": encode(j), "code": self.code, "run": doc})
+            self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
             self.ctx.log(line(r))
             done[j] = r
         return [done[j] for j in js]
@@ -244,13 +249,11 @@ class Runs:
     def gap(self, j: Job, critic: bool) -> GapStudy:
         """The Push-Gap study of run ``j``'s policy, reused from its record like a run."""
         key = "gap_" + j.key
-        rec = self._record(key, j)
+        rec = self.records.get(key, j)
         if rec and rec.get("critic") == critic:
             return decode(GapStudy, rec["gap"])
         g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic)
-        if self.store:
-            self.store.save_run(self.name, key, {"job": encode(j), "code": self.code,
-                                                 "critic": critic, "gap": encode(g)})
+        self.records.put(key, j, critic=critic, gap=g)
         return g
 
     def _check_inits(self, todo: list[Job]) -> None:
@@ -290,9 +293,9 @@ def sum_counts(studies: list[GapStudy]) -> GapStudy:
                     {c: sum(g.crossed[c] for g in studies) for c in studies[0].crossed})
 
 
-def episodes_to(history: list[dict], rate: float = 0.5, shift: int = 0) -> int | None:
+def episodes_to(history: list[Test], rate: float = 0.5, shift: int = 0) -> int | None:
     """Training episodes until the test success rate first reaches ``rate``."""
     for row in history:
-        if row["success"] >= rate:
-            return row["episode"] + shift
+        if row.success >= rate:
+            return row.episode + shift
     return None

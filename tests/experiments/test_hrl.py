@@ -14,8 +14,7 @@ from hsl.experiments.store import Store
 
 
 def test_episodes_to_fifty_percent():
-    hist = [{"episode": 100, "success": 0.2}, {"episode": 200, "success": 0.5},
-            {"episode": 300, "success": 0.9}]
+    hist = [hrl.Test(e, rate, {}, 0.0) for e, rate in ((100, 0.2), (200, 0.5), (300, 0.9))]
     assert hrl.episodes_to(hist) == 200
     assert hrl.episodes_to(hist, shift=2200) == 2400
     assert hrl.episodes_to(hist[:1]) is None
@@ -41,8 +40,8 @@ def test_the_paper_size_is_the_full_protocol_on_all_four_variants():
 
 
 def _run(kind, task, seed, ok_at=None, episodes=150):
-    h = [{"episode": e, "success": 1.0 if ok_at and e >= ok_at else 0.0,
-          "subgoal": {hrl.LOW: 0.5}} for e in (50, 100, 150)]
+    h = [hrl.Test(e, 1.0 if ok_at and e >= ok_at else 0.0, {hrl.LOW: 0.5}, 0.0)
+         for e in (50, 100, 150)]
     return hrl.Run(kind, task, seed, [], "fetch_push.hsl", "p.json", episodes, h, None, 1.0)
 
 
@@ -121,6 +120,24 @@ def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, 
     _, _, transfer = hrl.jobs(size)
     with pytest.raises(UsageError, match="pretrain_push_0"):
         hrl.Runs(_ctx(tmp_path)).all(transfer)
+
+
+def test_each_run_is_recorded_as_it_ends_so_a_stopped_round_keeps_it(tmp_path, monkeypatch):
+    """Runs come back in the order they end (the second job first here); the round is
+    stopped after that one: its record is kept, the unfinished run has none."""
+    js = [hrl.Job("scratch", "toy_reach.hsl", "reach", seed, 4, 16, 2, 8, 2, 2) for seed in (0, 1)]
+    done = encode(replace(_run("scratch", "reach", 1), program="toy_reach.hsl"))
+
+    def second_then_stop(fn, items, jobs):
+        assert [t.job for t in items] == js
+        yield 1, done
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(hrl, "run_each", second_then_stop)
+    runs = hrl.Runs(_ctx(tmp_path))
+    with pytest.raises(KeyboardInterrupt):
+        runs.all(js)
+    assert runs.reused(js[1]) is not None and runs.reused(js[0]) is None
 
 
 def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch, capsys):
