@@ -17,8 +17,9 @@ load changing between runs), 520-600k/s deep.
 Tracing cost 2.7x on the loop while each record was a ``Step`` named tuple: Python's garbage
 collector never untracks a tuple subclass, so the collections a growing trace triggers walked
 all of it.  The machine writes plain values into flat lists (hsl.interp.recorder) and
-builds the ``Step`` list when it is first read: 1.12x on the loop, 1.17x deep (3.0M and 650k
-steps/s untraced, same run); reading every step as well, 1.73x and 1.45x.
+builds the ``Step`` list when it is first read.  The two versions one after the other (load 7):
+before, tracing 2.77x on the loop and 1.39x deep (3.15M and 631k steps/s untraced); after,
+1.17x and 1.19x (3.11M and 581k/s), and with every step read as well 1.78x and 1.19x.
 """
 
 from __future__ import annotations
