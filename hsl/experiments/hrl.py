@@ -8,7 +8,7 @@ and train each variant from scratch; every ``test_every`` training episodes,
 
 A study is a list of training runs, each one task (on this machine's cores or one task per
 run on a cluster).  Every finished run is recorded in the results folder
-(results/hrl/SIZE/RUN.json, with the settings and the version of the agent it ran with), so a
+(results/hrl/SIZE/RUN.json, with the settings, the agent and the scenes it ran with), so a
 study stopped part-way is resumed run by run from what is committed, and the report is
 rebuilt from those records without any checkpoint.  A transfer
 run starts from its pretraining's policy file, which lives in the working folder (``--out``).
@@ -25,7 +25,7 @@ from ..errors import UsageError
 from .base import Context, Result, decode, encode, run_each
 # crossing and cube_path: hrl.crossing as well, where the study's commentary names it
 from .gap import GapStudy, crossing, cube_path, gap_study  # noqa: F401
-from .store import Records, digest
+from .store import ROBOT_FILES, Records, digest, sources
 
 SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetch_push.hsl"),
              ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
@@ -196,13 +196,21 @@ def train(task: _Task) -> dict:
                       decode(list[Test], history), error, round(time.perf_counter() - t0, 1)))
 
 
-def code_digest() -> str:
-    """Which version of the agent a run was trained with (hsl.rl, what a reinforce clause
-    means, the seeds): a record made by other code is not reused."""
+def code_digest(robot_dir: str | None = None) -> str:
+    """Which version of the agent and the scenes a run was trained with (hsl.rl, what a
+    reinforce clause means, the seeds; the robot folder's scenes, simulation and sketches,
+    the bundled one unless ``robot_dir``; programs/rl): a record made by other code is not
+    reused."""
     from .. import rl
+    from ..bundled import programs_dir, robots_dir
     root = Path(rl.__file__).parent
     files = sorted([*root.glob("*.py"), root.parent / "rlspec.py", root.parent / "seeds.py"])
-    return digest((f.name, f) for f in files if f.exists())
+    named = [(f.name, f) for f in files if f.exists()]
+    robots = Path(robot_dir) if robot_dir else robots_dir()
+    named += sources("robots", robots, ROBOT_FILES)
+    programs = programs_dir()
+    named += sources("programs/rl", programs / "rl" if programs else None, ("*.hsl",))
+    return digest(named)
 
 
 def line(r: Run) -> str:
@@ -220,7 +228,7 @@ class Runs:
     def __init__(self, ctx: Context, name: str = "hrl"):
         self.ctx = ctx
         self.work = ctx.out / name  # the policies
-        self.records = Records(ctx, name, code_digest())
+        self.records = Records(ctx, name, code_digest(ctx.robot_dir))
 
     def reused(self, j: Job) -> Run | None:
         rec = self.records.get(j.key, j)

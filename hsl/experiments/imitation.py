@@ -30,7 +30,7 @@ from .protocol import SkillFirst
 from ..seeds import EVAL_SEED, TASK_SEED
 from .prose import words
 from .protocol import run_study, success_vs_demos
-from .store import Records, Store, digest
+from .store import ROBOT_FILES, Records, Store, digest, sources
 
 
 @dataclass(frozen=True)
@@ -81,11 +81,8 @@ def code_digest() -> str:
     files = [*sorted((hsl / "learn").rglob("*.py")), hsl / "seeds.py", hsl / "modelspec.py",
              *(hsl / "experiments" / f for f in _PROTOCOL)]
     named = [(str(f.relative_to(hsl.parent)), f) for f in files]
-    for label, folder, exts in (("robots", robots_dir(), ("*.py", "*.hsl", "*.yaml", "*.xml")),
-                                ("programs", programs_dir(), ("*.hsl",))):
-        if folder is not None:
-            found = sorted(f for ext in exts for f in folder.rglob(ext))
-            named += [(f"{label}/{f.relative_to(folder)}", f) for f in found]
+    named += sources("robots", robots_dir(), ROBOT_FILES)
+    named += sources("programs", programs_dir(), ("*.hsl",))
     return digest(named, [f"{lib} {_version(lib)}" for lib in _LIBRARIES])
 
 

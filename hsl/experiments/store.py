@@ -76,6 +76,19 @@ def digest(files: Iterable[tuple[str, Path]], also: Iterable[str] = ()) -> str:
     return h.hexdigest()[:12]
 
 
+# The files of a robot folder that make its scenes, simulation and oracle (not its docs).
+ROBOT_FILES = ("*.py", "*.hsl", "*.yaml", "*.xml")
+
+
+def sources(label: str, folder: Path | None, patterns: Iterable[str]) -> list[tuple[str, Path]]:
+    """The files under ``folder`` matching ``patterns``, named ``label/relative path``, in a
+    stable order (for :func:`digest`); none without a folder."""
+    if folder is None:
+        return []
+    found = sorted({f for pattern in patterns for f in Path(folder).rglob(pattern)})
+    return [(f"{label}/{f.relative_to(folder)}", f) for f in found]
+
+
 def _plain(value: Any) -> Any:
     """``value`` as it reads back from its JSON (tuples as lists), so records compare."""
     return json.loads(json.dumps(encode(value)))

@@ -109,7 +109,7 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
     hrl.Runs(_ctx(tmp_path)).all(other)
     assert len(ran) == 3
     ran.clear()
-    monkeypatch.setattr(hrl, "code_digest", lambda: "other")
+    monkeypatch.setattr(hrl, "code_digest", lambda robot_dir=None: "other")
     hrl.Runs(_ctx(tmp_path)).all(scratch)
     assert len(ran) == 3
 

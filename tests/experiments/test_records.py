@@ -129,17 +129,23 @@ def test_every_run_of_every_imitation_study_is_recorded_and_reused(name, tmp_pat
     assert len(list((tmp_path / "results" / name / "quick").iterdir())) == n
 
 
-def test_the_code_digest_covers_the_bundled_robots_and_sketches_but_not_their_docs(
-        tmp_path, monkeypatch):
+@pytest.mark.parametrize("study", ["imitation", "hrl"])
+def test_the_code_digest_covers_the_robot_folder_but_not_its_docs(study, tmp_path, monkeypatch):
+    from hsl.experiments import hrl
     robots = tmp_path / "robots"
     (robots / "arm").mkdir(parents=True)
     (robots / "arm" / "sim.py").write_text("G = 9.81\n")
-    monkeypatch.setattr(imitation, "robots_dir", lambda: robots)
-    before = imitation.code_digest()
+    if study == "imitation":
+        monkeypatch.setattr(imitation, "robots_dir", lambda: robots)
+        code = imitation.code_digest
+    else:  # the HRL study's robot folder (--robot; the bundled one by default)
+        def code():
+            return hrl.code_digest(str(robots))
+    before = code()
     (robots / "arm" / "README.md").write_text("notes\n")
-    assert imitation.code_digest() == before
+    assert code() == before
     (robots / "arm" / "sim.py").write_text("G = 9.8\n")
-    assert imitation.code_digest() != before
+    assert code() != before
 
 
 def test_a_record_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
