@@ -8,8 +8,10 @@ pooled rule and the data mode it chose per skill.  Policies are fitted with thos
 with one skill at a time given the determined rule's mode instead, and run on the study's
 held-out episodes (every skill learned).  Then the goal's height in the demonstrations (push's
 and the variant's), and what the policies make of it in the first held-out episode: the goal
-height Reach returns and the budgets (Moves) ShoveX gives its Reach calls.  Demonstrations are
-recorded as the study records them (same seeds) into ``--out``, once.
+height Reach returns and the budgets (Moves) ShoveX gives its Reach calls.  Last, the same
+orders, counts and modes with the variant's goal put at FetchPush's goal height (its
+demonstrations recorded and its episodes run so).  Demonstrations are recorded as the study
+records them (same seeds) into ``--out``, once.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 from _common import ROOT
 from hsl.bundled import sketch
 from hsl.check import check_file
+import hsl.robots.fetch.envs as envs
 from hsl.experiments.episodes import record
 from hsl.experiments.imitation import FETCH_VARIANTS, TASK_INDEX
 from hsl.interp import run_episode
@@ -32,6 +35,7 @@ from hsl.robot import open_robot
 from hsl.seeds import EVAL_SEED, TASK_SEED
 
 GOAL_Z = 27  # the goal's z among Observe's 28 values (Where's inputs)
+PUSH_GOAL_Z = 0.42489222  # FetchPush-v4's goal height: where its cube rests on the table
 
 
 def demos(task: str, pool: int, out: Path):
@@ -65,42 +69,54 @@ def budgets(ep) -> tuple[list[float], list[float], int]:
     return given, sorted(set(heights)), moves
 
 
-def one(task: str, res: dict, out: Path) -> None:
+def success(prog, task, new, past, perms, counts, modes, episodes, robot):
+    """Held-out successes of the policies fitted with ``modes`` at each order's count, and
+    the first episode's budgets (:func:`budgets`)."""
+    ok, first = 0, None
+    for i, k in enumerate(counts):
+        policy = fit(prog, [new[j] for j in perms[i][:k]], past, modes)
+        for seed in range(EVAL_SEED + i * episodes, EVAL_SEED + (i + 1) * episodes):
+            ep = run_episode(prog, task, robot, seed=seed, policy=policy, learned_all=True)
+            ok += ep.success
+            first = first or budgets(ep)
+    return ok, first
+
+
+def one(task: str, res: dict, out: Path, push_height: bool = False) -> None:
     size = res["size"]
     run = next(r for r in res["runs"] if r["task"] == task)
     reuse = run["studies"][0]
     pooled, determined = under(reuse, "pooled"), under(reuse, "determined")
     prog = check_file(sketch(f"{task}.hsl"))
-    new = demos(task, size["pool"], out)
+    new = demos(task, size["pool"], out / "push_height" if push_height else out)
     past = demos(FETCH_VARIANTS[task], size["pool"], out)
     rng = np.random.default_rng(0)  # the curve's orders (hsl.learn.curve, seed 0)
     perms = [[int(i) for i in rng.permutation(len(new))] for _ in pooled["counts"]]
     pm, dm = modes(pooled), modes(determined)
     differ = [s for s in pm if pm[s] != dm[s]]
-    print(f"\n{task}: pooled counts {pooled['counts']}, skills whose mode differs: "
+    print(f"\n{task}" + (" with its goal at FetchPush's height" if push_height else "")
+          + f": pooled counts {pooled['counts']}, skills whose mode differs: "
           + ", ".join(f"{s} {pm[s]} (determined: {dm[s]})" for s in differ))
     print(f"  goal height: push's demonstrations {sorted(goal_heights(past))}, "
           f"{task}'s {sorted(goal_heights(new))}")
+    changes = [("pooled's modes", {}), ("all three determined's", {s: dm[s] for s in differ})]
+    if not push_height:
+        changes[1:1] = [(f"{s} {dm[s]}", {s: dm[s]}) for s in differ]
     robot = open_robot(prog.robot_name)
     try:
-        for label, change in [("pooled's modes", {}), *((f"{s} {dm[s]}", {s: dm[s]})
-                                                        for s in differ),
-                              ("all three determined's", {s: dm[s] for s in differ})]:
-            ok, first = 0, None
-            for i, k in enumerate(pooled["counts"]):
-                policy = fit(prog, [new[j] for j in perms[i][:k]], past, {**pm, **change})
-                n = size["eval_episodes"]
-                for seed in range(EVAL_SEED + i * n, EVAL_SEED + (i + 1) * n):
-                    ep = run_episode(prog, task, robot, seed=seed, policy=policy,
-                                     learned_all=True)
-                    ok += ep.success
-                    first = first or budgets(ep)
-            given, heights, moves = first
+        for label, change in changes:
+            ok, (given, heights, moves) = success(prog, task, new, past, perms,
+                                                  pooled["counts"], {**pm, **change},
+                                                  size["eval_episodes"], robot)
             print(f"  {label:<24} {ok}/{len(pooled['counts']) * size['eval_episodes']} "
                   f"held-out episodes; first episode: Reach budgets {given}, goal height "
                   f"returned {heights}, {moves} Moves")
     finally:
         robot.close()
+
+
+def at_push_height(self, xy, top=envs.TABLE_TOP):
+    return np.array([xy[0], xy[1], PUSH_GOAL_Z])
 
 
 def main() -> None:
@@ -112,6 +128,9 @@ def main() -> None:
     t0 = time.process_time()
     for task in args.tasks.split(","):
         one(task, res, Path(args.out))
+    envs._Variant._rest = at_push_height  # this process only: the counterfactual scenes
+    for task in args.tasks.split(","):
+        one(task, res, Path(args.out), push_height=True)
     print(f"\n{time.process_time() - t0:.0f} s CPU (this process)")
 
 
