@@ -76,6 +76,9 @@ def _made(spec: Spec | None, layout: Layout | None) -> tuple[Spec, Layout]:
 class SkillModel(BaseEstimator):
     """Chooser + output models of one skill for a non-choice ``spec``."""
 
+    chooser_: Any  # fitted: the operation classifier
+    outputs_: list[dict[str, Any] | None]  # fitted: per operation, its output models
+
     def __init__(self, spec: Spec | None = None, layout: Layout | None = None,
                  learner: str = "hsl"):
         self.spec = spec
@@ -102,7 +105,7 @@ class SkillModel(BaseEstimator):
         shared = learners.get(self.learner).shared_outputs
         self.chooser_ = component(spec, "clf", lay, self.learner)._fit(data.X, data.op)
         chosen = self.chooser_._predict(data.X) if shared else data.op
-        self.outputs_: list[dict[str, Any] | None] = []
+        self.outputs_ = []
         for k in range(len(lay.ops)):
             rows = chosen == k
             real, enum = _cols(lay, k)
