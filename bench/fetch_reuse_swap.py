@@ -12,6 +12,10 @@ height Reach returns and the budgets (Moves) ShoveX gives its Reach calls.  Last
 orders, counts and modes with the variant's goal put at FetchPush's goal height (its
 demonstrations recorded and its episodes run so).  Demonstrations are recorded as the study
 records them (same seeds) into ``--out``, once.
+
+It found the goal's height to be the cause (robots/fetch/README.md); the variants' goal has
+since moved to FetchPush's height, so on the present scenes both parts measure the same thing
+(the table of the README was measured at commit b24342b, before the move).
 """
 
 from __future__ import annotations

@@ -140,7 +140,19 @@ class _Variant(SceneFetchEnv, EzPickle):
         SceneFetchEnv.__init__(self, reward_type=reward_type, **settings, **kwargs)
         EzPickle.__init__(self, reward_type=reward_type, **kwargs)
 
+    # How far the surface the cube starts on lies above the table top (Push-Gap's stepped
+    # boxes): the stock cube rests at ``height_offset`` less this on the stock table.
+    START_RISE = 0.0
+
     def _rest(self, xy, top: float = TABLE_TOP) -> np.ndarray:
+        """A goal resting on a surface ``top`` high.  The push variants' goal is at
+        FetchPush's goal height, where the stock cube rests on the stock table (0.11 mm
+        below ``top + CUBE_HALF``: the contact sinks it).  0.11 mm higher, the goal's height
+        alone told a variant's demonstrations from push's, and skills learned on both read
+        it as which task they were in (robots/fetch/README.md).  The pick-and-place
+        variants keep ``top + CUBE_HALF``: pick_and_place's goals vary in height anyway."""
+        if self.PUSH:
+            return np.array([xy[0], xy[1], self.height_offset - self.START_RISE])
         return np.array([xy[0], xy[1], top + CUBE_HALF])
 
 
@@ -220,6 +232,7 @@ class FetchPushGapEnv(_Variant):
     # The gripper starts where FetchPickAndPlace's does (z 0.535): FetchPush's start rests on
     # the table, which here is the gap.
     EXTRA_HEIGHT = 0.2
+    START_RISE = SEAM_STEP  # the cube starts on the right box, the highest
 
     def __init__(self, reward_type: str = "sparse", gap=GAP, **kwargs):
         # ``gap`` (y from, y to, bridge's x) other than the task's: for measuring widths.
