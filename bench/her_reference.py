@@ -67,9 +67,7 @@ class Her:
 
 
 def make_env():
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))  # the bundled robots package
-    from robots.fetch.compat import patch_gymnasium_robotics
+    from hsl.robots.fetch.compat import patch_gymnasium_robotics
     patch_gymnasium_robotics()  # gymnasium-robotics' Fetch ids on this mujoco
     import gymnasium
     import gymnasium_robotics
