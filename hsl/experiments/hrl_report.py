@@ -238,8 +238,8 @@ def _crossed(gap) -> str:
 
 
 def _words(values) -> str:
-    v = [f"{x:,}" if isinstance(x, int) else str(x) for x in values]
-    return v[0] if len(v) == 1 else ", ".join(v[:-1]) + " and " + v[-1]
+    """prose.words, with episode counts written with thousands separators."""
+    return prose.words([f"{x:,}" if isinstance(x, int) else x for x in values])
 
 
 def _variant_facts(res: HrlResult, v: str, row: dict) -> dict:
