@@ -62,13 +62,17 @@ def test_jobs_defaults_to_one_and_a_cluster_widens_it_to_every_worker():
     assert cluster_jobs(args.jobs, object()) == -1 and cluster_jobs(args.jobs, None) == 1
 
 
+# What each stand-in run records as its own duration: a constant, so no clock is read.
+RECORDED_SECONDS = 2.0
+
+
 def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
     """The fetch experiment with stand-in runs: each records its name and ``new_demos``."""
     def one(sized, task):
         ran.append(task)
         return {"program": f"{task}.hsl", "task": task, "past_task": None,
                 "new_demos": new_demos, "past_demos": 0, "studies": [study],
-                "success_vs_demos": [], "seconds": 2.0}
+                "success_vs_demos": [], "seconds": RECORDED_SECONDS}
 
     study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
              "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
@@ -101,7 +105,8 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     assert [r["task"] for r in res["runs"]] == list(imitation.FETCH_RUNS)
     assert res["command"] == "hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1"
     assert "taken from the result of `hsl experiment fetch --orders 2 --jobs 1`" in res["ran_as"]
-    assert res["run_seconds"] == 2.0 * len(imitation.FETCH_RUNS)
+    # the records' sum: kept runs and rerun ones alike
+    assert res["run_seconds"] == RECORDED_SECONDS * len(imitation.FETCH_RUNS)
     assert "It ran as a rerun of push and push_gap only" in (docs / "results.md").read_text()
 
 

@@ -16,7 +16,12 @@ from hsl.experiments.store import Records, Store
 SIZE = imitation.SIZES["quick"]
 
 
-def _task_run(task: str, seconds: float = 2.0) -> dict:
+# What each stand-in run records as its own duration: a constant, so no clock is read and
+# the study's run_seconds is checked as the sum of its runs' records.
+RECORDED_SECONDS = 2.0
+
+
+def _task_run(task: str, seconds: float = RECORDED_SECONDS) -> dict:
     study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
              "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
              "skills_vs_demos": [], "success": None, "blockers": {}, "also": []}
@@ -63,7 +68,7 @@ def test_a_study_stopped_after_its_first_run_keeps_it_and_the_next_command_reuse
     assert runs.calls == {"first": 1, "second": 2}  # the first was not run again
     assert [r.task for r in res.runs] == ["clear_table", "set_table"]
     assert res.ran_as.startswith("a resumption: first is reused from its record")
-    assert res.run_seconds == 4.0
+    assert res.run_seconds == 2 * RECORDED_SECONDS  # the two records' sum, reused or not
     # both recorded now: a third command runs nothing and says so
     res = e.run(_ctx(tmp_path), SIZE)
     assert runs.calls == {"first": 1, "second": 2} and "first and second are reused" in res.ran_as
