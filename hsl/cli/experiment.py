@@ -23,8 +23,10 @@ def add_parser(sub) -> None:
                        "every one that does not run alone), write raw results as JSON, plots "
                        "as PNG and the report docs/results.md.")
     p.add_argument("names", nargs="*", default=["all"], metavar="NAME")
-    p.add_argument("--size", metavar="NAME", help="how much each experiment does (its sizes: "
-                   "full or paper first, then smaller ones; default: the first)")
+    p.add_argument("--size", metavar="NAME", help="how much each experiment does (default: "
+                   "the size docs/results.md was made with, scaled where the papers' "
+                   "protocol did not fit two cores' time; full or paper: the papers' "
+                   "protocol; quick)")
     p.add_argument("--quick", action="store_true", help="--size quick: a smoke test of minutes")
     p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                    help="change one field of the size (a stated smaller study), e.g. "
@@ -128,6 +130,8 @@ def sized(e, args) -> tuple[str, object, str, str]:
         if isinstance(value, int) and not isinstance(value, bool) and value < 1 \
                 and field in ("orders", "seeds"):
             raise UsageError(f"--{field} must be at least 1")
+        if value == getattr(size, field):  # the size already has it: no change to name
+            continue
         size = dataclasses.replace(size, **{field: value})
         short = field in ("orders", "seeds")
         said += f" --{field} {text}" if short else f" --set {field}={text}"

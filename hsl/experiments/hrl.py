@@ -57,15 +57,16 @@ class HrlSize:
 
 ALL = tuple(s[0] for s in SCENARIOS)
 PUSH = ("push_gate", "push_gap")
+# scaled (the default: what docs/results.md holds): what fitted two cores in about 2 hours:
+# push variants, one 10,000-episode pretraining for every transfer seed, 3,000 episodes per
+# variant run, minibatch 256.
 # paper: the paper's protocol (Figs. 5-6) on all four variants, pretraining per seed and base
 # task to 90% (at most 15,000 episodes: this agent needs more than the paper's 2,200 and 5,500),
 # 5,000 episodes per variant run, HAC's minibatch of 1,024.
-# scaled: what fitted two cores in about 2 hours: push variants, one 10,000-episode
-# pretraining for every transfer seed, 3,000 episodes per variant run, minibatch 256.
 # quick: a few hundred pretraining episodes of push's action level, for CI.
 SIZES = {
-    "paper": HrlSize(5, 5, 15000, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
     "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
+    "paper": HrlSize(5, 5, 15000, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
     "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 

@@ -36,7 +36,7 @@ from .store import ROBOT_FILES, Records, Store, digest, sources
 
 @dataclass(frozen=True)
 class Size:
-    """How much of everything an experiment does (full: the report; quick: a smoke test)."""
+    """How much of everything an experiment does (see :data:`SIZES`)."""
 
     pool: int  # demonstrations recorded per task
     orders: int  # random orders per curve
@@ -46,11 +46,21 @@ class Size:
     flat_grid: tuple[int, ...]
 
 
+# full: the papers' protocol (HIL-MT's ten random orders per curve); quick: a smoke test of
+# minutes.  An experiment whose full study did not fit the shared two-core machine's time
+# was reported at a scaled size (:func:`scaled`): the same study with fewer orders.
 SIZES = {
     "full": Size(pool=30, orders=10, eval_episodes=5, zero_shot=100, grid=(2, 5, 10, 20, 30),
                  flat_grid=(5, 10, 20, 30)),
     "quick": Size(pool=8, orders=2, eval_episodes=2, zero_shot=4, grid=(8,), flat_grid=(8,)),
 }
+
+
+def scaled(orders: int) -> dict[str, Size]:
+    """An experiment's sizes when docs/results.md was made with ``orders`` orders of the full
+    study: that size, ``scaled``, first (the default: a bare ``hsl experiment NAME`` reruns
+    what the report holds), then ``full`` and ``quick``."""
+    return {"scaled": replace(SIZES["full"], orders=orders), **SIZES}
 
 # hsl's studies are judged under every validation rule in one run (the default rule first),
 # so the report sets each rule beside the others; the authors' learner keeps its own.

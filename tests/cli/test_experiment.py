@@ -27,7 +27,15 @@ def test_orders_sets_the_study_size_and_is_named_in_the_results(tmp_path, monkey
     assert seen["size"].orders == 3 and seen["size"].pool == full.pool
     res = json.loads((docs / "results" / "fetch.json").read_text())
     assert res["command"] == "hsl experiment fetch --orders 3 --jobs 1"
-    assert res["size"]["orders"] == 3 and res["size_name"] == "full, 3 orders"
+    assert res["size"]["orders"] == 3 and res["size_name"] == "scaled, 3 orders"
+    # the default size's own value is no change: the bare command, the default's name
+    assert main(["experiment", "fetch", "--orders", "2", "--out", str(tmp_path / "out"),
+                 "--docs", str(docs)]) == 0
+    res = json.loads((docs / "results" / "fetch.json").read_text())
+    assert res["command"] == "hsl experiment fetch --jobs 1" and res["size_name"] == "scaled"
+    assert main(["experiment", "fetch", "--size", "full", "--out", str(tmp_path / "out"),
+                 "--docs", str(docs)]) == 0
+    assert seen["size"] == full
     assert main(["experiment", "fetch", "--set", "pool=12", "--set", "grid=2,5",
                  "--out", str(tmp_path / "out"), "--docs", str(docs)]) == 0
     assert seen["size"].pool == 12 and seen["size"].grid == (2, 5)
@@ -88,7 +96,7 @@ def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
 def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
         tmp_path, monkeypatch, capsys):
     docs, ran = tmp_path / "docs", []
-    args = ["experiment", "fetch", "--orders", "2", "--out", str(tmp_path / "out"),
+    args = ["experiment", "fetch", "--orders", "3", "--out", str(tmp_path / "out"),
             "--docs", str(docs)]
     _tiny_fetch(monkeypatch, ran, new_demos=5)
     assert main(args) == 0
@@ -103,8 +111,8 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     demos = {r["task"]: r["new_demos"] for r in res["runs"]}
     assert demos == {t: 7 if t in ("push", "push_gap") else 5 for t in imitation.FETCH_RUNS}
     assert [r["task"] for r in res["runs"]] == list(imitation.FETCH_RUNS)
-    assert res["command"] == "hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1"
-    assert "taken from the result of `hsl experiment fetch --orders 2 --jobs 1`" in res["ran_as"]
+    assert res["command"] == "hsl experiment fetch --orders 3 --runs push,push_gap --jobs 1"
+    assert "taken from the result of `hsl experiment fetch --orders 3 --jobs 1`" in res["ran_as"]
     # the records' sum: kept runs and rerun ones alike
     assert res["run_seconds"] == RECORDED_SECONDS * len(imitation.FETCH_RUNS)
     assert "It ran as a rerun of push and push_gap only" in (docs / "results.md").read_text()
@@ -118,7 +126,7 @@ def test_runs_refuses_an_unknown_run_another_size_or_an_experiment_without_named
     assert main([*args, "--orders", "2"]) == 0
     capsys.readouterr()
     for extra, said in ((["--orders", "2", "--runs", "push_gapp"], "has no run of that name"),
-                        (["--orders", "3", "--runs", "push"], "are of size full, 2 orders"),
+                        (["--orders", "3", "--runs", "push"], "are of size scaled, not"),
                         (["--runs", "push", "--report-only"], "runs nothing")):
         assert main([*args, *extra]) != 0
         assert said in capsys.readouterr().err

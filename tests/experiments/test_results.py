@@ -52,3 +52,16 @@ def test_rows_inside_results_are_typed():
     doc["pretrain"][0]["history"][0]["extra"] = 1
     with pytest.raises(DataError, match="extra"):
         EXPERIMENTS["hrl"].result.from_json(doc)
+
+
+@pytest.mark.parametrize("name", [n for n in EXPERIMENTS if (RESULTS / f"{n}.json").exists()])
+def test_the_bare_command_runs_the_size_the_report_holds(name):
+    """`hsl experiment NAME` (its first size) reproduces the committed result, number for
+    number: the report's size is each experiment's default, under the name it is labelled."""
+    from hsl.experiments.base import encode
+    doc = json.loads((RESULTS / f"{name}.json").read_text())
+    e = EXPERIMENTS[name]
+    default = next(iter(e.sizes))
+    if doc.get("size") is not None:  # a size of fields (the real traces' study has none)
+        assert json.loads(json.dumps(encode(e.sizes[default]))) == doc["size"]
+    assert doc["size_name"].split(",")[0] == default
