@@ -105,7 +105,8 @@ def load_policy(ref: str, program):
     """A policy from a file or from a server (http/https URL)."""
     if ref.startswith(("http://", "https://")):
         from ..server.client import fetch_policy
-        return fetch_policy(ref, program)
+        return fetch_policy(ref, program,
+                            warn=lambda m: print(f"hsl: warning: {m}", file=sys.stderr))
     from ..learn import Policy
     return Policy.load(ref, program)
 

@@ -12,7 +12,6 @@ import json
 import os
 import random
 import re
-import sys
 import tempfile
 import time
 import urllib.error
@@ -279,19 +278,22 @@ def split_task_url(url: str) -> tuple[str, str]:
     return f"{u.scheme}://{u.netloc}{m['prefix']}", task
 
 
-def fetch_policy(url: str, program, token: str | None = None, client: Client | None = None):
+def fetch_policy(url: str, program, token: str | None = None, client: Client | None = None,
+                 warn: Callable[[str], None] | None = None):
     """The policy a server serves for a task, loaded (and checked) like a policy file.
 
     ``url`` is ``SERVER/v1/tasks/NAME/policy``; the token comes from ``HSL_TOKEN`` unless given.
+    ``warn`` is told when the policy still has holes that did not validate (the caller
+    decides how a person hears of it; a library does not print).
     """
     from ..learn import Policy
     server, task = split_task_url(url)
     client = client or Client(server, token_from(token))
     reply = client.policy_bytes(task)
-    if reply.headers.get("x-hsl-all-learned") == "false":
-        print(f"hsl: warning: the policy of task '{task}' (version "
-              f"{reply.headers.get('x-hsl-policy-version', '?')}) has holes that did not "
-              "validate yet", file=sys.stderr)
+    if reply.headers.get("x-hsl-all-learned") == "false" and warn is not None:
+        warn(f"the policy of task '{task}' (version "
+             f"{reply.headers.get('x-hsl-policy-version', '?')}) has holes that did not "
+             "validate yet")
     with tempfile.TemporaryDirectory(prefix="hsl-fetch-") as tmp:
         path = Path(tmp) / "policy.json"  # a fixed name: nothing the server says picks a path
         path.write_bytes(reply.body)

@@ -7,8 +7,8 @@ import socket
 import pytest
 
 from hsl.cli.main import main
-from hsl.server.client import Client, ServerError, split_task_url
-from hsl.errors import UsageError
+from hsl.server.client import Client, Reply, ServerError, fetch_policy, split_task_url
+from hsl.errors import DataError, UsageError
 
 
 def free_port() -> int:
@@ -35,6 +35,25 @@ def test_transient_failures_are_retried_with_growing_backoff_then_reported():
         c.status("reach")
     assert "gave up after 4 attempts" in e.value.message
     assert len(slept) == 3 and slept[0] < slept[2] and all(d <= c.max_delay for d in slept)
+
+
+class _PartlyLearned:
+    """A client whose server serves a policy with holes that did not validate."""
+
+    def policy_bytes(self, task):
+        return Reply(200, {"x-hsl-all-learned": "false", "x-hsl-policy-version": "3"},
+                     b"not a policy")
+
+
+def test_a_partly_learned_policy_is_told_to_the_caller_not_printed(capsys):
+    told: list[str] = []
+    with pytest.raises(DataError) as e:  # the body is no policy: the load still checks it
+        fetch_policy("http://127.0.0.1:9/v1/tasks/reach/policy", None,
+                     client=_PartlyLearned(), warn=told.append)
+    assert told == ["the policy of task 'reach' (version 3) has holes that did not "
+                    "validate yet"]
+    assert "policy from http://127.0.0.1:9/v1/tasks/reach/policy" in e.value.message
+    assert capsys.readouterr().err == ""
 
 
 def test_cli_usage_errors(monkeypatch, capsys):
