@@ -50,10 +50,8 @@ class Recorder:
                     gc.enable()
         return self._steps
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other) -> bool:  # defining it leaves the class unhashable, like a list
         return isinstance(other, Recorder) and self.steps() == other.steps()
-
-    __hash__ = None  # type: ignore[assignment]  # mutable, like the list it stands for
 
 
 def _build(heads: list, ops: list) -> list[Step]:
