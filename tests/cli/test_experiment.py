@@ -8,6 +8,7 @@ from dataclasses import replace
 
 from hsl.cli.main import main
 from hsl.experiments import imitation, registry
+from standin_runs import RECORDED_SECONDS, task_run
 
 
 def test_orders_sets_the_study_size_and_is_named_in_the_results(tmp_path, monkeypatch,
@@ -62,21 +63,11 @@ def test_jobs_defaults_to_one_and_a_cluster_widens_it_to_every_worker():
     assert cluster_jobs(args.jobs, object()) == -1 and cluster_jobs(args.jobs, None) == 1
 
 
-# What each stand-in run records as its own duration: a constant, so no clock is read.
-RECORDED_SECONDS = 2.0
-
-
 def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
     """The fetch experiment with stand-in runs: each records its name and ``new_demos``."""
     def one(sized, task):
         ran.append(task)
-        return {"program": f"{task}.hsl", "task": task, "past_task": None,
-                "new_demos": new_demos, "past_demos": 0, "studies": [study],
-                "success_vs_demos": [], "seconds": RECORDED_SECONDS}
-
-    study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
-             "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
-             "skills_vs_demos": [], "success": None, "blockers": {}, "also": []}
+        return task_run(task, program=f"{task}.hsl", new_demos=new_demos)
 
     def tiny(sized):
         return {"runs": [sized.run(name, one, name) for name in imitation.FETCH_RUNS]}

@@ -12,21 +12,9 @@ import pytest
 from hsl.experiments import imitation, registry
 from hsl.experiments.base import Context
 from hsl.experiments.store import Records, Store
+from standin_runs import RECORDED_SECONDS, task_run
 
 SIZE = imitation.SIZES["quick"]
-
-
-# What each stand-in run records as its own duration: a constant, so no clock is read and
-# the study's run_seconds is checked as the sum of its runs' records.
-RECORDED_SECONDS = 2.0
-
-
-def _task_run(task: str, seconds: float = RECORDED_SECONDS) -> dict:
-    study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
-             "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
-             "skills_vs_demos": [], "success": None, "blockers": {}, "also": []}
-    return {"program": "table.hsl", "task": task, "past_task": None, "new_demos": 5,
-            "past_demos": 0, "studies": [study], "success_vs_demos": [], "seconds": seconds}
 
 
 class Counted:
@@ -38,13 +26,13 @@ class Counted:
 
     def first(self, sized, task):
         self.calls["first"] += 1
-        return _task_run(task)
+        return task_run(task)
 
     def second(self, sized, task):
         self.calls["second"] += 1
         if self.fail:
             raise RuntimeError("stopped")
-        return _task_run(task)
+        return task_run(task)
 
     def study(self, sized):
         return {"runs": [sized.run("first", self.first, "clear_table"),
@@ -98,7 +86,7 @@ def test_a_record_holds_what_the_run_depends_on(tmp_path):
     assert job["run"] == "first" and job["args"] == ["clear_table"]
     assert job["size"]["orders"] == SIZE.orders and job["size"]["pool"] == SIZE.pool
     assert job["seeds"] == {"clear_table": 0} and job["rules"] == list(imitation.HSL_RULES)
-    assert rec["run"] == _task_run("clear_table")
+    assert rec["run"] == task_run("clear_table")
     # a Records object reads it back only for the same job and code
     records = Records(_ctx(tmp_path), "clear_table", imitation.code_digest())
     assert records.get("first", job) == rec
@@ -119,7 +107,7 @@ def test_every_run_of_every_imitation_study_is_recorded_and_reused(name, tmp_pat
                 return {"train_demos": 3, "task": "pyramid5", "not_validated": [],
                         "success": {"successes": 1, "episodes": 2, "errors": 0, "rate": 0.5}}
             task = next(a for a in args if a in imitation.TASK_INDEX)
-            return _task_run(task)
+            return task_run(task)
         run.__name__ = kind
         return run
 
