@@ -338,6 +338,9 @@ class ImitationResult(Result):
     size: Size
     runs: list[TaskRun]
     zero_shot: ZeroShot | None = None
+    # Where each run this command did not run comes from ("the result of `COMMAND`"), so a
+    # rerun of a rerun names each run's own command instead of nesting the earlier sentence.
+    origins: dict[str, str] = field(default_factory=dict)
 
 
 def _decoded(doc: dict) -> tuple[list[TaskRun], ZeroShot | None]:
@@ -345,6 +348,22 @@ def _decoded(doc: dict) -> tuple[list[TaskRun], ZeroShot | None]:
     from .base import decode
     return (decode(list[TaskRun], doc["runs"]),
             decode(ZeroShot | None, doc.get("zero_shot")))
+
+
+def _origins(kept: dict, prev: ImitationResult) -> dict[str, str]:
+    """Where each kept run comes from: its origin in ``prev``, or ``prev``'s own command for
+    the runs ``prev`` ran (a result stored before origins were recorded says how it ran)."""
+    own = f"the result of `{prev.command}`"
+    if prev.ran_as and not prev.origins:
+        own += f", which ran as {prev.ran_as}"
+    return {name: prev.origins.get(name, own) for name in kept}
+
+
+def _grouped(origins: dict[str, str]) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for name, origin in origins.items():
+        out.setdefault(origin, []).append(name)
+    return out
 
 
 @dataclass(frozen=True)
@@ -370,10 +389,12 @@ class Imitation:
                               size=size, runs=runs, zero_shot=zero)
         said = []
         if kept:
+            origins = _origins(kept, prev)
+            res.origins = origins
             rerun = [name for name in self.runs if name not in kept]
-            said.append(f"a rerun of {words(rerun)} only; {words(list(kept))} "
-                        f"are taken from the result of `{prev.command}`"
-                        + (f", which ran as {prev.ran_as}" if prev.ran_as else ""))
+            said.append(f"a rerun of {words(rerun)} only; " + "; ".join(
+                f"{words(names)} {'is' if len(names) == 1 else 'are'} taken from {origin}"
+                for origin, names in _grouped(origins).items()))
         if sized.reused:
             n = len(sized.reused)
             reused = (f"{words(sized.reused)} {'is' if n == 1 else 'are'} reused from "

@@ -8,6 +8,7 @@ from dataclasses import replace
 
 from hsl.cli.main import main
 from hsl.experiments import imitation, registry
+from hsl.experiments.prose import words
 from standin_runs import RECORDED_SECONDS, task_run
 
 
@@ -99,6 +100,15 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     # the records' sum: kept runs and rerun ones alike
     assert res["run_seconds"] == RECORDED_SECONDS * len(imitation.FETCH_RUNS)
     assert "It ran as a rerun of push and push_gap only" in (docs / "results.md").read_text()
+
+    # A rerun of a rerun names each kept run's own command, not the earlier sentence nested.
+    monkeypatch.setattr(imitation, "code_digest", lambda: "changed again")
+    assert main([*args, "--runs", "push"]) == 0
+    said = json.loads((docs / "results" / "fetch.json").read_text())["ran_as"]
+    others = [t for t in imitation.FETCH_RUNS if t not in ("push", "push_gap")]
+    assert said == (f"a rerun of push only; {words(others)} are taken from the result of "
+                    "`hsl experiment fetch --orders 2 --jobs 1`; push_gap is taken from the "
+                    "result of `hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1`")
 
 
 def test_runs_refuses_an_unknown_run_another_size_or_an_experiment_without_named_runs(
