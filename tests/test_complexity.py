@@ -1,6 +1,6 @@
-"""No function of hsl, of the bundled robots or of the bundled programs' Python is more
-complex than 20 (cyclomatic complexity, radon's measure): one past that no longer fits a
-reader's head, and is split into helpers that each say what they do."""
+"""No function of hsl, of the bundled robots or programs' Python, of the benchmarks or of the
+tests is more complex than 20 (cyclomatic complexity, radon's measure): one past that no
+longer fits a reader's head, and is split into helpers that each say what they do."""
 
 from __future__ import annotations
 
@@ -28,6 +28,6 @@ def test_the_measure_sees_a_complex_function(tmp_path):
 
 
 def test_no_function_is_more_complex_than_the_limit():
-    over = [f"{where} ({n})" for top in ("hsl", "robots", "programs")
+    over = [f"{where} ({n})" for top in ("hsl", "robots", "programs", "bench", "tests")
             for where, n in complexities(ROOT / top) if n > LIMIT]
     assert not over, f"split these into helpers (cyclomatic complexity > {LIMIT}): {over}"

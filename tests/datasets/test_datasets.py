@@ -100,15 +100,8 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
     assert info["codebase_version"] == "v3.0" and info["total_episodes"] == 4
     assert info["total_frames"] == n and info["splits"] == {"train": "0:4"}
     data = pq.read_table(out / info["data_path"].format(chunk_index=0, file_index=0))
-    # every feature is a column of that dtype and shape; the standard ones are there
     assert info["video_path"] is None  # these demonstrations have no frames
-    for name, f in info["features"].items():
-        col = data.schema.field(name).type
-        # LeRobot reads shape [1] as one value per row, [k] as a list of k
-        assert getattr(col, "list_size", 1) == f["shape"][0], name
-        assert (f["shape"] == [1]) == (getattr(col, "list_size", None) is None), name
-        value = getattr(col, "value_type", col)
-        assert value == pa.from_numpy_dtype(np.dtype(f["dtype"])), name
+    _check_columns(pa, data, info["features"])
     assert {"observation.state", "action", "timestamp", "frame_index", "episode_index",
             "index", "task_index", "next.reward", "next.done"} <= set(data.column_names)
     assert data.column("index").to_pylist() == list(range(n))
@@ -127,6 +120,17 @@ def test_lerobot_round_trip_and_schema(demos, tmp_path):
                  "-o", str(tmp_path / "back")]) == 0
     _same_demonstrations(tmp_path / "back", demos)
     assert _digest(tmp_path / "back", tmp_path / "b.json") == _digest(demos, tmp_path / "a.json")
+
+
+def _check_columns(pa, data, features: dict) -> None:
+    """Every feature is a column of its dtype and shape."""
+    for name, f in features.items():
+        col = data.schema.field(name).type
+        # LeRobot reads shape [1] as one value per row, [k] as a list of k
+        assert getattr(col, "list_size", 1) == f["shape"][0], name
+        assert (f["shape"] == [1]) == (getattr(col, "list_size", None) is None), name
+        value = getattr(col, "value_type", col)
+        assert value == pa.from_numpy_dtype(np.dtype(f["dtype"])), name
 
 
 def test_importing_a_missing_dataset_is_a_clear_error(tmp_path, capsys):

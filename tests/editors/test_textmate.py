@@ -59,12 +59,22 @@ def _has(scopes: list[str], prefix: str) -> bool:
 def test_scopes_match_the_parser(tokens, path):
     text = path.read_text()
     lines = tokens[str(path)]
-    src = text.split("\n")
-    # Comments: everything from '#' on a line that is only a comment.
-    for i, row in enumerate(src, 1):
+    _check_comments(text, lines)
+    _check_lexemes(text, lines)
+    module = parse(text, str(path))
+    _check_names(module, lines)
+    _check_parameter_types(module, lines)
+
+
+def _check_comments(text: str, lines) -> None:
+    """Everything from '#' on a line that is only a comment is a comment."""
+    for i, row in enumerate(text.split("\n"), 1):
         if row.lstrip().startswith("#"):
             assert all(_has(t["scopes"], "comment.line") for t in lines[i - 1] if t["text"].strip())
-    # Keywords, numbers and units, as hsl's own lexer reads them.
+
+
+def _check_lexemes(text: str, lines) -> None:
+    """Keywords, numbers and units, as hsl's own lexer reads them."""
     for tok in _lark().lex(text):
         if tok.type in ("NUMBER", "QUANTITY"):
             assert _has(_scope(lines, tok.line, tok.column), "constant.numeric"), tok
@@ -76,18 +86,22 @@ def test_scopes_match_the_parser(tokens, path):
             # (Lexed without the parser's context, a parameter called `task` looks like the
             # keyword; a declaration starts its line.)
             assert _has(_scope(lines, tok.line, tok.column), "keyword.declaration"), tok
-    # Names: skill definitions, callees, qualified enum members.
-    module = parse(text, str(path))
-    index = build_index(module, None)
+
+
+def _check_names(module, lines) -> None:
+    """Skill definitions and callees, as the language server's index finds them."""
     seen_skill = False
-    for o in index.occurrences:
-        s = o.span
-        scopes = _scope(lines, s.line, s.col)
+    for o in build_index(module, None).occurrences:
+        scopes = _scope(lines, o.span.line, o.span.col)
         if o.symbol.kind == SKILL and o.is_definition:
             assert "entity.name.function.skill.hsl" in scopes, (o, scopes)
             seen_skill = True
         elif o.symbol.kind in (SKILL, ACTION):
             assert _has(scopes, "entity.name.function"), (o, scopes)
+    assert seen_skill or not module.skills  # a library of constants defines no skill
+
+
+def _check_parameter_types(module, lines) -> None:
     for s in module.skills:
         for p in s.params:
             if p.unit is not None:
@@ -95,7 +109,6 @@ def test_scopes_match_the_parser(tokens, path):
                             "keyword.other.unit")
             want = "support.type.primitive" if p.type.text == "real" else "entity.name.type"
             assert _has(_scope(lines, p.type.span.line, p.type.span.col), want)
-    assert seen_skill or not module.skills  # a library of constants defines no skill
 
 
 def test_members_families_and_quoted_text(tmp_path):

@@ -37,6 +37,33 @@ def test_sigkill_during_concurrent_uploads_loses_nothing_acknowledged(tmp_path, 
     texts = [toy_demos(1000 + i) for i in range(DEMOS)]
     by_digest = {digest(*parse(t, "t")): t for t in texts}
     assert len(by_digest) == DEMOS
+    acked, learners = _upload_until_killed(server, token, texts)
+    # answers already on their way when it died are the only ones after the kill
+    assert DEMOS // 3 <= len(acked) < DEMOS // 3 + CLIENTS
+    # The learner child notices its parent is gone and exits by itself.
+    assert not _still_running(learners)
+
+    again = Server(server.db, free_port()).start("--train-workers", "0")
+    # A second server on the same database is refused (the kill released the first's lock).
+    with pytest.raises(RuntimeError, match="another 'hsl serve' is using this database"):
+        Server(server.db, free_port()).start()
+    try:
+        stored = _stored_demos(again.db)
+        for r in acked:
+            assert stored[r["digest"]] == (r["number"], by_digest[r["digest"]])
+        for d, (_, content) in stored.items():
+            assert by_digest[d] == content  # stored whole, never a torn write
+        # Robots retry what was not acknowledged: nothing is stored twice.
+        results = _upload_all(again, token, texts)
+        assert sorted(r["number"] for r in results) == list(range(1, DEMOS + 1))
+        assert all(r["duplicate"] for r in results if r["digest"] in stored)
+    finally:
+        again.stop()
+
+
+def _upload_until_killed(server, token: str, texts: list[str]) -> tuple[list[dict], list[int]]:
+    """CLIENTS threads upload ``texts``; the server is killed (SIGKILL) when a third are
+    acknowledged.  The acknowledgements, and the server's children when it was killed."""
     work: queue.Queue = queue.Queue()
     for t in texts:
         work.put(t)
@@ -71,42 +98,33 @@ def test_sigkill_during_concurrent_uploads_loses_nothing_acknowledged(tmp_path, 
         th.start()
     for th in threads:
         th.join()
-    # answers already on their way when it died are the only ones after the kill
-    assert DEMOS // 3 <= len(acked) < DEMOS // 3 + CLIENTS
+    return acked, learners
 
-    # The learner child notices its parent is gone and exits by itself.
+
+def _still_running(pids: list[int]) -> list[int]:
+    """Those of ``pids`` still running (not zombies), after waiting for them to exit."""
+    def running():
+        return [p for p in pids if Path(f"/proc/{p}").exists() and "zombie" not in _state(p)]
     end = time.monotonic() + 120  # a guard against a hang, not a measure
-    while any(Path(f"/proc/{p}").exists() and "zombie" not in _state(p) for p in learners) \
-            and time.monotonic() < end:
+    while running() and time.monotonic() < end:
         time.sleep(0.05)
-    assert not [p for p in learners if Path(f"/proc/{p}").exists() and "zombie" not in _state(p)]
+    return running()
 
-    again = Server(server.db, free_port()).start("--train-workers", "0")
-    # A second server on the same database is refused (the kill released the first's lock).
-    with pytest.raises(RuntimeError, match="another 'hsl serve' is using this database"):
-        Server(server.db, free_port()).start()
+
+def _stored_demos(path) -> dict[str, tuple[int, str]]:
+    """digest -> (number, content) of the database's demonstrations, after checking it is
+    whole, numbered without gaps and holds no run left running."""
+    con = db.connect(path)
     try:
-        con = db.connect(again.db)
-        try:
-            assert db.integrity(con) == "ok"
-            rows = con.execute("SELECT number, digest, content FROM demos ORDER BY number"
-                               ).fetchall()
-            assert [r[0] for r in rows] == list(range(1, len(rows) + 1))  # no gaps
-            stored = {r[1]: (r[0], bytes(r[2]).decode()) for r in rows}
-            assert con.execute("SELECT COUNT(*) FROM runs WHERE state='running'"
-                               ).fetchone()[0] == 0  # the killed run was requeued
-        finally:
-            con.close()
-        for r in acked:
-            assert stored[r["digest"]] == (r["number"], by_digest[r["digest"]])
-        for d, (_, content) in stored.items():
-            assert by_digest[d] == content  # stored whole, never a torn write
-        # Robots retry what was not acknowledged: nothing is stored twice.
-        results = _upload_all(again, token, texts)
-        assert sorted(r["number"] for r in results) == list(range(1, DEMOS + 1))
-        assert all(r["duplicate"] for r in results if r["digest"] in stored)
+        assert db.integrity(con) == "ok"
+        rows = con.execute("SELECT number, digest, content FROM demos ORDER BY number"
+                           ).fetchall()
+        assert [r[0] for r in rows] == list(range(1, len(rows) + 1))  # no gaps
+        assert con.execute("SELECT COUNT(*) FROM runs WHERE state='running'"
+                           ).fetchone()[0] == 0  # the killed run was requeued
+        return {r[1]: (r[0], bytes(r[2]).decode()) for r in rows}
     finally:
-        again.stop()
+        con.close()
 
 
 def _upload_all(server, token: str, texts: list[str]) -> list[dict]:
