@@ -8,6 +8,8 @@ from dataclasses import replace
 
 from hsl.cli.main import main
 from hsl.experiments import imitation, registry
+from hsl.experiments.prose import words
+from standin_runs import RECORDED_SECONDS, task_run
 
 
 def test_orders_sets_the_study_size_and_is_named_in_the_results(tmp_path, monkeypatch,
@@ -70,21 +72,11 @@ def test_jobs_defaults_to_one_and_a_cluster_widens_it_to_every_worker():
     assert cluster_jobs(args.jobs, object()) == -1 and cluster_jobs(args.jobs, None) == 1
 
 
-# What each stand-in run records as its own duration: a constant, so no clock is read.
-RECORDED_SECONDS = 2.0
-
-
 def _tiny_fetch(monkeypatch, ran: list, new_demos: int):
     """The fetch experiment with stand-in runs: each records its name and ``new_demos``."""
     def one(sized, task):
         ran.append(task)
-        return {"program": f"{task}.hsl", "task": task, "past_task": None,
-                "new_demos": new_demos, "past_demos": 0, "studies": [study],
-                "success_vs_demos": [], "seconds": RECORDED_SECONDS}
-
-    study = {"label": "hsl", "learner": "hsl", "mode": "auto", "rule": "pooled",
-             "counts": [3, 4], "mean": 3.5, "sem": 0.5, "failed_orders": 0, "per_skill": {},
-             "skills_vs_demos": [], "success": None, "blockers": {}, "also": []}
+        return task_run(task, program=f"{task}.hsl", new_demos=new_demos)
 
     def tiny(sized):
         return {"runs": [sized.run(name, one, name) for name in imitation.FETCH_RUNS]}
@@ -116,6 +108,15 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     # the records' sum: kept runs and rerun ones alike
     assert res["run_seconds"] == RECORDED_SECONDS * len(imitation.FETCH_RUNS)
     assert "It ran as a rerun of push and push_gap only" in (docs / "results.md").read_text()
+
+    # A rerun of a rerun names each kept run's own command, not the earlier sentence nested.
+    monkeypatch.setattr(imitation, "code_digest", lambda: "changed again")
+    assert main([*args, "--runs", "push"]) == 0
+    said = json.loads((docs / "results" / "fetch.json").read_text())["ran_as"]
+    others = [t for t in imitation.FETCH_RUNS if t not in ("push", "push_gap")]
+    assert said == (f"a rerun of push only; {words(others)} are taken from the result of "
+                    "`hsl experiment fetch --orders 2 --jobs 1`; push_gap is taken from the "
+                    "result of `hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1`")
 
 
 def test_runs_refuses_an_unknown_run_another_size_or_an_experiment_without_named_runs(
