@@ -115,8 +115,8 @@ def test_runs_reruns_the_named_runs_and_keeps_the_others_from_the_stored_result(
     said = json.loads((docs / "results" / "fetch.json").read_text())["ran_as"]
     others = [t for t in imitation.FETCH_RUNS if t not in ("push", "push_gap")]
     assert said == (f"a rerun of push only; {words(others)} are taken from the result of "
-                    "`hsl experiment fetch --orders 2 --jobs 1`; push_gap is taken from the "
-                    "result of `hsl experiment fetch --orders 2 --runs push,push_gap --jobs 1`")
+                    "`hsl experiment fetch --orders 3 --jobs 1`; push_gap is taken from the "
+                    "result of `hsl experiment fetch --orders 3 --runs push,push_gap --jobs 1`")
 
 
 def test_runs_refuses_an_unknown_run_another_size_or_an_experiment_without_named_runs(
