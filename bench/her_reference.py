@@ -14,6 +14,16 @@ step is chosen by ``--core``: ``hsl`` is hsl.rl.update's (a linear critic, no te
 transitions), ``own`` is this file's (baselines' layout: Glorot-initialised layers, zero
 biases), so that a difference between the two says which side a defect is on.
 
+Two options put one of hsl's own rules into the reference, to find which of them makes hsl's
+flat agent learn later (docs/learning.md): ``--end-at-goal`` ends an episode (training and
+test) after the first step that brings the cube within 5 cm of the goal, as an RL hole
+returns once its goal is reached, and makes every transition whose (possibly relabelled)
+goal is reached terminal, as hsl stores them; minibatches then draw transitions, not
+episodes, uniformly, as hsl's buffer does.  ``--stats hsl`` feeds the normaliser what hsl's
+feeds it: both states of every stored transition with its goal, and of 4 "future"
+relabellings of each (``hsl.rl.hindsight.future_replay``), instead of one future-relabelled
+sample per step.
+
 Training and test episodes use the seeds hsl train uses (hsl.seeds), so both agents see the
 same cubes and goals.  Tests: 50 greedy episodes every 100, as bench/rl_ablations.py.  The
 curve goes to docs/results/rl_ablations/her-reference[-own]-sSEED.json after every test (the
@@ -64,6 +74,8 @@ class Her:
     clip_obs: float = 200.0
     buffer_episodes: int = 20_000  # 1e6 transitions
     threshold: float = 0.05
+    end_at_goal: bool = False  # hsl's episode end at the goal, terminal transitions
+    stats: str = "baselines"  # what the normaliser sees: "baselines" or "hsl"
 
 
 def make_env():
@@ -95,35 +107,65 @@ class Normaliser:
 
 
 class EpisodeBuffer:
-    """Whole episodes: o and ag have T + 1 rows (the last state included), u and g T."""
+    """Whole episodes: o and ag have T + 1 rows (the last state included), u and g T; ``n``
+    the steps each episode took (T unless it ended at the goal)."""
 
     def __init__(self, n: int, dims: dict):
         self.n, self.size, self.next = n, 0, 0
         self.d = {"o": np.zeros((n, T + 1, dims["o"]), np.float32),
                   "ag": np.zeros((n, T + 1, dims["g"]), np.float32),
                   "g": np.zeros((n, T, dims["g"]), np.float32),
-                  "u": np.zeros((n, T, dims["u"]), np.float32)}
+                  "u": np.zeros((n, T, dims["u"]), np.float32),
+                  "n": np.zeros(n, np.int64)}
 
     def add(self, ep: dict) -> None:
+        steps = len(ep["u"])
         for k, v in ep.items():
-            self.d[k][self.next] = v
+            self.d[k][self.next, :len(v)] = v
+        self.d["n"][self.next] = steps
         self.next = (self.next + 1) % self.n
         self.size = min(self.size + 1, self.n)
 
+    def draw(self, rng, batch: int, size: int) -> tuple:
+        """(episode, step) of ``batch`` transitions: episodes then steps uniformly while every
+        episode has T steps (baselines' sampling), else transitions uniformly (hsl's)."""
+        steps = self.d["n"][:size]
+        if (steps == T).all():
+            return rng.integers(0, size, batch), rng.integers(0, T, batch)
+        ends = np.cumsum(steps)
+        k = rng.integers(0, ends[-1], batch)
+        e = np.searchsorted(ends, k, side="right")
+        return e, k - (ends[e] - steps[e])
+
     def sample(self, rng, batch: int, cfg: Her, size: int | None = None) -> dict:
         """Transitions with "future" goals for a fraction future_p of them: the goal achieved
-        at a uniformly chosen later step of the same episode (t + 1 .. T)."""
-        e = rng.integers(0, size or self.size, batch)
-        t = rng.integers(0, T, batch)
+        at a uniformly chosen later step of the same episode (t + 1 .. its last)."""
+        e, t = self.draw(rng, batch, size or self.size)
         d = self.d
         out = {"o": d["o"][e, t], "o2": d["o"][e, t + 1], "u": d["u"][e, t],
                "g": d["g"][e, t].copy(), "ag2": d["ag"][e, t + 1]}
         her = rng.random(batch) < cfg.future_p
-        future = t + 1 + np.floor(rng.random(batch) * (T - t)).astype(np.int64)
+        future = t + 1 + np.floor(rng.random(batch) * (d["n"][e] - t)).astype(np.int64)
         out["g"][her] = d["ag"][e[her], future[her]]
         far = np.linalg.norm(out["ag2"] - out["g"], axis=-1) > cfg.threshold
         out["r"] = -far.astype(np.float32)
+        # hsl's rule: a transition that reaches its goal ends the bootstrapping there
+        out["done"] = (~far).astype(np.float32) if cfg.end_at_goal else np.zeros_like(out["r"])
         return out
+
+    def hsl_stats(self, rng, cfg: Her, k: int = 4) -> tuple:
+        """The rows hsl's normaliser gets from the episodes in this buffer: s and s' of every
+        transition with its goal, and of k future relabellings of it (goals achieved at a
+        uniformly chosen step t + 1 .. the episode's last)."""
+        obs, goals = [], []
+        for i in range(self.size):
+            n = int(self.d["n"][i])
+            o, o2 = self.d["o"][i, :n], self.d["o"][i, 1:n + 1]
+            fut = self.d["ag"][i, rng.integers(np.arange(n)[:, None] + 1, n + 1, (n, k))]
+            for g in (self.d["g"][i, :n], *np.moveaxis(fut, 1, 0)):
+                obs += [o, o2]
+                goals += [g, g]
+        return np.concatenate(obs), np.concatenate(goals)
 
 
 # ---------------------------------------------------------------- the gradient step
@@ -163,7 +205,7 @@ def own_core(cfg: Her, dims: dict, seed: int):
 
     def one(st, b):
         u2 = pi(st["at"], b["o2"], b["g"])
-        y = b["r"] + cfg.gamma * q(st["ct"], b["o2"], b["g"], u2)
+        y = b["r"] + cfg.gamma * (1.0 - b["done"]) * q(st["ct"], b["o2"], b["g"], u2)
         y = jax.lax.stop_gradient(jnp.clip(y, -clip_return, 0.0))
         lc, gc = jax.value_and_grad(lambda c: jnp.mean((q(c, b["o"], b["g"], b["u"]) - y) ** 2)
                                     )(st["c"])
@@ -195,7 +237,8 @@ def own_core(cfg: Her, dims: dict, seed: int):
 
 def hsl_core(cfg: Her, dims: dict, seed: int):
     """hsl.rl.update's gradient step with the same settings (a linear critic, budget 50 as the
-    target clip, no terminal transitions); hsl.rl.nets' initialisation."""
+    target clip, terminal transitions only with ``end_at_goal``); hsl.rl.nets'
+    initialisation."""
     from hsl.rl import update as U
     from hsl.rl.nets import actor, init_level
     params = init_level(seed, dims["o"], dims["g"], dims["u"], (cfg.hidden,) * cfg.layers)
@@ -206,7 +249,7 @@ def hsl_core(cfg: Her, dims: dict, seed: int):
 
     def step(st, b):
         raw = {"s": b["o"], "g": b["g"], "s2": b["o2"], "a": b["u"], "r": b["r"],
-               "done": np.zeros_like(b["r"])}
+               "done": b["done"]}
         st, m = U.learn_step(st, raw, ident, hyper, 1 - cfg.polyak)
         return st, m["critic_loss"]
 
@@ -261,9 +304,13 @@ class Agent:
                                             "u": episodes[0]["u"].shape[1]})
         for ep in episodes:
             tmp.add(ep)
-        b = tmp.sample(self.rng, T * len(episodes), self.cfg)
-        self.norm_o.update(np.clip(b["o"], -self.cfg.clip_obs, self.cfg.clip_obs))
-        self.norm_g.update(np.clip(b["g"], -self.cfg.clip_obs, self.cfg.clip_obs))
+        if self.cfg.stats == "hsl":
+            o, g = tmp.hsl_stats(self.rng, self.cfg)
+        else:
+            b = tmp.sample(self.rng, sum(len(ep["u"]) for ep in episodes), self.cfg)
+            o, g = b["o"], b["g"]
+        self.norm_o.update(np.clip(o, -self.cfg.clip_obs, self.cfg.clip_obs))
+        self.norm_g.update(np.clip(g, -self.cfg.clip_obs, self.cfg.clip_obs))
 
     def learn(self) -> float:
         """One round of updates; the last critic loss."""
@@ -271,7 +318,7 @@ class Agent:
         b = self.buffer.sample(self.rng, c.batch * c.updates, c)
         o, g = self.prep(b["o"], b["g"])
         o2, _ = self.prep(b["o2"], b["g"])
-        batches = {"o": o, "g": g, "o2": o2, "u": b["u"], "r": b["r"]}
+        batches = {"o": o, "g": g, "o2": o2, "u": b["u"], "r": b["r"], "done": b["done"]}
         batches = {k: v.reshape(c.updates, c.batch, *v.shape[1:]) for k, v in batches.items()}
         self.st, loss = self._step(self.st, batches)
         return float(loss)
@@ -289,6 +336,9 @@ def rollout(env, agent: Agent, seed: int, explore: bool):
         ep["ag"].append(obs["achieved_goal"])
         ep["g"].append(g)
         ep["u"].append(u)
+        if agent.cfg.end_at_goal and np.linalg.norm(
+                obs["achieved_goal"] - g) <= agent.cfg.threshold:
+            break  # hsl's RL hole returns once its goal is reached
     return {k: np.asarray(v, np.float32) for k, v in ep.items()}, bool(info.get("is_success"))
 
 
@@ -297,8 +347,10 @@ def test(env, agent: Agent, n: int) -> float:
     return sum(rollout(env, agent, EVAL_SEED + i, False)[1] for i in range(n)) / n
 
 
-def path_of(core: str, seed: int) -> Path:
-    return OUT / f"her-reference{'' if core == 'hsl' else '-' + core}-s{seed}.json"
+def path_of(core: str, seed: int, cfg: Her = Her()) -> Path:
+    name = "her-reference" + ("" if core == "hsl" else "-" + core) + \
+        ("-end" if cfg.end_at_goal else "") + ("" if cfg.stats == "baselines" else "-hslstats")
+    return OUT / f"{name}-s{seed}.json"
 
 
 def save_ckpt(path: Path, agent: Agent, episode: int, doc: dict) -> None:
@@ -325,8 +377,10 @@ def load_ckpt(path: Path, agent: Agent) -> tuple[int, dict]:
         treedef, [jax.numpy.asarray(z[f"st{i}"]) for i in range(len(leaves))])
     b = agent.buffer
     b.size, b.next = meta["size"], meta["next"]
+    b.d["n"][:b.size] = T  # checkpoints of before the episode lengths were kept
     for k in b.d:
-        b.d[k][:b.size] = z[f"buf_{k}"]
+        if f"buf_{k}" in z:
+            b.d[k][:b.size] = z[f"buf_{k}"]
     for name, nm in (("no", agent.norm_o), ("ng", agent.norm_g)):
         nm.sum, nm.sumsq = z[f"{name}_sum"], z[f"{name}_sumsq"]
         nm.count = int(z[f"{name}_count"])
@@ -334,15 +388,15 @@ def load_ckpt(path: Path, agent: Agent) -> tuple[int, dict]:
     return meta["episode"], meta["doc"]
 
 
-def run(seed: int, episodes: int, core: str, test_every: int = 100, tests: int = 50) -> Path:
+def run(seed: int, episodes: int, core: str, test_every: int = 100, tests: int = 50,
+        cfg: Her = Her()) -> Path:
     from hsl.seeds import train_seed
-    out = path_of(core, seed)
+    out = path_of(core, seed, cfg)
     if out.exists():
         prev = json.loads(out.read_text())
         if prev.get("finished") and prev["curve"] and prev["curve"][-1][0] >= episodes:
             print(f"{out.name}: finished already")
             return out
-    cfg = Her()
     env = make_env()
     obs, _ = env.reset(seed=0)
     dims = {"o": obs["observation"].size, "g": obs["desired_goal"].size,
@@ -397,8 +451,14 @@ def main() -> int:
     ap.add_argument("--core", choices=sorted(CORES), default="hsl")
     ap.add_argument("--test-every", type=int, default=100)
     ap.add_argument("--tests", type=int, default=50)
+    ap.add_argument("--end-at-goal", action="store_true",
+                    help="hsl's episode end at the goal and terminal transitions")
+    ap.add_argument("--stats", choices=("baselines", "hsl"), default="baselines",
+                    help="what the normaliser sees (hsl: s and s' of every transition, 4 "
+                    "relabelled goals each)")
     a = ap.parse_args()
-    run(a.seed, a.episodes, a.core, a.test_every, a.tests)
+    run(a.seed, a.episodes, a.core, a.test_every, a.tests,
+        Her(end_at_goal=a.end_at_goal, stats=a.stats))
     return 0
 
 

@@ -31,7 +31,10 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results" / "rl_ablations"
 CKPT = ROOT / "out" / "rl_ablations"
 
-TODAY = {"norm": "frozen", "hide_goal": False, "test_subgoal": 0.2}
+TODAY = {"norm": "frozen", "hide_goal": False, "test_subgoal": 0.2, "stop_above": False}
+# The one-factor push rows at minibatch 256 were measured before a level returned at a goal
+# above its own (stop_above): they keep that episode end, so each compares with its curves.
+B256 = {"batch": 256, "stop_above": False}
 # Hindsight experience replay's Fetch agent (OpenAI baselines' her config, one worker).
 HER = {"relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 256,
        "learn_every": 2, "noise": 0.2, "random_action": 0.3,
@@ -51,13 +54,17 @@ CONFIGS = {
     # two-level HAC, push pretraining: hsl train's defaults, then one factor at a time
     "push-today": (PUSH, "push", {**TODAY, "batch": 256}, 3000),
     "push-default": (PUSH, "push", {}, 3000),
-    "push-b256": (PUSH, "push", {"batch": 256}, 3000),
-    "push-frozen-norm": (PUSH, "push", {"norm": "frozen", "batch": 256}, 3000),
-    "push-goal-seen": (PUSH, "push", {"hide_goal": False, "batch": 256}, 3000),
-    "push-lambda-0.2": (PUSH, "push", {"test_subgoal": 0.2, "batch": 256}, 3000),
-    "push-her-relabel": (PUSH, "push", {"relabel": "her", "batch": 256}, 3000),
-    "push-l2": (PUSH, "push", {"action_l2": 1.0, "batch": 256}, 3000),
-    "push-l2-her": (PUSH, "push", {"action_l2": 1.0, "relabel": "her", "batch": 256}, 3000),
+    # HAC's episode end off: a level goes on to its own goal or budget (hsl before)
+    "push-no-stop-above": (PUSH, "push", {"stop_above": False}, 3000),
+    # HAC's code's Bellman targets: the online networks, no target networks
+    "push-online": (PUSH, "push", {"target_nets": False}, 3000),
+    "push-b256": (PUSH, "push", B256, 3000),
+    "push-frozen-norm": (PUSH, "push", {**B256, "norm": "frozen"}, 3000),
+    "push-goal-seen": (PUSH, "push", {**B256, "hide_goal": False}, 3000),
+    "push-lambda-0.2": (PUSH, "push", {**B256, "test_subgoal": 0.2}, 3000),
+    "push-her-relabel": (PUSH, "push", {**B256, "relabel": "her"}, 3000),
+    "push-l2": (PUSH, "push", {**B256, "action_l2": 1.0}, 3000),
+    "push-l2-her": (PUSH, "push", {**B256, "action_l2": 1.0, "relabel": "her"}, 3000),
     "pick-default": (PICK, "pick_and_place", {}, 6000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50

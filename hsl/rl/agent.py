@@ -50,6 +50,11 @@ class HacConfig:
     hidden: tuple = (64, 64, 64)  # hidden layers (HAC's; HER's Fetch agent: 256 x 3)
     learn_every: int = 1  # episodes between two rounds of updates (HER's Fetch agent: 2)
     linear_q: bool = False  # the critic's output: HAC's sigmoid onto [-H, 0], or HER's linear
+    # HAC's: a level returns as soon as the goal of a level above it is reached (so the end
+    # goal reached mid-subgoal ends the episode); False: only its own goal or budget end it
+    stop_above: bool = True
+    # HAC's code bootstraps from the online networks; hsl from target networks (DDPG's)
+    target_nets: bool = True
 
 
 class TrainingError(Exception):
@@ -94,6 +99,9 @@ class Rollout:
     test: bool
     tested: dict = field(default_factory=dict)  # skill -> whether its next call is a test
     stats: dict = field(default_factory=dict)  # skill -> [invocations, goal reached]
+    active: list = field(default_factory=list)  # the open invocations, outermost first
+    # skill -> whether its last call used its whole budget without reaching its goal
+    maxed: dict = field(default_factory=dict)
 
 
 class TrainActivation(HacActivation):
@@ -108,6 +116,7 @@ class TrainActivation(HacActivation):
         self.stored: list[int] = []  # buffer rows of this invocation's action replays
         self.seq = level.buffer.new_seq()
         self.done = False
+        ctx.active.append(self)
 
     def _greedy(self) -> bool:
         return self.ctx.test or self.tested or self.level.frozen
@@ -146,8 +155,18 @@ class TrainActivation(HacActivation):
             [action_replay(self.state, ha, state, self.goal, achieved, spec.threshold)],
             achieved, self.seq if her else -1))
         self.pending.append(Pending(self.state, ha, state, achieved))
-        if self.child_tested and missed:
+        # HAC penalises a tested subgoal the level below missed with its budget used up, not
+        # one it left because a goal above was reached first
+        if self.child_tested and missed and self.ctx.maxed.pop(spec.child, True):
             lv.store([penalty(self.state, self.action, state, self.goal, spec.budget)])
+
+    def goal_above(self, obs) -> bool:
+        if not self.agent.config.stop_above:
+            return False
+        above = self.ctx.active[:self.ctx.active.index(self)]
+        return any(a.goal is not None and a.spec.observe == self.spec.observe and
+                   reached(obs[list(a.spec.achieved)], a.goal, a.spec.threshold)
+                   for a in above)
 
     def terminate(self, status: str) -> None:
         """The interpreter's end of this invocation (hsl.robot.Activation): however it ended,
@@ -158,6 +177,8 @@ class TrainActivation(HacActivation):
         if self.done:
             return
         self.done = True
+        self.ctx.active.remove(self)
+        self.ctx.maxed[self.spec.skill] = self.n_actions >= self.spec.budget and not self.reached
         lv = self.level
         st = self.ctx.stats.setdefault(self.spec.skill, [0, 0])
         st[0] += 1
@@ -222,7 +243,8 @@ class HacAgent:
     def hyper(self, spec: HacSpec):
         c = self.config
         l2 = c.action_l2 if spec.child is None else 0.0  # subgoals are not penalised
-        return self.U.Hyper(spec.budget, c.gamma, c.tau, c.lr, c.lr, l2, c.linear_q)
+        return self.U.Hyper(spec.budget, c.gamma, c.tau, c.lr, c.lr, l2, c.linear_q,
+                            c.target_nets)
 
     def bodies(self, ctx: Rollout) -> dict:
         return {n: _TrainBody(self, lv, ctx) for n, lv in self.levels.items()}

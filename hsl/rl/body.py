@@ -70,7 +70,10 @@ class HacActivation:
         # As in HAC, a level acts at least once: a subgoal that is already reached still costs
         # the level above one of its calls, so proposing where things already are gains it
         # nothing, and an episode never ends without a step of the robot.
-        if (self.reached and self.n_actions) or self.n_actions >= spec.budget:
+        # HAC's rule too: a level returns as soon as a goal above its own is reached (the
+        # end goal mid-subgoal ends the episode at once), where the levels above are known.
+        if (self.n_actions and (self.reached or self.goal_above(obs))) or \
+                self.n_actions >= spec.budget:
             self.finish()
             return (None, self._returns(obs, achieved))
         self.action = self.choose(state, self.goal)
@@ -80,6 +83,12 @@ class HacActivation:
     def choose(self, state, goal) -> np.ndarray:
         s, g = normalize(self.norm, state[None], goal[None])
         return actor(np, self.params, s, g)[0]
+
+    def goal_above(self, obs) -> bool:
+        """Whether ``obs`` reaches the goal of a level above this one: never here, where a
+        level runs as a skill on its own and does not know its callers (training knows them,
+        hsl.rl.agent)."""
+        return False
 
     def after(self, state, achieved, obs) -> None:
         """Called with the state an action led to (training records transitions here)."""

@@ -7,8 +7,8 @@ effects; ``soft_update`` moves the targets a fraction ``tau`` towards the online
 Bellman target (DDPG with HAC's bound):  y = r + gamma (1 - finished) Q'(s', g, pi'(s', g)),
 clipped to [-H, 0], where Q' and pi' are the target networks.  The authors' code computes y
 with the online networks by default and gives the target-network variant as an option; hsl
-uses target networks, which DDPG needs for stability, and updates them after each batch of
-updates (as the authors' code does).
+uses target networks by default (DDPG's, for stability; ``Hyper.target_nets`` False: the
+online ones) and updates them after each batch of updates (as the authors' code does).
 
 ``learn_step`` is what training calls once per level and episode: normalising the sampled
 transitions, the whole stack of updates and the targets' soft update in one compiled call
@@ -45,6 +45,7 @@ class Hyper:
     lr_critic: float = 1e-3
     action_l2: float = 0.0  # penalty on the mean squared action (HER's Fetch agent: 1.0)
     linear_q: bool = False  # the critic's output unbounded (HER's), else HAC's sigmoid
+    target_nets: bool = True  # bootstrap from the target networks (DDPG's), else the online
 
 
 def init_state(params: dict, hyper: Hyper) -> dict:
@@ -56,9 +57,11 @@ def init_state(params: dict, hyper: Hyper) -> dict:
 
 
 def targets(st: dict, batch: dict, hyper: Hyper):
-    """The clipped Bellman targets of a batch (no gradient flows through them)."""
-    a2 = actor(jnp, st["actor_t"], batch["s2"], batch["g"])
-    q2 = critic(jnp, st["critic_t"], batch["s2"], batch["g"], a2, hyper.budget, hyper.linear_q)
+    """The clipped Bellman targets of a batch (no gradient flows through them), from the
+    target networks or, as HAC's code does by default, the online ones."""
+    pa, pc = ("actor_t", "critic_t") if hyper.target_nets else ("actor", "critic")
+    a2 = actor(jnp, st[pa], batch["s2"], batch["g"])
+    q2 = critic(jnp, st[pc], batch["s2"], batch["g"], a2, hyper.budget, hyper.linear_q)
     y = batch["r"] + hyper.gamma * (1.0 - batch["done"]) * q2
     return jax.lax.stop_gradient(jnp.clip(y, -float(hyper.budget), 0.0))
 

@@ -10,6 +10,7 @@ import pytest
 pytest.importorskip("jax")
 
 from hsl.check import check_file  # noqa: E402
+from hsl.rl import nets  # noqa: E402
 from hsl.rl.agent import HacConfig, Rollout  # noqa: E402
 from hsl.rl.body import to_norm  # noqa: E402
 from hsl.rl.trainer import Trainer  # noqa: E402
@@ -105,3 +106,45 @@ def test_frozen_statistics_stay_as_first_measured():
         tr.run(Rollout(test=False), seed=ep)
         tr.agent.learn()
     assert np.array_equal(first, lv.norm[0])
+
+
+def _scripted(tr, goal: float, stop_above: bool = True):
+    """Top always proposes 5 m (the top of its range), Reach always Moves +10 cm; the goal is
+    put at ``goal``: Reach's first Move brings the cart to Top's goal, never to its own."""
+    from dataclasses import replace
+    tr.agent.config = replace(tr.agent.config, stop_above=stop_above)
+    for lv in tr.agent.levels.values():
+        p = {k: np.zeros_like(v) for k, v in lv.actor_np.items()}
+        p[f"b{nets.n_layers(p) - 1}"][:] = 20.0  # tanh -> 1: the top of the range
+        lv.actor_np = p
+    robot = tr.robot
+    reset = robot.reset
+
+    def placed(task, seed=None):
+        reset(task, seed)
+        robot.goal = goal
+    robot.reset = placed
+    moves = []
+    act = robot.act
+    robot.act = lambda name, args: (moves.append(args) if name == "Move" else None,
+                                    act(name, args))[1]
+    return moves
+
+
+@pytest.mark.parametrize("stop_above", [True, False])
+def test_the_end_goal_reached_mid_subgoal_ends_the_episode(stop_above):
+    tr = _trainer(test_subgoal=1.0)
+    moves = _scripted(tr, goal=0.1, stop_above=stop_above)
+    ctx = Rollout(test=False)
+    ep = tr.run(ctx, seed=3)
+    top = _buffer(tr, "Top")
+    if stop_above:  # HAC's rule: Reach returns after the Move that reaches Top's goal
+        assert len(moves) == 1 and ep.success
+        assert ctx.stats == {"Top": [1, 1], "Reach": [1, 0]}
+        # Reach left its (tested) subgoal because the goal above was reached, not because
+        # its budget ran out: no penalty, as in HAC's code
+        assert (top["r"] > -3).all() and ctx.active == []
+    else:  # Reach goes on to its budget, past the goal, and Top to its own
+        assert len(moves) == 3 * 2 and not ep.success
+        assert ctx.stats == {"Top": [1, 0], "Reach": [3, 0]}
+        assert (top["r"] == -3).sum() == 3  # every tested, missed subgoal penalised

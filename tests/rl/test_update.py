@@ -124,3 +124,13 @@ def test_a_linear_critic_is_unbounded_and_starts_near_the_optimistic_value(state
     assert np.allclose(q, nets.Q_INIT, atol=0.05)
     big = {**state["critic"], "b3": state["critic"]["b3"] - 100.0}
     assert (np.asarray(nets.critic(jnp, big, b["s"], b["g"], b["a"], H, linear=True)) < -H).all()
+
+
+def test_online_targets_bootstrap_from_the_online_networks(state):
+    # HAC's code's default: y = r + gamma Q(s', g, pi(s', g)) with the networks being trained
+    st, _ = U.update(state, _batch(np.random.default_rng(5)), U.Hyper(H))  # online != target
+    b = _batch(np.random.default_rng(6))
+    online = {**st, "actor_t": st["actor"], "critic_t": st["critic"]}
+    y_online = np.asarray(U.targets(st, b, U.Hyper(H, target_nets=False)))
+    assert np.allclose(y_online, np.asarray(U.targets(online, b, U.Hyper(H))), atol=1e-6)
+    assert not np.allclose(y_online, np.asarray(U.targets(st, b, U.Hyper(H))), atol=1e-6)
