@@ -41,6 +41,21 @@ HER = {"relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 2
        "episodes_stored": 13_334}  # 1e6 transitions of 75 per episode (HER: 1e6)
 FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push.hsl", \
     "programs/rl/fetch_pick.hsl"
+PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's code's box
+# The transfer paper's code (maltemosbach's HAC: HAC/run.py, layer.py, baselineDDPG.py,
+# actor.py, critic.py, transitions_buffer.py; docs/learning.md's table): HAC's actor-critic
+# for Top (3 x 64, sigmoid critic, target networks it also acts with, no input statistics,
+# 250 transitions before its first update), hindsight experience replay's DDPG for MoveCube
+# (3 x 256, linear critic, targets clipped to [-50, 0] without a terminal mask, action
+# penalty 1.0, running statistics, updates from the first episode); both: minibatch 256, 40
+# updates, 30% random actions, noise 0.1, subgoal tests 0.1, 4 relabelled goals per attempt
+# sequence; in tests Top proposes subgoals until the episode's 50 Moves end or its goal.
+PAPER = {"batch": 256, "warmup": 250, "random_action": 0.3, "test_subgoal": 0.1,
+         "replay_k": 4, "norm": "none", "stop_above": False, "act_target": True,
+         "test_top_budget": 50, "episodes_stored": 3000,
+         "action_level": (("norm", "running"), ("hidden", (256, 256, 256)),
+                          ("linear_q", True), ("action_l2", 1.0), ("terminal", False),
+                          ("q_clip", 50.0), ("warmup", 1), ("act_target", False))}
 CONFIGS = {
     # the flat one-level agent: the shared core's sanity check (and reaching, its first step)
     "reach-default": ("programs/rl/fetch_reach.hsl", "push", {"batch": 256}, 300),
@@ -66,6 +81,8 @@ CONFIGS = {
     "push-l2": (PUSH, "push", {**B256, "action_l2": 1.0}, 3000),
     "push-l2-her": (PUSH, "push", {**B256, "action_l2": 1.0, "relabel": "her"}, 3000),
     "pick-default": (PICK, "pick_and_place", {}, 6000),
+    # the transfer paper's code's settings, both levels (PAPER)
+    "push-paper": (PUSH_PAPER, "push", PAPER, 3000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 

@@ -9,7 +9,7 @@ then stores what it recorded.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,7 +38,8 @@ class HacConfig:
     lr: float = 1e-3
     # Departures from HAC's code and options from hindsight experience replay's Fetch agent
     # (each an ablation of bench/rl_ablations.py):
-    norm: str = "running"  # input statistics: "running" (HER's) or "frozen" (first batch)
+    # input statistics: "running" (HER's), "frozen" (the first batch) or "none" (HAC's)
+    norm: str = "running"
     action_l2: float = 0.0  # penalty on the mean squared robot action (HER's: 1.0)
     # hindsight goals: "her" (HER's: a fraction future_p of each minibatch gets goals from its
     # sequence's future, drawn when sampled), "future" (future_k such goals per transition,
@@ -55,6 +56,25 @@ class HacConfig:
     stop_above: bool = True
     # HAC's code bootstraps from the online networks; hsl from target networks (DDPG's)
     target_nets: bool = True
+    # Settings of the transfer paper's code (maltemosbach's HAC: its action level is
+    # hindsight experience replay's DDPG, its subgoal level HAC's; the "push-paper" row):
+    replay_k: int = 3  # relabel="hac": reached states that relabel a sequence (paper: 4)
+    terminal: bool = True  # a reached goal ends the Bellman target (HAC's); HER's DDPG: no
+    q_clip: float = 0.0  # the Bellman target's lower bound: -H if 0, else -q_clip (HER: 50)
+    act_target: bool = False  # act (explore, test, the saved policy) with the target actor
+    # subgoals the top level may propose in a test episode (0: its budget); the paper's code
+    # lets it go on until the episode's 50 Moves or its goal
+    test_top_budget: int = 0
+    # (field, value) pairs that differ for the level that drives the robot (the paper's
+    # code: HER's DDPG there, HAC's actor-critic above)
+    action_level: tuple = ()
+
+    def level(self, spec: HacSpec) -> "HacConfig":
+        """The settings of the level ``spec``: ``action_level`` applies where it drives the
+        robot (no RL level below it)."""
+        if spec.child is not None or not self.action_level:
+            return self
+        return replace(self, action_level=(), **dict(self.action_level))
 
 
 class TrainingError(Exception):
@@ -116,13 +136,16 @@ class TrainActivation(HacActivation):
         self.stored: list[int] = []  # buffer rows of this invocation's action replays
         self.seq = level.buffer.new_seq()
         self.done = False
+        top = agent.config.test_top_budget
+        if ctx.test and top and level.spec.skill in agent.top:
+            self.budget = top  # the paper's code: the top level goes on to the episode's end
         ctx.active.append(self)
 
     def _greedy(self) -> bool:
         return self.ctx.test or self.tested or self.level.frozen
 
     def choose(self, state, goal) -> np.ndarray:
-        lv, cfg = self.level, self.agent.config
+        lv, cfg = self.level, self.agent.cfg(self.level.spec)
         if self._greedy():
             a = super().choose(state, goal)
         elif lv.rng.random() < cfg.random_action:
@@ -150,7 +173,7 @@ class TrainActivation(HacActivation):
             subgoal = np.asarray(to_action(spec, self.action), np.float32)
             missed = not reached(got, subgoal, child.threshold)
             ha = to_norm(spec, hindsight_action(subgoal, got, child.threshold))
-        her = self.agent.config.relabel == "her"
+        her = self.agent.cfg(spec).relabel == "her"
         self.stored.append(lv.store(
             [action_replay(self.state, ha, state, self.goal, achieved, spec.threshold)],
             achieved, self.seq if her else -1))
@@ -188,7 +211,7 @@ class TrainActivation(HacActivation):
             lv.reached += int(self.reached)
         if self.ctx.test or lv.frozen:
             return
-        cfg = self.agent.config
+        cfg = self.agent.cfg(self.spec)
         if cfg.relabel == "her":
             lv.buffer.close_seq(self.stored)
             # The statistics see relabelled goals as the minibatches will (HER's normaliser).
@@ -196,7 +219,7 @@ class TrainActivation(HacActivation):
         elif cfg.relabel == "future":
             lv.store(future_replay(lv.rng, self.pending, cfg.future_k, self.spec.threshold))
         else:
-            idx = replay_indices(lv.rng, len(self.pending))
+            idx = replay_indices(lv.rng, len(self.pending), cfg.replay_k)
             lv.store(goal_replay(self.pending, idx, self.spec.threshold))
 
 
@@ -221,30 +244,42 @@ class HacAgent:
         self.levels: dict[str, Level] = {}
         self.episodes = 0  # training episodes seen by learn()
         depth = _depths(specs)
+        # the levels no RL level calls: their test budget may differ (test_top_budget)
+        self.top = set(specs) - {s.child for s in specs.values()}
         for k, (name, spec) in enumerate(sorted(specs.items())):
+            lc = config.level(spec)
             params = init_level(seed * 1000 + k, spec.state_dim, spec.goal_dim, spec.action_dim,
-                                config.hidden)
+                                lc.hidden)
             norm = None
             if init and name in init:
                 params = {"actor": init[name].actor, "critic": init[name].critic}
                 norm = init[name].norm
             hyper = self.hyper(spec)
-            # Transitions per invocation: about 4.5 per action (action + goal replay + tests;
-            # future relabelling: 1.5 + k), an invocation per call of the level above.
-            per_act = {"her": 1.5, "future": 1.5 + config.future_k}.get(config.relabel, 4.5)
+            # Transitions per invocation: about 1.5 + k per action (action replay, tests, k
+            # relabelled goals; "her": 1.5), an invocation per call of the level above.
+            per_act = 1.5 + {"her": 0, "future": lc.future_k}.get(lc.relabel, lc.replay_k)
             per_ep = int(per_act * spec.budget) * _calls_per_episode(specs, name, depth)
-            cap = max(10_000, min(per_ep * config.episodes_stored, 2_000_000))
+            cap = max(10_000, min(per_ep * lc.episodes_stored, 2_000_000))
             self.levels[name] = Level(
                 spec, U.init_state(params, hyper), U.to_numpy(params["actor"]), norm,
                 ReplayBuffer(cap, spec.state_dim, spec.action_dim, spec.goal_dim),
                 np.random.default_rng([seed, k]), RunningNorm(spec.state_dim + spec.goal_dim),
                 frozen=name in frozen)
 
+    def cfg(self, spec: HacSpec) -> HacConfig:
+        """The settings of one level (HacConfig.level)."""
+        return self.config.level(spec)
+
     def hyper(self, spec: HacSpec):
-        c = self.config
+        c = self.cfg(spec)
         l2 = c.action_l2 if spec.child is None else 0.0  # subgoals are not penalised
         return self.U.Hyper(spec.budget, c.gamma, c.tau, c.lr, c.lr, l2, c.linear_q,
-                            c.target_nets)
+                            c.target_nets, c.terminal, c.q_clip)
+
+    def acting(self, lv: Level) -> dict:
+        """The numpy actor a level acts with: the online one, or its target (act_target)."""
+        return self.U.to_numpy(lv.state["actor_t" if self.cfg(lv.spec).act_target
+                                        else "actor"])
 
     def bodies(self, ctx: Rollout) -> dict:
         return {n: _TrainBody(self, lv, ctx) for n, lv in self.levels.items()}
@@ -252,16 +287,17 @@ class HacAgent:
     def learn(self) -> None:
         """The updates after a training episode (every ``learn_every``), then the target
         networks' soft update."""
-        U, c = self.U, self.config
+        U = self.U
         self.episodes += 1
-        if self.episodes % c.learn_every:
+        if self.episodes % self.config.learn_every:
             return
         for name, lv in self.levels.items():
+            c = self.cfg(lv.spec)
             if lv.frozen or lv.buffer.size < c.warmup:
                 continue
             if c.norm == "running":
                 lv.norm = lv.stats.norm()
-            elif lv.norm is None:
+            elif c.norm == "frozen" and lv.norm is None:
                 b = lv.buffer.data
                 lv.norm = measure_norm(b["s"][:lv.buffer.size], b["g"][:lv.buffer.size])
             n = c.batch * c.updates
@@ -274,7 +310,7 @@ class HacAgent:
                 raise TrainingError(f"skill {name}: the losses are no longer finite "
                                     f"({', '.join(f'{k} {v}' for k, v in losses.items())})")
             lv.state, lv.losses = st, losses
-            lv.actor_np = U.to_numpy(st["actor"])
+            lv.actor_np = self.acting(lv)
             lv.updates += c.updates
 
     def model(self, name: str, trained: dict) -> HacModel:

@@ -48,6 +48,7 @@ class HacActivation:
         if all(k == "arg" for k, _ in spec.goal):
             self.goal = np.asarray([args[i] for _, i in spec.goal], np.float32)
         self.n_actions = 0
+        self.budget = spec.budget  # actions this invocation may take
         self.state: np.ndarray | None = None
         self.achieved: np.ndarray | None = None
         self.action: np.ndarray | None = None
@@ -73,7 +74,7 @@ class HacActivation:
         # HAC's rule too: a level returns as soon as a goal above its own is reached (the
         # end goal mid-subgoal ends the episode at once), where the levels above are known.
         if (self.n_actions and (self.reached or self.goal_above(obs))) or \
-                self.n_actions >= spec.budget:
+                self.n_actions >= self.budget:
             self.finish()
             return (None, self._returns(obs, achieved))
         self.action = self.choose(state, self.goal)

@@ -262,8 +262,7 @@ class Trainer:
                     lv.stats.load({key: z[f"L{k}_stats_{key}"] for key in ("n", "sum", "sumsq")})
                 lv.updates, lv.invocations, lv.reached = m["updates"], m["invocations"], \
                     m["reached"]
-                from .update import to_numpy
-                lv.actor_np = to_numpy(lv.state["actor"])
+                lv.actor_np = self.agent.acting(lv)
         except (KeyError, ValueError, TypeError) as e:
             raise DataError(f"{path}: checkpoint does not fit this sketch ({e})") from None
         self.episode, self.history = int(meta["episode"]), list(meta["history"])

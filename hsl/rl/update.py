@@ -46,6 +46,9 @@ class Hyper:
     action_l2: float = 0.0  # penalty on the mean squared action (HER's Fetch agent: 1.0)
     linear_q: bool = False  # the critic's output unbounded (HER's), else HAC's sigmoid
     target_nets: bool = True  # bootstrap from the target networks (DDPG's), else the online
+    terminal: bool = True  # a finished transition's target is its reward (HAC's); False:
+    # every target bootstraps (hindsight experience replay's DDPG, whose only bound is the clip)
+    q_clip: float = 0.0  # targets clipped to [-q_clip, 0]; 0: [-H, 0]
 
 
 def init_state(params: dict, hyper: Hyper) -> dict:
@@ -62,8 +65,10 @@ def targets(st: dict, batch: dict, hyper: Hyper):
     pa, pc = ("actor_t", "critic_t") if hyper.target_nets else ("actor", "critic")
     a2 = actor(jnp, st[pa], batch["s2"], batch["g"])
     q2 = critic(jnp, st[pc], batch["s2"], batch["g"], a2, hyper.budget, hyper.linear_q)
-    y = batch["r"] + hyper.gamma * (1.0 - batch["done"]) * q2
-    return jax.lax.stop_gradient(jnp.clip(y, -float(hyper.budget), 0.0))
+    done = batch["done"] if hyper.terminal else 0.0
+    y = batch["r"] + hyper.gamma * (1.0 - done) * q2
+    low = float(hyper.q_clip or hyper.budget)
+    return jax.lax.stop_gradient(jnp.clip(y, -low, 0.0))
 
 
 def critic_loss(cp, st, batch, y, hyper: Hyper):
