@@ -51,8 +51,8 @@ PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's
 # updates, 30% random actions, noise 0.1, subgoal tests 0.1, 4 relabelled goals per attempt
 # sequence; in tests Top proposes subgoals until the episode's 50 Moves end or its goal.
 PAPER = {"batch": 256, "warmup": 250, "random_action": 0.3, "test_subgoal": 0.1,
-         "replay_k": 4, "norm": "none", "stop_above": False, "act_target": True,
-         "test_top_budget": 50, "episodes_stored": 3000,
+         "relabel": "hac-k", "replay_k": 4, "norm": "none", "stop_above": False,
+         "act_target": True, "test_top_budget": 50, "episodes_stored": 3000,
          "action_level": (("norm", "running"), ("hidden", (256, 256, 256)),
                           ("linear_q", True), ("action_l2", 1.0), ("terminal", False),
                           ("q_clip", 50.0), ("warmup", 1), ("act_target", False))}

@@ -43,7 +43,9 @@ class HacConfig:
     action_l2: float = 0.0  # penalty on the mean squared robot action (HER's: 1.0)
     # hindsight goals: "her" (HER's: a fraction future_p of each minibatch gets goals from its
     # sequence's future, drawn when sampled), "future" (future_k such goals per transition,
-    # drawn once and stored), "hac" (3 reached states relabel the whole attempt sequence)
+    # drawn once and stored), "hac" (replay_k reached states, no more than the sequence has,
+    # relabel the whole attempt sequence), "hac-k" (exactly replay_k, drawn with replacement:
+    # the transfer paper's code's "HAC" strategy)
     relabel: str = "hac"
     future_k: int = 4
     future_p: float = 0.8
@@ -58,7 +60,7 @@ class HacConfig:
     target_nets: bool = True
     # Settings of the transfer paper's code (maltemosbach's HAC: its action level is
     # hindsight experience replay's DDPG, its subgoal level HAC's; the "push-paper" row):
-    replay_k: int = 3  # relabel="hac": reached states that relabel a sequence (paper: 4)
+    replay_k: int = 3  # "hac", "hac-k": goals that relabel a sequence (the paper's code: 4)
     terminal: bool = True  # a reached goal ends the Bellman target (HAC's); HER's DDPG: no
     q_clip: float = 0.0  # the Bellman target's lower bound: -H if 0, else -q_clip (HER: 50)
     act_target: bool = False  # act (explore, test, the saved policy) with the target actor
@@ -219,7 +221,8 @@ class TrainActivation(HacActivation):
         elif cfg.relabel == "future":
             lv.store(future_replay(lv.rng, self.pending, cfg.future_k, self.spec.threshold))
         else:
-            idx = replay_indices(lv.rng, len(self.pending), cfg.replay_k)
+            idx = replay_indices(lv.rng, len(self.pending), cfg.replay_k,
+                                 capped=cfg.relabel != "hac-k")
             lv.store(goal_replay(self.pending, idx, self.spec.threshold))
 
 

@@ -60,11 +60,15 @@ class Pending:
     achieved2: np.ndarray
 
 
-def replay_indices(rng: np.random.Generator, n: int, k: int = REPLAY_GOALS) -> list[int]:
-    """Which reached states serve as hindsight goals: k - 1 at random and the last."""
+def replay_indices(rng: np.random.Generator, n: int, k: int = REPLAY_GOALS,
+                   capped: bool = True) -> list[int]:
+    """Which reached states serve as hindsight goals: k - 1 at random and the last; at most
+    n of them (HAC's code), or exactly k however short the sequence (``capped`` False: the
+    transfer paper's code, whose draws may repeat a state)."""
     if n == 0:
         return []
-    k = min(k, n)
+    if capped:
+        k = min(k, n)
     idx = list(rng.integers(0, n, size=k - 1)) + [n - 1]
     return sorted(int(i) for i in idx)
 
