@@ -99,3 +99,12 @@ def test_future_goals_come_from_the_same_sequence_at_or_after_the_transition():
 def test_without_relabelling_the_sampled_goals_are_the_stored_ones():
     b = _sequences().sample_future(np.random.default_rng(0), 500, 0.0, 0.1)
     assert (b["g"] == G).all()
+
+
+def test_uncapped_replay_indices_give_k_goals_however_short_the_sequence():
+    # HAC's code: at most one goal per transition; the transfer paper's code: always k
+    rng = np.random.default_rng(0)
+    assert replay_indices(rng, 1, 4) == [0]
+    assert replay_indices(rng, 1, 4, capped=False) == [0, 0, 0, 0]
+    idx = replay_indices(rng, 5, 4, capped=False)
+    assert len(idx) == 4 and idx[-1] == 4 and idx == sorted(idx)

@@ -134,3 +134,22 @@ def test_online_targets_bootstrap_from_the_online_networks(state):
     y_online = np.asarray(U.targets(st, b, U.Hyper(H, target_nets=False)))
     assert np.allclose(y_online, np.asarray(U.targets(online, b, U.Hyper(H))), atol=1e-6)
     assert not np.allclose(y_online, np.asarray(U.targets(st, b, U.Hyper(H))), atol=1e-6)
+
+
+def test_without_the_terminal_mask_a_finished_transition_bootstraps(state):
+    # hindsight experience replay's DDPG (the transfer paper's action level): y = r + gamma Q'
+    # for every transition, a reached goal included
+    b = _batch(np.random.default_rng(7), r=0.0)
+    b["done"][:] = 1.0
+    masked = np.asarray(U.targets(state, b, U.Hyper(H)))
+    assert np.allclose(masked, 0.0)  # finished: y = r
+    y = np.asarray(U.targets(state, b, U.Hyper(H, terminal=False)))
+    a2 = nets.actor(jnp, state["actor_t"], b["s2"], b["g"])
+    q2 = np.asarray(nets.critic(jnp, state["critic_t"], b["s2"], b["g"], a2, H))
+    assert (q2 < -0.01).all() and np.allclose(y, 0.98 * q2, atol=1e-6)
+
+
+def test_q_clip_replaces_minus_h_as_the_targets_lower_bound(state):
+    b = _batch(np.random.default_rng(8), r=-100.0)
+    assert np.allclose(np.asarray(U.targets(state, b, U.Hyper(H))), -H)
+    assert np.allclose(np.asarray(U.targets(state, b, U.Hyper(H, q_clip=50.0))), -50.0)
