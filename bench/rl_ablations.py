@@ -49,10 +49,12 @@ PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's
 # (3 x 256, linear critic, targets clipped to [-50, 0] without a terminal mask, action
 # penalty 1.0, running statistics, updates from the first episode); both: minibatch 256, 40
 # updates, 30% random actions, noise 0.1, subgoal tests 0.1, 4 relabelled goals per attempt
-# sequence; in tests Top proposes subgoals until the episode's 50 Moves end or its goal.
+# sequence; in tests Top proposes subgoals until the episode's 50 Moves end or its goal;
+# after the 50th Move every level returns (and records its last attempt).
 PAPER = {"batch": 256, "warmup": 250, "random_action": 0.3, "test_subgoal": 0.1,
          "relabel": "hac-k", "replay_k": 4, "norm": "none", "stop_above": False,
-         "act_target": True, "test_top_budget": 50, "episodes_stored": 3000,
+         "act_target": True, "test_top_budget": 50, "max_actions": 50,
+         "episodes_stored": 3000,
          "action_level": (("norm", "running"), ("hidden", (256, 256, 256)),
                           ("linear_q", True), ("action_l2", 1.0), ("terminal", False),
                           ("q_clip", 50.0), ("warmup", 1), ("act_target", False))}

@@ -67,6 +67,10 @@ class HacConfig:
     # subgoals the top level may propose in a test episode (0: its budget); the paper's code
     # lets it go on until the episode's 50 Moves or its goal
     test_top_budget: int = 0
+    # robot actions per episode after which every level returns (the paper's code: 50, its
+    # episode's length, so that the levels above still record their last attempt); 0: none,
+    # the robot's own episode end cuts the levels off
+    max_actions: int = 0
     # (field, value) pairs that differ for the level that drives the robot (the paper's
     # code: HER's DDPG there, HAC's actor-critic above)
     action_level: tuple = ()
@@ -124,6 +128,7 @@ class Rollout:
     active: list = field(default_factory=list)  # the open invocations, outermost first
     # skill -> whether its last call used its whole budget without reaching its goal
     maxed: dict = field(default_factory=dict)
+    moves: int = 0  # robot actions chosen so far
 
 
 class TrainActivation(HacActivation):
@@ -160,7 +165,13 @@ class TrainActivation(HacActivation):
             self.child_tested = self.tested or (not self.ctx.test and
                                                 lv.rng.random() < cfg.test_subgoal)
             self.ctx.tested[child] = self.child_tested
+        else:
+            self.ctx.moves += 1
         return np.asarray(a, np.float32)
+
+    def out_of_moves(self) -> bool:
+        limit = self.agent.config.max_actions
+        return bool(limit) and self.ctx.moves >= limit
 
     def after(self, state, achieved, obs) -> None:
         if self.ctx.test or self.level.frozen:

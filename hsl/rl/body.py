@@ -74,7 +74,7 @@ class HacActivation:
         # HAC's rule too: a level returns as soon as a goal above its own is reached (the
         # end goal mid-subgoal ends the episode at once), where the levels above are known.
         if (self.n_actions and (self.reached or self.goal_above(obs))) or \
-                self.n_actions >= self.budget:
+                self.n_actions >= self.budget or self.out_of_moves():
             self.finish()
             return (None, self._returns(obs, achieved))
         self.action = self.choose(state, self.goal)
@@ -89,6 +89,12 @@ class HacActivation:
         """Whether ``obs`` reaches the goal of a level above this one: never here, where a
         level runs as a skill on its own and does not know its callers (training knows them,
         hsl.rl.agent)."""
+        return False
+
+    def out_of_moves(self) -> bool:
+        """Whether the episode's robot actions are used up: never here, where a level does not
+        know its episode (training does, hsl.rl.agent; otherwise the robot's episode end cuts
+        every level off)."""
         return False
 
     def after(self, state, achieved, obs) -> None:

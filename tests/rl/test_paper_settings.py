@@ -92,3 +92,18 @@ def test_in_tests_the_top_level_may_propose_more_subgoals_than_its_budget(budget
     tr.run(train, seed=3)
     assert test.stats["Top"] == [1, 0] and test.stats["Reach"][0] == (budget or 3)
     assert train.stats["Reach"][0] == 3  # training keeps Top's budget
+
+
+@pytest.mark.parametrize("limit", [0, 3])
+def test_after_max_actions_every_level_returns_and_records_its_attempt(limit):
+    tr = _trainer(stop_above=False, test_subgoal=0.0, max_actions=limit)
+    for lv in tr.agent.levels.values():  # as above: never at a goal
+        p = {k: np.zeros_like(v) for k, v in lv.actor_np.items()}
+        p[f"b{nets.n_layers(p) - 1}"][:] = 20.0
+        lv.actor_np = p
+    ctx = Rollout(test=False)
+    tr.run(ctx, seed=3)
+    attempts = 2 if limit else 3  # Reach: 2 Moves, then 1 of its 2, out of moves
+    assert ctx.moves == (limit or 3 * 2) and ctx.stats["Reach"][0] == attempts
+    # Top recorded every attempt: an action replay each, then up to 3 relabelled goals each
+    assert tr.agent.levels["Top"].buffer.size == attempts + attempts * attempts
