@@ -85,6 +85,8 @@ CONFIGS = {
     "pick-default": (PICK, "pick_and_place", {}, 6000),
     # the transfer paper's code's settings, both levels (PAPER)
     "push-paper": (PUSH_PAPER, "push", PAPER, 3000),
+    # one factor: Top with running input statistics (hsl's) instead of the raw inputs
+    "push-paper-top-norm": (PUSH_PAPER, "push", {**PAPER, "norm": "running"}, 3000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 
