@@ -56,12 +56,22 @@ def probe(name: str, seed: int, level: str) -> None:
                      np.concatenate([s, g], 1))
         print(f"  {key}: before tanh mean {np.round(x.mean(0), 2)}, "
               f"saturated (|x| > 3) {np.mean(np.abs(x) > 3):.0%}")
+    print(f"  in training: {lv.invocations} invocations, goal reached in {lv.reached}")
     cp = {k: np.asarray(v) for k, v in lv.state["critic"].items()}
+    if tr.agent.cfg(lv.spec).linear_q:  # no sigmoid to saturate
+        q = nets.critic(np, cp, s, g, a, h, linear=True)
+        print(f"  linear critic: Q at the stored actions mean {q.mean():.2f} (reward-0 rows "
+              f"{q[r == 0].mean():.2f})")
+        return
     z = nets.mlp(np, cp, np.concatenate([s, g, a], 1))[..., 0] + nets.q_offset(h)
     q = nets.critic(np, cp, s, g, a, h)
     print(f"  critic: before sigmoid min {z.min():.1f}, median {np.median(z):.1f}, max "
           f"{z.max():.1f}; dead (x > 17) {np.mean(z > 17):.0%}; Q at the stored actions mean "
           f"{q.mean():.2f} (reward-0 rows {q[r == 0].mean():.2f})")
+    pi = nets.actor(np, {k: np.asarray(v) for k, v in lv.state["actor"].items()}, s, g)
+    z = nets.mlp(np, cp, np.concatenate([s, g, pi], 1))[..., 0] + nets.q_offset(h)
+    print(f"  critic at the actor's actions: dead {np.mean(z > 17):.0%}, Q mean "
+          f"{nets.critic(np, cp, s, g, pi, h).mean():.2f}")
 
 
 def main() -> int:
