@@ -139,6 +139,21 @@ def sized(e, args) -> tuple[str, object, str, str]:
     return name, size, said, label
 
 
+def _cpu(local: bool) -> float | None:
+    """User + system CPU seconds of this process and its finished children so far (None:
+    the work runs on a cluster).  Joblib's worker processes are stopped first, so that their
+    time is counted: the next parallel task starts new ones."""
+    if not local:
+        return None
+    import resource
+
+    from joblib.externals.loky import get_reusable_executor
+    get_reusable_executor().shutdown(wait=True)
+    me, children = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                         resource.RUSAGE_CHILDREN))
+    return me.ru_utime + me.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run(args) -> int:
     from ..experiments import report
     from ..experiments.base import Context
@@ -168,16 +183,20 @@ def run(args) -> int:
                               robot_dir=args.robot, results=store.folder, size_name=size_name,
                               runs=only)
                 print(f"experiment {n}{said} ...", file=sys.stderr, flush=True)
-                t0 = time.perf_counter()
+                t0, cpu0 = time.perf_counter(), _cpu(c is None)
                 res = e.run(ctx, size)
+                cpu = _cpu(c is None)
                 data = " --data DATA_DIR" if args.data else ""
                 data += f" --runs {','.join(sorted(only))}" if only else ""
                 res = dataclasses.replace(
                     res, command=f"hsl experiment {n}{said}{data} --jobs {args.jobs}",
                     size_name=label,
-                    seconds=round(time.perf_counter() - t0, 1))
+                    seconds=round(time.perf_counter() - t0, 1),
+                    cpu_seconds=None if cpu is None or cpu0 is None else round(cpu - cpu0, 1))
                 store.save(n, res)
-                print(f"experiment {n}: {res.seconds} s", file=sys.stderr)
+                print(f"experiment {n}: {res.seconds} s" + (
+                    f", {res.cpu_seconds} s of CPU" if res.cpu_seconds is not None else ""),
+                    file=sys.stderr)
     path = report.write(store, EXPERIMENTS.values(), docs)
     print(f"wrote {path}")
     return 0

@@ -35,6 +35,10 @@ class Result:
     command: str  # the command that reproduces it
     size_name: str  # the size it ran at, and any stated change to it
     seconds: float  # wall time of the command
+    # user + system CPU time of the command and of its worker processes on this machine
+    # (None: not measured, or the work ran on a cluster): on a shared machine the wall time
+    # says more about the load than about the work
+    cpu_seconds: float | None = None
     run_seconds: float | None = None  # the runs' own times summed, where runs are reused
     ran_as: str | None = None  # how it ran, where that was not the command alone
 

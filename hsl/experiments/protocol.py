@@ -136,7 +136,7 @@ def _success(c, program, program_ref, task, new, past, learner, mode, seed, eval
         key = (i, k, tuple(sorted(modes.items())))
         if key not in rates:
             subset = [by_name[name] for name in o.order[:k]]
-            policy = fit(program, subset, past, modes, learner=learner, seed=seed)
+            policy = fit(program, subset, past, modes, learner=learner, seed=seed, jobs=jobs)
             seeds = range(EVAL_SEED + i * eval_episodes, EVAL_SEED + (i + 1) * eval_episodes)
             rates[key] = success_rate(program_ref, task, seeds, policy=policy,
                                       learned_all=learned_all, jobs=jobs)
@@ -177,7 +177,7 @@ def success_vs_demos(program: Program, program_ref, task: str, new: Sequence[Dem
         else:
             # Without past data every skill ends up trained on the new data whether or not
             # it validates, so the policy needs no cross-validation: only the fits.
-            policy = fit(program, subset, (), "new", learner=learner, seed=seed)
+            policy = fit(program, subset, (), "new", learner=learner, seed=seed, jobs=jobs)
         seeds = range(EVAL_SEED + 500_000 + n * episodes, EVAL_SEED + 500_000 + (n + 1) * episodes)
         r = success_rate(program_ref, task, seeds, policy=policy, learned_all=learned_all,
                          jobs=jobs, max_steps=max_steps)

@@ -24,8 +24,10 @@ def markdown(store: Store, experiments: Iterable[Experiment]) -> str:
         res = store.load(e.name, e.result)
         # run_seconds: a study that reuses finished runs sums their own times as well
         runs = f"; its runs {res.run_seconds} s, one core each" if res.run_seconds else ""
+        cpu = f", {res.cpu_seconds} s of CPU" if res.cpu_seconds is not None else ""
         out += [f"## {res.title}", "",
-                f"Command: `{res.command}` ({res.seconds} s{runs}, {res.size_name}).", ""]
+                f"Command: `{res.command}` ({res.seconds} s{cpu}{runs}, {res.size_name}).",
+                ""]
         if res.ran_as:
             out += [f"It ran as {res.ran_as}.", ""]
         out += [e.section(res), ""]

@@ -126,13 +126,14 @@ def learn(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo
 
 def fit(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] = (),
         modes: Mapping[str, str | None] | str = "new", learner: str = "hsl", folds: int = 20,
-        seed: int = 0) -> Policy:
-    """A policy fitted without validating: each skill on the data of its given mode.
+        seed: int = 0, jobs: int = 1) -> Policy:
+    """A policy fitted without validating: each skill on the data of its given mode, with
+    ``jobs`` side by side (the same policy whatever ``jobs``).
 
     For when the modes are already known, e.g. from the curve that found them; ``learn``
     is the way to find out whether the models are any good.
     """
-    check_options("auto", learner, folds, 1)
+    check_options("auto", learner, folds, jobs)
     probs = problems(program, new_demos, past_demos, learner, None)
     chosen = {}
     for s, p in probs.items():
@@ -141,7 +142,7 @@ def fit(program: Program, new_demos: Sequence[Demo], past_demos: Sequence[Demo] 
                 or (m == "past" and not p.past.n):
             m = _fallback(p, "auto")
         chosen[s] = m
-    models = final_fits(probs, chosen, learner=learner, folds=folds, seed=seed, jobs=1)
+    models = final_fits(probs, chosen, learner=learner, folds=folds, seed=seed, jobs=jobs)
     entries = {s: Entry(p.layout.sig, p.layout, models[s], False, chosen[s], {})
                for s, p in probs.items() if s in models}
     return Policy(program.name, learner, entries)

@@ -11,6 +11,7 @@ where the jobs ran: they are collected in submission order and every job is dete
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import logging
 import os
 import sys
@@ -19,6 +20,7 @@ from typing import Callable, Iterator, Sequence
 
 from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 from joblib.parallel import get_active_backend
+from threadpoolctl import threadpool_limits
 
 from ..errors import UsageError
 
@@ -203,3 +205,31 @@ def run_jobs(jobs: Sequence[tuple[Callable, tuple]], n_jobs: int,
         if tick:
             tick(len(out), len(jobs))
     return out
+
+
+# Set while a single_threaded() context holds BLAS at one thread in this thread (or task):
+# nested contexts then skip setting the limit again, which cost 3 ms each (threadpoolctl
+# scans the loaded libraries), more than many fits.
+_LIMITED: contextvars.ContextVar[bool] = contextvars.ContextVar("hsl_blas_limited",
+                                                                default=False)
+
+
+@contextlib.contextmanager
+def single_threaded():
+    """Threaded BLAS on these small problems costs far more than it saves (50x measured on
+    a busy 2-core machine); parallelism comes from running fits side by side instead.
+
+    scikit-learn's per-call checks of arrays we built ourselves (finite, well-formed) cost
+    more than the fits of small skills, so they are skipped here (its own config switches).
+    """
+    import sklearn  # here: the command line's other uses of this module need no scikit-learn
+    with sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
+        if _LIMITED.get():
+            yield
+            return
+        with threadpool_limits(1, user_api="blas"):
+            token = _LIMITED.set(True)
+            try:
+                yield
+            finally:
+                _LIMITED.reset(token)

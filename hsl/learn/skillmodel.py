@@ -24,7 +24,7 @@ from sklearn.base import BaseEstimator
 
 from . import learners
 from .. import modelspec as S
-from . import estimators, metrics, reuse
+from . import estimators, metrics, parallel, reuse
 from . import state as est_state
 from .estimators import Timed
 from .features import Layout, SkillData, decode, encode_input
@@ -241,13 +241,23 @@ def _leaves(est):
         yield est
 
 
-def cross_scores(model: BaseEstimator, data: SkillData, split) -> metrics.Scores:
-    """Pooled held-out scores of clones of ``model`` over the given splits."""
+def cross_scores(model: BaseEstimator, data: SkillData, split, n_jobs: int = 1
+                 ) -> metrics.Scores:
+    """Pooled held-out scores of clones of ``model`` over the given splits; with ``n_jobs``,
+    the folds fitted side by side (the same fits, their scores summed in fold order)."""
+    params = model.get_params(deep=False)
+    work = [(_clone_score, (type(model), params, data.take(train), data.take(test)))
+            for train, test in split]
     total = metrics.zero(model.layout)
-    for train, test in split:
-        fresh = type(model)(**model.get_params(deep=False))  # a shallow clone
-        total = total + fit_score(fresh, data.take(train), data.take(test))
+    for s in parallel.iter_jobs(work, n_jobs):
+        total = total + s
     return total
+
+
+def _clone_score(kind: type, params: dict, train: SkillData, test: SkillData
+                 ) -> metrics.Scores:
+    with parallel.single_threaded():  # a fold may run in a worker process of its own
+        return fit_score(kind(**params), train, test)  # a shallow clone
 
 
 def fit_score(model, train: SkillData, test: SkillData) -> metrics.Scores:
@@ -261,13 +271,14 @@ class ChoiceModel(BaseEstimator):
 
     def __init__(self, spec: ChoiceSpec | None = None, layout: Layout | None = None,
                  learner: str = "hsl", tol: np.ndarray | None = None, folds: int = 20,
-                 seed: int = 0):
+                 seed: int = 0, n_jobs: int = 1):
         self.spec = spec
         self.layout = layout
         self.learner = learner
         self.tol = tol
         self.folds = folds
         self.seed = seed
+        self.n_jobs = n_jobs  # the internal folds side by side (hsl.learn.parallel)
 
     def fit(self, data: SkillData):
         spec, lay = _made(self.spec, self.layout)
@@ -281,7 +292,7 @@ class ChoiceModel(BaseEstimator):
             # The first option that validates is taken, so the ones after it need no scores.
             for opt in spec.options:
                 self.scores_.append(cross_scores(make_model(opt, lay, self.learner),
-                                                 data, split))
+                                                 data, split, self.n_jobs))
                 if metrics.validated(self.scores_[-1], tol):
                     break
             ok = [i for i, s in enumerate(self.scores_) if metrics.validated(s, tol)]
@@ -359,10 +370,10 @@ class LearnedBody:
 
 
 def make_model(spec: Spec, layout: Layout, learner: str = "hsl", tol=None, folds: int = 20,
-               seed: int = 0):
+               seed: int = 0, n_jobs: int = 1):
     learners.get(learner)  # refuse an unknown one before any fitting
     if isinstance(spec, ChoiceSpec):
         if tol is None:
             tol = np.full(len(layout.out_cols), 1e-6)
-        return ChoiceModel(spec, layout, learner, tol, folds, seed)
+        return ChoiceModel(spec, layout, learner, tol, folds, seed, n_jobs)
     return SkillModel(spec, layout, learner)

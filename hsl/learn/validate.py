@@ -13,20 +13,17 @@ Fold fits are independent jobs, so ``jobs`` > 1 (or any joblib backend set with
 from __future__ import annotations
 
 import contextlib
-import contextvars
 from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
-import sklearn
-from threadpoolctl import threadpool_limits
 
 from . import learners
 from . import metrics, rules as rules_mod, support
 from .data import Problem
 from .features import SkillData
 from .metrics import Scores
-from .parallel import run_jobs, workers
+from .parallel import run_jobs, single_threaded, workers
 from .skillmodel import fit_score, make_model
 
 MODES = ("auto", "past", "new", "joint")
@@ -136,36 +133,9 @@ def _gaps(models: list, layout, plan: list, names) -> metrics.Gaps:
     return out
 
 
-def _fit(spec, layout, learner, tol, folds, seed, data: SkillData):
+def _fit(spec, layout, learner, tol, folds, seed, data: SkillData, jobs: int = 1):
     with single_threaded():
-        return make_model(spec, layout, learner, tol, folds, seed).fit(data)
-
-
-# Set while a single_threaded() context holds BLAS at one thread in this thread (or task):
-# nested contexts then skip setting the limit again, which cost 3 ms each (threadpoolctl
-# scans the loaded libraries), more than many fits.
-_LIMITED: contextvars.ContextVar[bool] = contextvars.ContextVar("hsl_blas_limited",
-                                                                default=False)
-
-
-@contextlib.contextmanager
-def single_threaded():
-    """Threaded BLAS on these small problems costs far more than it saves (50x measured on
-    a busy 2-core machine); parallelism comes from running fits side by side instead.
-
-    scikit-learn's per-call checks of arrays we built ourselves (finite, well-formed) cost
-    more than the fits of small skills, so they are skipped here (its own config switches).
-    """
-    with sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
-        if _LIMITED.get():
-            yield
-            return
-        with threadpool_limits(1, user_api="blas"):
-            token = _LIMITED.set(True)
-            try:
-                yield
-            finally:
-                _LIMITED.reset(token)
+        return make_model(spec, layout, learner, tol, folds, seed, jobs).fit(data)
 
 
 def _run(work: list, jobs: int, tick=None) -> list:
@@ -317,8 +287,10 @@ def final_fits(probs: dict[str, Problem], chosen: Mapping[str, str | None], *, l
                folds: int, seed: int, jobs: int) -> dict:
     """Fit each skill on all the data of its chosen mode (none: not fitted)."""
     data = {s: d for s in probs if (m := chosen.get(s)) and (d := train_data(probs[s], m)).n}
-    work = [(_fit, (probs[s].spec, probs[s].layout, learner, probs[s].tol, folds, seed, d))
-            for s, d in data.items()]
+    # One skill to fit (a flat policy): its choice model's internal folds take the jobs.
+    inner = jobs if len(data) == 1 else 1
+    work = [(_fit, (probs[s].spec, probs[s].layout, learner, probs[s].tol, folds, seed, d,
+                    inner)) for s, d in data.items()]
     return dict(zip(data, _run(work, jobs)))
 
 

@@ -42,8 +42,10 @@ def test_a_new_experiment_is_one_entry(tmp_path, monkeypatch, capsys):
     res = json.loads((docs / "results" / "tiny.json").read_text())
     assert res["title"] == "9. A tiny experiment" and res["value"] == 1 and res["schema"] == 2
     assert res["command"] == "hsl experiment tiny --quick --jobs 1"
+    assert isinstance(res["cpu_seconds"], float) and res["cpu_seconds"] >= 0
     text = (docs / "results.md").read_text()
     assert "## 9. A tiny experiment" in text and "**Tiny.** The value is 1." in text
+    assert f"{res['cpu_seconds']} s of CPU" in text
     capsys.readouterr()
 
 
