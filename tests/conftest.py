@@ -13,8 +13,15 @@ from pathlib import Path
 
 import pytest
 
-from hsl.check import check_source
-from hsl.robot import open_robot
+from hsl.headless import ensure_headless_gl
+
+# Before any test module imports MuJoCo, which picks its OpenGL backend when imported: on a
+# machine without a display, a worker whose first file imported it with the default (GLFW)
+# could not render later (the commands choose the same way in hsl.cli.main).
+ensure_headless_gl()
+
+from hsl.check import check_source  # noqa: E402
+from hsl.robot import open_robot  # noqa: E402
 
 
 def pytest_collection_modifyitems(items):

@@ -55,9 +55,10 @@ def test_quick_pyramid_writes_results_plots_and_report(installed_hsl, tmp_path):
 
 
 def _untimed(x):
-    """Results without their timings, which differ run to run."""
+    """Results without their timings, which differ run to run (a cluster's command has no
+    CPU time of its own: its workers' is not counted)."""
     if isinstance(x, dict):
-        return {k: _untimed(v) for k, v in x.items() if k != "seconds"}
+        return {k: _untimed(v) for k, v in x.items() if k not in ("seconds", "cpu_seconds")}
     if isinstance(x, list):
         return [_untimed(v) for v in x]
     return x
