@@ -107,3 +107,16 @@ def test_after_max_actions_every_level_returns_and_records_its_attempt(limit):
     assert ctx.moves == (limit or 3 * 2) and ctx.stats["Reach"][0] == attempts
     # Top recorded every attempt: an action replay each, then up to 3 relabelled goals each
     assert tr.agent.levels["Top"].buffer.size == attempts + attempts * attempts
+
+
+def test_the_paper_sketch_changes_top_only_so_movecube_transfers():
+    from hsl.check.rl import rl_specs
+    rl = Path(__file__).resolve().parents[2] / "programs" / "rl"
+    paper, push = check_file(rl / "fetch_push_paper.hsl"), check_file(rl / "fetch_push.hsl")
+    sp, sb = rl_specs(paper), rl_specs(push)
+    # --init matches a skill by name and signature and refuses another reinforce clause
+    assert sp["MoveCube"] == sb["MoveCube"]
+    assert paper.signatures["MoveCube"].hash == push.signatures["MoveCube"].hash
+    top = sp["Top"]  # the paper's code: 10 attempts, its subgoal box (HAC/init_runs.py)
+    assert top.budget == 10 and top.achieved == sb["Top"].achieved
+    assert np.allclose(top.low, (1.05, 0.4, 0.4)) and np.allclose(top.high, (1.55, 1.1, 1.1))
