@@ -214,7 +214,7 @@ class TrainActivation(HacActivation):
             return
         self.done = True
         self.ctx.active.remove(self)
-        self.ctx.maxed[self.spec.skill] = self.n_actions >= self.spec.budget and not self.reached
+        self.ctx.maxed[self.spec.skill] = self.n_actions >= self.budget and not self.reached
         lv = self.level
         st = self.ctx.stats.setdefault(self.spec.skill, [0, 0])
         st[0] += 1
