@@ -42,6 +42,7 @@ HER = {"relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 2
 FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push.hsl", \
     "programs/rl/fetch_pick.hsl"
 PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's code's box
+PUSH_PAPER_TABLE = "programs/rl/fetch_push_paper_table.hsl"  # the same, fetch_push's box
 # The transfer paper's code (maltemosbach's HAC: HAC/run.py, layer.py, baselineDDPG.py,
 # actor.py, critic.py, transitions_buffer.py; docs/learning.md's table): HAC's actor-critic
 # for Top (3 x 64, sigmoid critic, target networks it also acts with, no input statistics,
@@ -87,6 +88,9 @@ CONFIGS = {
     "push-paper": (PUSH_PAPER, "push", PAPER, 3000),
     # one factor: Top with running input statistics (hsl's) instead of the raw inputs
     "push-paper-top-norm": (PUSH_PAPER, "push", {**PAPER, "norm": "running"}, 3000),
+    # and Top's subgoals on the table at the resting cube's height (fetch_push.hsl's box), out
+    # of the box's corners in the air where push-paper-top-norm's seeds 1 and 2 were caught
+    "push-paper-table": (PUSH_PAPER_TABLE, "push", {**PAPER, "norm": "running"}, 3000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 
