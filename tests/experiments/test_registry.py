@@ -5,9 +5,12 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
+from hsl.cli import experiment as experiment_cli
 from hsl.cli.main import main
 from hsl.experiments import registry
 from hsl.experiments.base import Result
+
+CPU_READINGS = (10.0, 12.5)  # the command's CPU seconds before and after the run, stand-ins
 
 
 @dataclass(kw_only=True)
@@ -36,13 +39,17 @@ class Tiny:
 
 def test_a_new_experiment_is_one_entry(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(registry, "EXPERIMENTS", {"tiny": Tiny()})
+    # The command's CPU clock as stand-in readings before and after the run: no clock is
+    # read, and the recorded value is their difference.
+    readings = iter(CPU_READINGS)
+    monkeypatch.setattr(experiment_cli, "_cpu", lambda local: next(readings))
     docs = tmp_path / "docs"
     assert main(["experiment", "tiny", "--quick", "--out", str(tmp_path / "out"),
                  "--docs", str(docs)]) == 0
     res = json.loads((docs / "results" / "tiny.json").read_text())
     assert res["title"] == "9. A tiny experiment" and res["value"] == 1 and res["schema"] == 2
     assert res["command"] == "hsl experiment tiny --quick --jobs 1"
-    assert isinstance(res["cpu_seconds"], float) and res["cpu_seconds"] >= 0
+    assert res["cpu_seconds"] == CPU_READINGS[1] - CPU_READINGS[0]
     text = (docs / "results.md").read_text()
     assert "## 9. A tiny experiment" in text and "**Tiny.** The value is 1." in text
     assert f"{res['cpu_seconds']} s of CPU" in text
