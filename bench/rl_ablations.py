@@ -43,6 +43,7 @@ FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push.hsl", \
     "programs/rl/fetch_pick.hsl"
 PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's code's box
 PUSH_PAPER_TABLE = "programs/rl/fetch_push_paper_table.hsl"  # the same, fetch_push's box
+PICK_PAPER = "programs/rl/fetch_pick_paper.hsl"  # Top: 10 subgoals in fetch_pick's box
 # The transfer paper's code (maltemosbach's HAC: HAC/run.py, layer.py, baselineDDPG.py,
 # actor.py, critic.py, transitions_buffer.py; docs/learning.md's table): HAC's actor-critic
 # for Top (3 x 64, sigmoid critic, target networks it also acts with, no input statistics,
@@ -91,6 +92,8 @@ CONFIGS = {
     # and Top's subgoals on the table at the resting cube's height (fetch_push.hsl's box), out
     # of the box's corners in the air where push-paper-top-norm's seeds 1 and 2 were caught
     "push-paper-table": (PUSH_PAPER_TABLE, "push", {**PAPER, "norm": "running"}, 3000),
+    # pick and place with push-paper-table's settings: Top's subgoals in fetch_pick.hsl's box
+    "pick-paper-table": (PICK_PAPER, "pick_and_place", {**PAPER, "norm": "running"}, 6000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 
