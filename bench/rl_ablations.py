@@ -8,9 +8,11 @@ when called again.
     python bench/rl_ablations.py --table          # the table of every curve saved
 
 Each CONFIG is one row of CONFIGS: a sketch, a task and the HacConfig fields that differ from
-hsl train's defaults.  "today" rows are the agent as it was before the learning-speed fixes
-(statistics frozen on the first transitions, HAC's goal relabelling, the end goal in every
-level's state, no action penalty, subgoal test rate 0.2); each "no-..." row undoes one fix.
+hsl train's defaults (the transfer paper's code's settings).  The rows measured before those
+became the defaults pin the defaults of before (hsl.rl.config.BEFORE).  "today" rows are the
+agent as it was before the learning-speed fixes (statistics frozen on the first transitions,
+the end goal in every level's state, subgoal test rate 0.2); each "no-..." row undoes one
+fix.
 Run niced, one process per core at most:
 
     XLA_FLAGS="--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1" \\
@@ -27,56 +29,55 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+from hsl.rl.config import BEFORE
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results" / "rl_ablations"
 CKPT = ROOT / "out" / "rl_ablations"
 
-TODAY = {"norm": "frozen", "hide_goal": False, "test_subgoal": 0.2, "stop_above": False}
+# Rows measured before hsl train's defaults became the transfer paper's code's settings run
+# with the defaults of before (BEFORE, every field whose default changed) and Top's budget 5
+# (the *_top5 sketches, fetch_push.hsl and fetch_pick.hsl as they were), so each row still
+# runs the agent it measured; the paper rows (push-paper*, pick-paper*) name their settings
+# against today's defaults.
+TODAY = {**BEFORE, "norm": "frozen", "hide_goal": False, "test_subgoal": 0.2,
+         "stop_above": False}
 # The one-factor push rows at minibatch 256 were measured before a level returned at a goal
 # above its own (stop_above): they keep that episode end, so each compares with its curves.
-B256 = {"batch": 256, "stop_above": False}
+B256 = {**BEFORE, "batch": 256, "stop_above": False}
 # Hindsight experience replay's Fetch agent (OpenAI baselines' her config, one worker).
-HER = {"relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 256,
+HER = {**BEFORE, "relabel": "her", "action_l2": 1.0, "hidden": (256, 256, 256), "batch": 256,
        "learn_every": 2, "noise": 0.2, "random_action": 0.3,
        "episodes_stored": 13_334}  # 1e6 transitions of 75 per episode (HER: 1e6)
-FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push.hsl", \
-    "programs/rl/fetch_pick.hsl"
+FLAT, PUSH, PICK = "programs/rl/fetch_flat.hsl", "programs/rl/fetch_push_top5.hsl", \
+    "programs/rl/fetch_pick_top5.hsl"
 PUSH_PAPER = "programs/rl/fetch_push_paper.hsl"  # Top: 10 subgoals, the paper's code's box
-PUSH_PAPER_TABLE = "programs/rl/fetch_push_paper_table.hsl"  # the same, fetch_push's box
+PUSH_PAPER_TABLE = "programs/rl/fetch_push_paper_table.hsl"  # the same, on the table
 PICK_PAPER = "programs/rl/fetch_pick_paper.hsl"  # Top: 10 subgoals in fetch_pick's box
-# The transfer paper's code (maltemosbach's HAC: HAC/run.py, layer.py, baselineDDPG.py,
-# actor.py, critic.py, transitions_buffer.py; docs/learning.md's table): HAC's actor-critic
-# for Top (3 x 64, sigmoid critic, target networks it also acts with, no input statistics,
-# 250 transitions before its first update), hindsight experience replay's DDPG for MoveCube
-# (3 x 256, linear critic, targets clipped to [-50, 0] without a terminal mask, action
-# penalty 1.0, running statistics, updates from the first episode); both: minibatch 256, 40
-# updates, 30% random actions, noise 0.1, subgoal tests 0.1, 4 relabelled goals per attempt
-# sequence; in tests Top proposes subgoals until the episode's 50 Moves end or its goal;
-# after the 50th Move every level returns (and records its last attempt).
-PAPER = {"batch": 256, "warmup": 250, "random_action": 0.3, "test_subgoal": 0.1,
-         "relabel": "hac-k", "replay_k": 4, "norm": "none", "stop_above": False,
-         "act_target": True, "test_top_budget": 50, "max_actions": 50,
-         "episodes_stored": 3000,
-         "action_level": (("norm", "running"), ("hidden", (256, 256, 256)),
-                          ("linear_q", True), ("action_l2", 1.0), ("terminal", False),
-                          ("q_clip", 50.0), ("warmup", 1), ("act_target", False))}
+# The transfer paper's code's settings are hsl train's defaults (HacConfig's docstring and
+# comments cite them) but for Top's inputs, which that code feeds raw.
+PAPER = {"norm": "none"}
 CONFIGS = {
     # the flat one-level agent: the shared core's sanity check (and reaching, its first step)
-    "reach-default": ("programs/rl/fetch_reach.hsl", "push", {"batch": 256}, 300),
+    "reach-default": ("programs/rl/fetch_reach.hsl", "push", {**BEFORE, "batch": 256}, 300),
     "flat-today": (FLAT, "push", {**TODAY, "batch": 256}, 2000),
-    "flat-default": (FLAT, "push", {"batch": 256}, 2000),
+    "flat-default": (FLAT, "push", {**BEFORE, "batch": 256}, 2000),
     "flat-her": (FLAT, "push", HER, 2000),
     "flat-her-linear": (FLAT, "push", {**HER, "linear_q": True}, 2000),
     # goals relabelled when stored (4 per transition), HER's settings otherwise
     "flat-her-stored": (FLAT, "push", {**HER, "relabel": "future"}, 2000),
-    "flat-stored": (FLAT, "push", {"batch": 256, "relabel": "future", "action_l2": 1.0}, 2000),
-    # two-level HAC, push pretraining: hsl train's defaults, then one factor at a time
+    "flat-stored": (FLAT, "push", {**BEFORE, "batch": 256, "relabel": "future",
+                                   "action_l2": 1.0}, 2000),
+    # today's flat agent: hsl train's defaults, the paper's code's action level alone
+    "flat-paper": (FLAT, "push", {}, 2000),
+    # two-level HAC, push pretraining: hsl train's defaults of before, then one factor at a
+    # time
     "push-today": (PUSH, "push", {**TODAY, "batch": 256}, 3000),
-    "push-default": (PUSH, "push", {}, 3000),
+    "push-default": (PUSH, "push", BEFORE, 3000),
     # HAC's episode end off: a level goes on to its own goal or budget (hsl before)
-    "push-no-stop-above": (PUSH, "push", {"stop_above": False}, 3000),
+    "push-no-stop-above": (PUSH, "push", {**BEFORE, "stop_above": False}, 3000),
     # HAC's code's Bellman targets: the online networks, no target networks
-    "push-online": (PUSH, "push", {"target_nets": False}, 3000),
+    "push-online": (PUSH, "push", {**BEFORE, "target_nets": False}, 3000),
     "push-b256": (PUSH, "push", B256, 3000),
     "push-frozen-norm": (PUSH, "push", {**B256, "norm": "frozen"}, 3000),
     "push-goal-seen": (PUSH, "push", {**B256, "hide_goal": False}, 3000),
@@ -84,16 +85,18 @@ CONFIGS = {
     "push-her-relabel": (PUSH, "push", {**B256, "relabel": "her"}, 3000),
     "push-l2": (PUSH, "push", {**B256, "action_l2": 1.0}, 3000),
     "push-l2-her": (PUSH, "push", {**B256, "action_l2": 1.0, "relabel": "her"}, 3000),
-    "pick-default": (PICK, "pick_and_place", {}, 6000),
-    # the transfer paper's code's settings, both levels (PAPER)
+    "pick-default": (PICK, "pick_and_place", BEFORE, 6000),
+    # the transfer paper's code's settings, both levels (PAPER), in its subgoal box
     "push-paper": (PUSH_PAPER, "push", PAPER, 3000),
     # one factor: Top with running input statistics (hsl's) instead of the raw inputs
-    "push-paper-top-norm": (PUSH_PAPER, "push", {**PAPER, "norm": "running"}, 3000),
+    "push-paper-top-norm": (PUSH_PAPER, "push", {}, 3000),
     # and Top's subgoals on the table at the resting cube's height (fetch_push.hsl's box), out
-    # of the box's corners in the air where push-paper-top-norm's seeds 1 and 2 were caught
-    "push-paper-table": (PUSH_PAPER_TABLE, "push", {**PAPER, "norm": "running"}, 3000),
+    # of the box's corners in the air where push-paper-top-norm's seeds 1 and 2 were caught:
+    # hsl train's defaults on fetch_push.hsl
+    "push-paper-table": (PUSH_PAPER_TABLE, "push", {}, 3000),
     # pick and place with push-paper-table's settings: Top's subgoals in fetch_pick.hsl's box
-    "pick-paper-table": (PICK_PAPER, "pick_and_place", {**PAPER, "norm": "running"}, 6000),
+    # (hsl train's defaults on fetch_pick.hsl)
+    "pick-paper-table": (PICK_PAPER, "pick_and_place", {}, 6000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import UsageError
+from ..rl.config import HacConfig
 
 SETTINGS = ("batch", "updates", "warmup", "lr")  # options that set a HacConfig field
 
@@ -14,7 +15,9 @@ def add_parser(sub) -> None:
         "train",
         description="Train every hole of PROGRAM that has a 'reinforce' clause with "
         "Hierarchical Actor-Critic on TASK: hindsight action and goal transitions, subgoal "
-        "testing, all levels at once. Every --test-every episodes the greedy policy runs "
+        "testing, all levels at once, by default with the settings of the transfer paper's "
+        "code (HAC's actor-critic above, HER's DDPG for the level that drives the robot). "
+        "Every --test-every episodes the greedy policy runs "
         "--test-episodes held-out episodes; the policy (-o) and a checkpoint (-o + "
         ".train.npz) are then written, so Ctrl-C or an error keeps the last ones. Needs the "
         "'rl' extra (pip install 'hsl[rl]'); running the policy (hsl run --policy) does not.")
@@ -40,15 +43,20 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue from the checkpoint next to -o")
     p.add_argument("--seed", type=int, default=0)
-    # The training settings' defaults are HacConfig's (hsl.rl.agent: the papers' settings),
-    # read when training starts: building this parser imports nothing of hsl.rl.
-    p.add_argument("--batch", type=int, help="minibatch (default: HacConfig's)")
+    # The training settings' defaults are HacConfig's (hsl.rl.config: the transfer paper's
+    # code's settings), stated here from it; an option sets its field at every level.
+    c = HacConfig()
+    low = dict(c.action_level)
+    p.add_argument("--batch", type=int,
+                   help=f"minibatch of every level (default {c.batch}, the paper's code's)")
     p.add_argument("--updates", type=int,
-                   help="gradient updates per level after each episode (default: HacConfig's)")
+                   help=f"gradient updates per level after each episode (default {c.updates})")
     p.add_argument("--warmup", type=int, metavar="N",
-                   help="no updates of a level before its buffer holds N transitions "
-                   "(default: HacConfig's)")
-    p.add_argument("--lr", type=float, help="Adam's learning rate (default: HacConfig's)")
+                   help="no updates of a level before its buffer holds N transitions; given, "
+                   f"for every level (default {c.warmup}, and {low.get('warmup', c.warmup)} for "
+                   "the level that drives the robot: it learns from its first episode)")
+    p.add_argument("--lr", type=float,
+                   help=f"Adam's learning rate, every level (default {c.lr:g})")
     p.add_argument("--robot", metavar="DIR", help="robot folder (default: the bundled one)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=run)
@@ -66,7 +74,6 @@ def run(args) -> int:
         raise UsageError("--lr must be positive")
     program = check_file(args.program, args.robot)
     try:
-        from ..rl.agent import HacConfig
         from ..rl.trainer import Trainer
         import jax  # noqa: F401
         import optax  # noqa: F401
@@ -77,7 +84,8 @@ def run(args) -> int:
         raise UsageError(f"{args.program} declares no robot to train on")
     robot = open_robot(program.manifest.name, args.robot)
     say = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
-    cfg = HacConfig(**{k: getattr(args, k) for k in SETTINGS if getattr(args, k) is not None})
+    cfg = HacConfig().everywhere(**{k: getattr(args, k) for k in SETTINGS
+                                    if getattr(args, k) is not None})
     try:
         tr = Trainer(program, args.task, robot, cfg, seed=args.seed, init=tuple(args.init),
                      init_skills=tuple(args.init_skill),

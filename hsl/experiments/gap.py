@@ -26,9 +26,11 @@ class GapStudy:
     gap: list[float] | None = None  # the scene's landmark: y from, y to, bridge x, table top
 
 
-def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = True) -> GapStudy:
-    """The ends and crossings of ``episodes`` held-out Push-Gap episodes of ``policy``, and
-    (``critic``) its subgoal level's Q over the table top for the first one's initial state."""
+def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = True,
+              program: str = "fetch_push.hsl") -> GapStudy:
+    """The ends and crossings of ``episodes`` held-out Push-Gap episodes of ``policy`` (trained
+    on ``program``, a push sketch of programs/rl), and (``critic``) its subgoal level's Q over
+    the table top for the first one's initial state."""
     from ..bundled import sketch
     from ..check import check_file
     from ..interp.machine import run_episode
@@ -36,7 +38,7 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
     from ..rl.probe import level
     from ..seeds import EVAL_SEED
     from ..robot import open_robot
-    program = check_file(sketch("rl/fetch_push.hsl"), robot_dir)
+    program = check_file(sketch(f"rl/{program}"), robot_dir)
     robot = open_robot(program.robot_name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
     crossed = {"bridge": 0, "gap": 0, "not": 0}

@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import NamedTuple
 
 from ..bundled import sketch
 from ..errors import UsageError
@@ -27,11 +28,26 @@ from .base import Context, Result, decode, encode, run_each
 from .gap import GapStudy, crossing, cube_path, gap_study  # noqa: F401
 from .store import ROBOT_FILES, Records, digest, sources
 
-SCENARIOS = (("push_gate", "push", "fetch_push.hsl"), ("push_gap", "push", "fetch_push.hsl"),
-             ("pick_and_place_wall", "pick_and_place", "fetch_pick.hsl"),
-             ("pick_and_place_table", "pick_and_place", "fetch_pick.hsl"))
-BASE_PROGRAM = {"push": "fetch_push.hsl", "pick_and_place": "fetch_pick.hsl"}
+SCENARIOS = (("push_gate", "push"), ("push_gap", "push"),
+             ("pick_and_place_wall", "pick_and_place"), ("pick_and_place_table", "pick_and_place"))
 LOW = "MoveCube"  # the action level: what is transferred
+
+
+class Agent(NamedTuple):
+    """Which agent a study trains: its sketch per base task (programs/rl, its variants share
+    it) and whether it runs hsl train's defaults of before (hsl.rl.config.BEFORE)."""
+
+    sketches: dict
+    before: bool
+
+
+AGENTS = {
+    # hsl train's defaults, the transfer paper's code's settings, Top's budget 10
+    "default": Agent({"push": "fetch_push.hsl", "pick_and_place": "fetch_pick.hsl"}, False),
+    # what the stored scaled study ran: the defaults of before and Top's budget 5
+    "before": Agent({"push": "fetch_push_top5.hsl", "pick_and_place": "fetch_pick_top5.hsl"},
+                    True),
+}
 KINDS = ("transfer", "scratch")
 
 
@@ -39,34 +55,45 @@ KINDS = ("transfer", "scratch")
 class HrlSize:
     seeds: int  # runs per scenario and kind (scratch, transfer)
     pretrain_seeds: int  # pretraining runs per base task; transfer seed s starts from s % this
-    pretrain: int  # at most this many episodes of both levels on the base task ...
+    pretrain: int  # at most this many episodes of both levels on a base task ...
     until: float  # ... stopped at this test success rate ...
     criterion: str  # ... of the task ("task") or of the action level reaching its subgoals
     episodes: int  # training episodes per variant run
     test_every: int
     test_episodes: int
+    # minibatch, updates per level and episode, warm-up: 0 is hsl train's default (HacConfig)
     batch: int
     updates: int
     warmup: int
     variants: tuple[str, ...]
+    pretrain_caps: tuple[tuple[str, int], ...] = ()  # base tasks whose cap is not ``pretrain``
+    agent: str = "default"  # a key of AGENTS
 
     def __post_init__(self):
         # fewer seeds than pretrainings (--seeds 1): one pretraining per transfer seed at most
         object.__setattr__(self, "pretrain_seeds", min(self.pretrain_seeds, self.seeds))
+
+    def cap(self, base: str) -> int:
+        """The pretraining's episode cap on base task ``base``."""
+        return dict(self.pretrain_caps).get(base, self.pretrain)
 
 
 ALL = tuple(s[0] for s in SCENARIOS)
 PUSH = ("push_gate", "push_gap")
 # scaled (the default: what docs/results.md holds): what fitted two cores in about 2 hours:
 # push variants, one 10,000-episode pretraining for every transfer seed, 3,000 episodes per
-# variant run, minibatch 256.
-# paper: the paper's protocol (Figs. 5-6) on all four variants, pretraining per seed and base
-# task to 90% (at most 15,000 episodes: this agent needs more than the paper's 2,200 and 5,500),
-# 5,000 episodes per variant run, HAC's minibatch of 1,024.
-# quick: a few hundred pretraining episodes of push's action level, for CI.
+# variant run, minibatch 256, with hsl train's defaults of before and Top's budget 5.
+# paper: the paper's protocol (Figs. 5-6) on all four variants with hsl train's defaults
+# (the paper's code's settings): 5 seeds, a pretraining per seed and base task to 90% test
+# success (at most 4,000 episodes on push, 8,000 on pick and place: the paper's agent needed
+# 2,200 and 5,500), 5,000 episodes per variant run, tests of 50 episodes every 100.
+# quick: a few hundred pretraining episodes of push's action level, for CI (a smaller
+# warm-up and fewer updates keep it cheap).
 SIZES = {
-    "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH),
-    "paper": HrlSize(5, 5, 15000, 0.9, "task", 5000, 100, 100, 1024, 40, 1024, ALL),
+    "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH,
+                      agent="before"),
+    "paper": HrlSize(5, 5, 4000, 0.9, "task", 5000, 100, 50, 0, 0, 0, ALL,
+                     pretrain_caps=(("pick_and_place", 8000),)),
     "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 256, 20, 256, ()),
 }
 
@@ -81,7 +108,7 @@ class Job:
     task: str
     seed: int
     episodes: int
-    batch: int
+    batch: int  # these three: 0 is hsl train's default
     updates: int
     warmup: int
     test_every: int
@@ -90,6 +117,7 @@ class Job:
     until: float | None = None
     until_skill: str | None = None
     robot_dir: str | None = None
+    agent: str = "default"  # a key of AGENTS
 
     @property
     def key(self) -> str:
@@ -146,17 +174,21 @@ def jobs(size: HrlSize, robot_dir=None) -> tuple[list[Job], list[Job], list[Job]
     if unknown:
         raise UsageError(f"variants: {', '.join(unknown)} is not a variant of the study "
                          f"({', '.join(ALL)})")
+    if size.agent not in AGENTS:
+        raise UsageError(f"agent: {size.agent} is not an agent of the study "
+                         f"({', '.join(AGENTS)})")
+    sketches = AGENTS[size.agent].sketches
     common = dict(batch=size.batch, updates=size.updates, warmup=size.warmup,
                   test_every=size.test_every, test_episodes=size.test_episodes,
-                  robot_dir=robot_dir)
-    bases = sorted({b for v, b, _ in SCENARIOS if v in size.variants}) or ["push"]
-    pre = [Job("pretrain", BASE_PROGRAM[b], b, s, size.pretrain, until=size.until,
+                  robot_dir=robot_dir, agent=size.agent)
+    bases = sorted({b for v, b in SCENARIOS if v in size.variants}) or ["push"]
+    pre = [Job("pretrain", sketches[b], b, s, size.cap(b), until=size.until,
                until_skill=None if size.criterion == "task" else size.criterion, **common)
            for b in bases for s in range(size.pretrain_seeds)]
-    variant = {kind: [Job(kind, prog, v, s, size.episodes,
+    variant = {kind: [Job(kind, sketches[b], v, s, size.episodes,
                           init=(f"pretrain_{b}_{s % size.pretrain_seeds}",)
                           if kind == "transfer" else (), **common)
-                      for v, b, prog in SCENARIOS if v in size.variants
+                      for v, b in SCENARIOS if v in size.variants
                       for s in range(size.seeds)] for kind in KINDS}
     return pre, variant["scratch"], variant["transfer"]
 
@@ -172,13 +204,15 @@ class _Task:
 def train(task: _Task) -> dict:
     """One training run (in a worker): its :class:`Run` as JSON."""
     from ..check import check_file
-    from ..rl.agent import HacConfig
+    from ..rl.config import BEFORE, HacConfig
     from ..rl.trainer import TrainFailed, Trainer
     from ..robot import open_robot
     j, out = task.job, Path(task.out)
     program = check_file(sketch(f"rl/{j.program}"), j.robot_dir)
     robot = open_robot(program.robot_name, j.robot_dir)
-    cfg = HacConfig(batch=j.batch, updates=j.updates, warmup=j.warmup)
+    # the size's settings at every level, as hsl train's options; 0 leaves the default
+    cfg = HacConfig(**(BEFORE if AGENTS[j.agent].before else {})).everywhere(
+        **{k: getattr(j, k) for k in ("batch", "updates", "warmup") if getattr(j, k)})
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
     t0 = time.perf_counter()
@@ -261,7 +295,8 @@ class Runs:
         rec = self.records.get(key, j)
         if rec and rec.get("critic") == critic:
             return decode(GapStudy, rec["gap"])
-        g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic)
+        g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic,
+                      program=j.program)
         self.records.put(key, j, critic=critic, gap=g)
         return g
 

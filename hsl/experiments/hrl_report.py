@@ -13,7 +13,7 @@ import numpy as np
 
 from . import hrl, prose
 from .base import Context
-from .hrl import KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to
+from .hrl import AGENTS, KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to
 from .papers import HRL as PAPER
 
 FIG5, FIG6, CRITIC = "hrl_fig5.png", "hrl_fig6.png", "hrl_push_gap_q.png"
@@ -33,7 +33,7 @@ def summary(res: HrlResult) -> dict:
     size = res.size
     pre = {(r.task, r.seed): r.episodes for r in res.pretrain}
     out = {}
-    for v, b, _ in SCENARIOS:
+    for v, b in SCENARIOS:
         if v not in size.variants:
             continue
         row: dict[str, Any] = {"base": b, "pretrain_episodes": [
@@ -160,11 +160,16 @@ def _size_line(res: HrlResult) -> str:
     shared = ("" if npre == size.seeds else
               f" ({npre} per base task; transfer seed s starts from pretraining s mod {npre})")
     until = "the task" if size.criterion == "task" else size.criterion + " reaching its subgoals"
+    caps = "".join(f" ({b}: {n})" for b, n in size.pretrain_caps)
+    settings = [f"minibatch {size.batch}"] if size.batch else []
+    settings += [f"{size.updates} updates per level and episode"] if size.updates else []
+    if not AGENTS[size.agent].before:  # the stored scaled study's line stays as it was
+        settings.insert(0, "hsl train's settings (the transfer paper's code's)")
     return (f"{size.seeds} seed(s) per scenario; pretraining{shared}: both levels for at most "
-            f"{size.pretrain} episodes, stopped at {100 * size.until:.0f}% test success of "
-            f"{until}; {size.episodes} training episodes per variant run; a test of "
-            f"{size.test_episodes} held-out episodes every {size.test_every}; minibatch "
-            f"{size.batch}, {size.updates} updates per level and episode.")
+            f"{size.pretrain} episodes{caps}, stopped at {100 * size.until:.0f}% test success "
+            f"of {until}; {size.episodes} training episodes per variant run; a test of "
+            f"{size.test_episodes} held-out episodes every {size.test_every}; "
+            f"{', '.join(settings)}.")
 
 
 def table(res: HrlResult) -> list[str]:

@@ -9,7 +9,7 @@ then stores what it recorded.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -20,67 +20,7 @@ from .hindsight import (Pending, action_replay, future_replay, goal_replay, hind
 from .nets import RunningNorm, init_level, measure_norm
 from .policyio import HacModel
 from ..rlspec import HacSpec
-
-
-@dataclass(frozen=True)
-class HacConfig:
-    """The HAC authors' settings unless noted (docs/learning.md lists every departure)."""
-
-    batch: int = 1024
-    updates: int = 40  # gradient updates per level after each training episode
-    warmup: int = 1024  # no updates before a level's buffer holds this many transitions
-    noise: float = 0.1  # exploration noise, a fraction of the half-range of each argument
-    random_action: float = 0.2  # probability of a uniformly random action while exploring
-    test_subgoal: float = 0.3  # probability that a proposed subgoal is tested
-    episodes_stored: int = 2000  # the buffer holds about this many episodes of transitions
-    gamma: float = 0.98
-    tau: float = 0.05
-    lr: float = 1e-3
-    # Departures from HAC's code and options from hindsight experience replay's Fetch agent
-    # (each an ablation of bench/rl_ablations.py):
-    # input statistics: "running" (HER's), "frozen" (the first batch) or "none" (HAC's)
-    norm: str = "running"
-    action_l2: float = 0.0  # penalty on the mean squared robot action (HER's: 1.0)
-    # hindsight goals: "her" (HER's: a fraction future_p of each minibatch gets goals from its
-    # sequence's future, drawn when sampled), "future" (future_k such goals per transition,
-    # drawn once and stored), "hac" (replay_k reached states, no more than the sequence has,
-    # relabel the whole attempt sequence), "hac-k" (exactly replay_k, drawn with replacement:
-    # the transfer paper's code's "HAC" strategy)
-    relabel: str = "hac"
-    future_k: int = 4
-    future_p: float = 0.8
-    hide_goal: bool = True  # no level sees the end goal in its state (HAC's state)
-    hidden: tuple = (64, 64, 64)  # hidden layers (HAC's; HER's Fetch agent: 256 x 3)
-    learn_every: int = 1  # episodes between two rounds of updates (HER's Fetch agent: 2)
-    linear_q: bool = False  # the critic's output: HAC's sigmoid onto [-H, 0], or HER's linear
-    # HAC's: a level returns as soon as the goal of a level above it is reached (so the end
-    # goal reached mid-subgoal ends the episode); False: only its own goal or budget end it
-    stop_above: bool = True
-    # HAC's code bootstraps from the online networks; hsl from target networks (DDPG's)
-    target_nets: bool = True
-    # Settings of the transfer paper's code (maltemosbach's HAC: its action level is
-    # hindsight experience replay's DDPG, its subgoal level HAC's; the "push-paper" row):
-    replay_k: int = 3  # "hac", "hac-k": goals that relabel a sequence (the paper's code: 4)
-    terminal: bool = True  # a reached goal ends the Bellman target (HAC's); HER's DDPG: no
-    q_clip: float = 0.0  # the Bellman target's lower bound: -H if 0, else -q_clip (HER: 50)
-    act_target: bool = False  # act (explore, test, the saved policy) with the target actor
-    # subgoals the top level may propose in a test episode (0: its budget); the paper's code
-    # lets it go on until the episode's 50 Moves or its goal
-    test_top_budget: int = 0
-    # robot actions per episode after which every level returns (the paper's code: 50, its
-    # episode's length, so that the levels above still record their last attempt); 0: none,
-    # the robot's own episode end cuts the levels off
-    max_actions: int = 0
-    # (field, value) pairs that differ for the level that drives the robot (the paper's
-    # code: HER's DDPG there, HAC's actor-critic above)
-    action_level: tuple = ()
-
-    def level(self, spec: HacSpec) -> "HacConfig":
-        """The settings of the level ``spec``: ``action_level`` applies where it drives the
-        robot (no RL level below it)."""
-        if spec.child is not None or not self.action_level:
-            return self
-        return replace(self, action_level=(), **dict(self.action_level))
+from .config import BEFORE, HacConfig  # noqa: F401  (hsl.rl.agent.HacConfig, as before)
 
 
 class TrainingError(Exception):
@@ -258,8 +198,10 @@ class HacAgent:
         self.levels: dict[str, Level] = {}
         self.episodes = 0  # training episodes seen by learn()
         depth = _depths(specs)
-        # the levels no RL level calls: their test budget may differ (test_top_budget)
-        self.top = set(specs) - {s.child for s in specs.values()}
+        # the subgoal levels no RL level calls: their test budget may differ
+        # (test_top_budget); a one-level sketch's level keeps its budget, as HER's episode
+        self.top = {n for n in set(specs) - {s.child for s in specs.values()}
+                    if specs[n].child is not None}
         for k, (name, spec) in enumerate(sorted(specs.items())):
             lc = config.level(spec)
             params = init_level(seed * 1000 + k, spec.state_dim, spec.goal_dim, spec.action_dim,

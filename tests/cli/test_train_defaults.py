@@ -29,7 +29,12 @@ def configs(monkeypatch):
 def test_hsl_train_uses_hacconfig_defaults_unless_told(configs, tmp_path):
     from hsl.cli.main import main
     from hsl.rl.agent import HacConfig
-    for extra in ([], ["--batch", "64", "--lr", "0.01"]):
+    for extra in ([], ["--batch", "64", "--lr", "0.01"], ["--warmup", "7"]):
         assert main(["train", TOY, "reach", "-o", str(tmp_path / "p.json"), "-q", *extra]) == 0
     assert configs[0] == HacConfig()
     assert configs[1] == HacConfig(batch=64, lr=0.01)
+    # an option sets its field at every level, the one that drives the robot too (whose
+    # default warm-up differs: action_level)
+    assert dict(HacConfig().action_level)["warmup"] != 7
+    assert configs[2].warmup == 7 and "warmup" not in dict(configs[2].action_level)
+    assert configs[2] == HacConfig().everywhere(warmup=7)

@@ -24,12 +24,17 @@ def test_the_paper_size_is_the_full_protocol_on_all_four_variants():
     size = hrl.SIZES["paper"]
     pre, scratch, transfer = hrl.jobs(size)
     assert {j.task for j in pre} == {"push", "pick_and_place"}
-    assert len(pre) == 2 * size.pretrain_seeds and size.seeds >= 5
+    assert len(pre) == 2 * size.pretrain_seeds and size.seeds == size.pretrain_seeds == 5
     assert all(j.until == 0.9 and j.until_skill is None for j in pre)
+    # to 90% with a cap per base task (the paper's agent: 2,200 and 5,500 episodes)
+    assert {(j.task, j.episodes) for j in pre} == {("push", 4000), ("pick_and_place", 8000)}
     for kind in (scratch, transfer):
         assert {j.task for j in kind} == set(hrl.ALL) and len(kind) == 4 * size.seeds
         assert all(j.episodes == 5000 for j in kind)
-    assert size.test_episodes >= 50 and 100 <= size.test_every <= 250
+    assert (size.test_episodes, size.test_every) == (50, 100)
+    # hsl train's defaults (the paper's settings) on its sketches, nothing overridden
+    assert all((j.batch, j.updates, j.warmup, j.agent) == (0, 0, 0, "default") and
+               j.program in ("fetch_push.hsl", "fetch_pick.hsl") for j in pre + transfer)
     # every transfer run starts from its own base task's pretraining of its seed
     gate = next(j for j in transfer if j.task == "pick_and_place_wall" and j.seed == 3)
     assert gate.init == ("pretrain_pick_and_place_3",)
@@ -213,3 +218,28 @@ def test_push_gap_counts_are_summed_over_seeds_and_reported():
     md = "\n".join(hrl_report._gap(res))
     assert "over the bridge in 8, skipped over the gap beside it in 1" in md
     assert "every transferred agent (40 held-out episodes in all): 7 on the goal" in md
+
+
+def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
+    """paper: hsl train's defaults; scaled: the defaults of before (hsl.rl.config.BEFORE) and
+    Top's budget 5, what produced the stored result; quick: the defaults, cheaper."""
+    pytest.importorskip("jax")
+    import hsl.rl.trainer as T
+    from hsl.rl.config import BEFORE, HacConfig
+    seen = {}
+
+    class Fake:
+        def __init__(self, program, task, robot, cfg, **kw):
+            seen[name] = (cfg, program.path)
+            self.episode, self.history = 0, []
+
+        def train(self, *args, **kw):
+            return T.TrainResult(0)
+    monkeypatch.setattr(T, "Trainer", Fake)
+    for name in ("paper", "scaled", "quick"):
+        push = next(j for j in hrl.jobs(hrl.SIZES[name])[0] if j.task == "push")
+        hrl.train(hrl._Task(push, str(tmp_path)))
+    assert seen["paper"][0] == HacConfig() and seen["paper"][1].endswith("fetch_push.hsl")
+    assert seen["scaled"][0] == HacConfig(**{**BEFORE, "batch": 256})
+    assert seen["scaled"][1].endswith("fetch_push_top5.hsl")
+    assert seen["quick"][0] == HacConfig().everywhere(updates=20, warmup=256)

@@ -8,8 +8,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 TOY = ROOT / "programs" / "rl" / "toy_reach.hsl"
 DATA_DIR = Path(__file__).resolve().parent / "data"
-# Small batches and few updates: the toy's one-dimensional level learns in a few hundred
-# episodes this way (HAC's 1024 x 40 is for the Fetch tasks).
+# hsl train's defaults (the paper's code's settings: its one level is HER's DDPG, 3 x 256) but
+# for a smaller minibatch and fewer updates, to keep the suite fast: measured on seed 0, the
+# defaults alone reach 90% at 200 episodes in 34 CPU s, these 94% at 200 in 12 CPU s.
 FAST = ["--batch", "128", "--updates", "20", "--test-episodes", "50", "-q"]
 
 

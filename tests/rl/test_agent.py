@@ -21,8 +21,9 @@ DATA = Path(__file__).parent / "data"
 
 def _trainer(test_subgoal: float, relabel: str = "hac", norm: str = "running", **kw):
     program = check_file(DATA / "two_levels.hsl")
+    # HAC's mechanisms with one set of settings for both levels (no action_level)
     cfg = HacConfig(batch=32, updates=1, noise=0.0, random_action=0.0, warmup=8,
-                    test_subgoal=test_subgoal, relabel=relabel, norm=norm)
+                    test_subgoal=test_subgoal, relabel=relabel, norm=norm, action_level=())
     return Trainer(program, "reach", open_robot("toy"), cfg, seed=0, **kw)
 
 

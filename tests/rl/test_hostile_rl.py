@@ -115,7 +115,9 @@ def test_a_checkpoint_zip_bomb_is_refused_unread(trained, tmp_path, capsys):
                 zout.writestr(info.filename, bomb.getvalue(), zipfile.ZIP_DEFLATED)
             else:
                 zout.writestr(info, data)
-    assert (tmp_path / "p.json.train.npz").stat().st_size < 2**20
+    with zipfile.ZipFile(tmp_path / "p.json.train.npz") as z:  # the bomb: a few KB packed
+        assert max(i.compress_size for i in z.infolist()
+                   if i.filename.startswith("L0_state_0")) < 2**20
     capsys.readouterr()
     assert main(TRAIN + ["-o", str(out), "--episodes", "10", "--resume"]) == 1
     err = capsys.readouterr().err

@@ -19,7 +19,9 @@ from hsl.rl.trainer import Trainer  # noqa: E402
 from hsl.robot import open_robot  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
-BASE = HacConfig(batch=16, updates=2, noise=0.0, random_action=0.0, warmup=8)
+ROOT = Path(__file__).resolve().parents[2]
+# one set of settings for both levels (action_level=()): each test sets what it is about
+BASE = HacConfig(batch=16, updates=2, noise=0.0, random_action=0.0, warmup=8, action_level=())
 
 
 def _trainer(**fields):
@@ -94,9 +96,18 @@ def test_in_tests_the_top_level_may_propose_more_subgoals_than_its_budget(budget
     assert train.stats["Reach"][0] == 3  # training keeps Top's budget
 
 
+def test_only_a_subgoal_level_gets_the_top_test_budget():
+    """test_top_budget is the paper's code's subgoal level's: a one-level sketch's level (HER's
+    DDPG, whose test episode is its budget) keeps its budget in tests."""
+    toy = Trainer(check_file(ROOT / "programs" / "rl" / "toy_reach.hsl"), "reach",
+                  open_robot("toy"), BASE, seed=0)
+    assert toy.agent.top == set() and _trainer().agent.top == {"Top"}
+
+
 @pytest.mark.parametrize("limit", [0, 3])
 def test_after_max_actions_every_level_returns_and_records_its_attempt(limit):
-    tr = _trainer(stop_above=False, test_subgoal=0.0, max_actions=limit)
+    tr = _trainer(stop_above=False, test_subgoal=0.0, max_actions=limit, relabel="hac",
+                  replay_k=3)
     for lv in tr.agent.levels.values():  # as above: never at a goal
         p = {k: np.zeros_like(v) for k, v in lv.actor_np.items()}
         p[f"b{nets.n_layers(p) - 1}"][:] = 20.0

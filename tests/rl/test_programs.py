@@ -6,6 +6,7 @@ import numpy as np
 
 from hsl.check import check_file
 from hsl.check.rl import rl_specs
+from hsl.rl.config import HacConfig
 from rlcommon import ROOT
 
 RL = ROOT / "programs" / "rl"
@@ -17,12 +18,15 @@ def test_fetch_subgoals_are_cube_positions_over_the_table():
     # both levels achieve the cube's position, and the subgoals lie over the table (x
     # 1.05-1.6 m, y 0.40-1.10 m), no lower than a cube resting on it (centre 0.425 m, 5 cm
     # tolerance).
-    for name in ("fetch_push.hsl", "fetch_pick.hsl"):
+    for name in ("fetch_push.hsl", "fetch_pick.hsl", "fetch_push_top5.hsl",
+                 "fetch_pick_top5.hsl"):
         specs = rl_specs(check_file(RL / name))
         top, low = specs["Top"], specs["MoveCube"]
         assert top.child == "MoveCube" and low.child is None and low.action == "Move"
         assert top.achieved == CUBE == low.achieved
-        assert (top.budget, low.budget) == (5, 10)  # 50 Moves an episode, the paper's limit
+        # the paper's code's time scale 10 at every level (HAC/run.py), the episode cut at 50
+        # Moves by max_actions; the *_top5 sketches: 5 x 10, what the rows of before ran
+        assert (top.budget, low.budget) == ((5, 10) if "top5" in name else (10, 10))
         assert 1.05 <= top.low[0] and top.high[0] <= 1.6 and 0.4 <= top.low[1]
         assert top.high[1] <= 1.1 and 0.375 <= top.low[2] <= 0.425 <= top.high[2]
 
@@ -46,7 +50,10 @@ def test_the_flat_baseline_has_the_hierarchy_s_goal_and_episode_length():
     top = rl_specs(check_file(RL / "fetch_push.hsl"))["Top"]
     low = rl_specs(check_file(RL / "fetch_push.hsl"))["MoveCube"]
     assert flat.goal == top.goal and flat.achieved == top.achieved
-    assert flat.threshold == top.threshold and flat.budget == top.budget * low.budget
+    # 50 Moves: the paper's episode (hsl train's max_actions), the budget-5 hierarchy's 5 x 10
+    assert flat.threshold == top.threshold and flat.budget == HacConfig().max_actions == 50
+    top5 = rl_specs(check_file(RL / "fetch_push_top5.hsl"))
+    assert flat.budget == top5["Top"].budget * low.budget and top5["MoveCube"] == low
 
 
 def test_no_level_sees_the_end_goal_in_its_state():
@@ -79,3 +86,13 @@ def test_the_critic_probe_takes_the_whole_observation_as_the_level_sees_it():
     q_obs = q_values(model, obs, obs[25:], subgoals)
     assert np.array_equal(q_obs, q_values(model, obs[:25], obs[25:], subgoals))
     assert not np.array_equal(q_obs, q_values(model, obs[3:], obs[25:], subgoals))
+
+
+def test_move_cube_is_one_skill_in_every_sketch_of_its_task():
+    """A MoveCube trained on any push (pick-and-place) sketch starts another's (--init matches
+    name and signature and refuses another reinforce clause): transfer depends on it."""
+    for names in (("fetch_push", "fetch_push_top5", "fetch_push_paper", "fetch_push_paper_table",
+                   "fetch_nudge"), ("fetch_pick", "fetch_pick_top5", "fetch_pick_paper")):
+        progs = [check_file(RL / f"{n}.hsl") for n in names]
+        assert len({rl_specs(p)["MoveCube"] for p in progs}) == 1, names
+        assert len({p.signatures["MoveCube"].hash for p in progs}) == 1, names
