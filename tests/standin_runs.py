@@ -1,5 +1,6 @@
-"""Stand-ins for an imitation study's runs, for the tests of its records and of
-`hsl experiment --runs`: what a run function returns, without learning anything."""
+"""Stand-ins for the runs of an imitation study and of the HRL study, for the tests of their
+records, of `hsl experiment --runs` and of `--progress`: what a run function returns or records,
+without learning anything."""
 
 from __future__ import annotations
 
@@ -21,3 +22,18 @@ def task_run(task: str, *, program: str = "table.hsl", new_demos: int = 5,
     return {"program": program, "task": task, "past_task": None, "new_demos": new_demos,
             "past_demos": 0, "studies": [study_doc()], "success_vs_demos": [],
             "seconds": seconds}
+
+
+def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
+               seconds: float = RECORDED_SECONDS, error: str | None = None) -> dict:
+    """The record of one HRL training run (`hsl experiment hrl`'s RUN.json) of ``job``, made
+    with code digest ``code``: a test after every ``every`` episodes with these success
+    rates (the action level reaching its subgoals as often)."""
+    from hsl.experiments.base import encode
+    history = [{"episode": every * (i + 1), "success": r, "subgoal": {"MoveCube": r, "Top": r},
+                "wall": 0.0} for i, r in enumerate(rates)]
+    run = {"kind": job.kind, "task": job.task, "seed": job.seed, "init": [],
+           "program": job.program, "policy": f"{job.key}.policy.json",
+           "episodes": every * len(rates), "history": history, "error": error,
+           "seconds": seconds, "reused": False}
+    return {"job": encode(job), "code": code, "run": run}

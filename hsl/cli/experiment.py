@@ -54,6 +54,15 @@ def add_parser(sub) -> None:
     add_cluster_option(p)
     p.add_argument("--report-only", action="store_true",
                    help="regenerate the report from the stored JSON results, running nothing")
+    p.add_argument("--progress", action="store_true",
+                   help="hrl: list what the study of this size has recorded so far (per run: "
+                   "recorded, to run, or a record of other settings or code and why), what "
+                   "that cost and an estimate of what remains; runs nothing")
+    p.add_argument("--json", action="store_true", help="--progress as JSON")
+    p.add_argument("--partial-report", action="store_true",
+                   help="hrl: --progress, and store the result made of the recorded runs "
+                   "(replacing results/NAME.json) and rewrite the report from it: what is "
+                   "complete is shown, the rest marked not run yet")
     p.set_defaults(func=run)
 
 
@@ -166,6 +175,8 @@ def run(args) -> int:
     docs = Path(args.docs)
     store = Store(docs / "results")
     plans = {n: sized(EXPERIMENTS[n], args) for n in names}
+    if args.progress or args.partial_report or args.json:
+        return _progress(args, names, plans, store)
     if args.report_only:
         for n in names:  # a named experiment's result must be there (and readable)
             if args.names != ["all"]:
@@ -199,4 +210,39 @@ def run(args) -> int:
                     file=sys.stderr)
     path = report.write(store, EXPERIMENTS.values(), docs)
     print(f"wrote {path}")
+    return 0
+
+
+def _progress(args, names: list[str], plans: dict, store) -> int:
+    """--progress / --partial-report: an experiment's recorded runs, read and reported."""
+    import json
+
+    from ..experiments import report
+    from ..experiments.base import Context, Recorded, encode
+    from ..experiments.registry import EXPERIMENTS
+    if not (args.progress or args.partial_report):
+        raise UsageError("--json prints --progress as JSON: add --progress")
+    if args.report_only:
+        raise UsageError("--progress reads the run records; --report-only the stored "
+                         "results: use one")
+    recorded = [n for n, e in EXPERIMENTS.items() if isinstance(e, Recorded)]
+    e = EXPERIMENTS[names[0]]
+    if len(names) != 1 or not isinstance(e, Recorded):
+        raise UsageError(f"--progress: name one experiment whose runs are recorded one by "
+                         f"one ({', '.join(recorded)})")
+    n = names[0]
+    size_name, size, said, label = plans[n]
+    ctx = Context(Path(args.out).resolve() / size_name, args.jobs, robot_dir=args.robot,
+                  results=store.folder, size_name=size_name)
+    prog, res = e.progress(ctx, size)
+    print(json.dumps(encode(prog), indent=1) if args.json else prog.text())
+    if args.partial_report:
+        cmd = f"hsl experiment {n}{said}"
+        res = dataclasses.replace(
+            res, command=cmd, size_name=label,
+            ran_as=f"the {prog.recorded} of {len(prog.runs)} runs recorded so far, read "
+            f"from their records by `{cmd} --partial-report`")
+        store.save(n, res)
+        path = report.write(store, EXPERIMENTS.values(), Path(args.docs))
+        print(f"wrote {path}", file=sys.stderr)
     return 0

@@ -15,7 +15,8 @@ import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Iterator, Mapping, Protocol, Sequence, TypeVar
+from typing import (Any, Callable, ClassVar, Iterator, Mapping, Protocol, Sequence, TypeVar,
+                    runtime_checkable)
 
 from ..errors import DataError
 
@@ -149,3 +150,14 @@ class Experiment(Protocol[R]):
     def figures(self, result: R, img: Path) -> list[str]: ...
 
     def section(self, result: R) -> Markdown: ...
+
+
+@runtime_checkable
+class Recorded(Protocol):
+    """An experiment whose runs are recorded one by one (a study of several sittings): what it
+    has recorded so far can be read without running anything (``--progress``)."""
+
+    def progress(self, ctx: Context, size: Any) -> tuple[Any, Result]:
+        """(its progress: a dataclass with a ``text()``, the result made of the recorded
+        runs)."""
+        ...

@@ -255,14 +255,17 @@ class Runs:
             done[j] = r
         return [done[j] for j in js]
 
+    def recorded_gap(self, j: Job, critic: bool) -> GapStudy | None:
+        """The recorded Push-Gap study of run ``j``'s policy, if there is one."""
+        rec = self.records.get("gap_" + j.key, j)
+        return decode(GapStudy, rec["gap"]) if rec and rec.get("critic") == critic else None
+
     def gap(self, j: Job, critic: bool) -> GapStudy:
         """The Push-Gap study of run ``j``'s policy, reused from its record like a run."""
-        key = "gap_" + j.key
-        rec = self.records.get(key, j)
-        if rec and rec.get("critic") == critic:
-            return decode(GapStudy, rec["gap"])
-        g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic)
-        self.records.put(key, j, critic=critic, gap=g)
+        g = self.recorded_gap(j, critic)
+        if g is None:
+            g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic)
+            self.records.put("gap_" + j.key, j, critic=critic, gap=g)
         return g
 
     def _check_inits(self, todo: list[Job]) -> None:
@@ -287,13 +290,22 @@ def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:
     trained = first[len(pre):] + runs.all(transfer)
     res = {"size": size, "pretrain": pretrained, "training": trained}
     if "push_gap" in size.variants:
-        studies = {kind: [runs.gap(j, critic=(kind, j.seed) == ("transfer", 0))
-                          for j in (scratch if kind == "scratch" else transfer)
-                          if j.task == "push_gap"] for kind in KINDS}
-        res["push_gap"] = studies["transfer"][0]  # its critic is the heat map
-        # how the cubes end and cross, summed over every seed of both kinds
-        res["push_gap_ends"] = {kind: sum_counts(gs) for kind, gs in studies.items()}
+        res.update(gaps(scratch, transfer, runs.gap))
     return res
+
+
+def gaps(scratch: list[Job], transfer: list[Job], study) -> dict:
+    """The result's Push-Gap fields from ``study(job, critic)`` of every Push-Gap run; none
+    where a study is missing (``study`` returned None: the progress of an unfinished study)."""
+    studies = {kind: [study(j, critic=(kind, j.seed) == ("transfer", 0))
+                      for j in (scratch if kind == "scratch" else transfer)
+                      if j.task == "push_gap"] for kind in KINDS}
+    if not studies["transfer"] or any(g is None for gs in studies.values() for g in gs):
+        return {}
+    # transfer seed 0's critic is the heat map; how the cubes end and cross, summed over
+    # every seed of both kinds
+    return {"push_gap": studies["transfer"][0],
+            "push_gap_ends": {kind: sum_counts(gs) for kind, gs in studies.items()}}
 
 
 def sum_counts(studies: list[GapStudy]) -> GapStudy:

@@ -5,18 +5,19 @@ the paper's), from its result alone."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import hrl, prose
+from . import hrl, hrl_progress, prose
 from .base import Context
 from .hrl import KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to
 from .papers import HRL as PAPER
 
 FIG5, FIG6, CRITIC = "hrl_fig5.png", "hrl_fig6.png", "hrl_push_gap_q.png"
+NOT_RUN = "not run yet"
 
 
 def _task_rate(row: Test) -> float:
@@ -27,14 +28,41 @@ def _reach_rate(row: Test) -> float:
     return row.subgoal.get(LOW, 0.0)
 
 
+def pending(res: HrlResult) -> dict[str, tuple[int, int]]:
+    """The base tasks and variants of the study whose runs are not all in the result (a study
+    under way, read from its records): (its runs in the result, its runs in the study).  A
+    variant is pending while its base task's pretraining is."""
+    have = {(r.kind, r.task, r.seed) for r in res.pretrain + res.training}
+    pre, scratch, transfer = hrl.jobs(res.size)
+    counts: dict[str, list[int]] = {}
+    for j in pre + scratch + transfer:
+        c = counts.setdefault(j.task, [0, 0])
+        c[0] += (j.kind, j.task, j.seed) in have
+        c[1] += 1
+    base = dict((v, b) for v, b, _ in SCENARIOS)
+    return {t: (n, want) for t, (n, want) in counts.items()
+            if n < want or (t in base and counts.get(base[t], [0, 0])[0] < counts.get(
+                base[t], [0, 0])[1])}
+
+
+def _not_run(res: HrlResult, task: str) -> str:
+    n, want = pending(res)[task]
+    return f"{NOT_RUN} ({n} of {want} runs recorded)"
+
+
+def _variants(res: HrlResult) -> list[str]:
+    return [v for v, _, _ in SCENARIOS if v in res.size.variants]
+
+
 def summary(res: HrlResult) -> dict:
-    """Per variant: episodes to 50% of each run, final rates, and how often the action level
-    reached Top's test subgoals at each test."""
+    """Per variant whose runs are all in the result: episodes to 50% of each run, final
+    rates, and how often the action level reached Top's test subgoals at each test."""
     size = res.size
     pre = {(r.task, r.seed): r.episodes for r in res.pretrain}
     out = {}
+    waiting = pending(res)
     for v, b, _ in SCENARIOS:
-        if v not in size.variants:
+        if v not in size.variants or v in waiting:
             continue
         row: dict[str, Any] = {"base": b, "pretrain_episodes": [
             pre[(b, s % size.pretrain_seeds)] for s in range(size.seeds)]}
@@ -51,10 +79,17 @@ def summary(res: HrlResult) -> dict:
 
 # ----------------------------------------------------------------------------- figures
 
-def _band(ax, hs: list[list[Test]], metric, colour: str, label: str, dx: int = 0) -> None:
-    """Mean over runs, and the band from their minimum to their maximum, at each test."""
+def _band(ax, hs: list[list[Test]], metric, colour: str, label: str, dx: int = 0,
+          hold: bool = False) -> None:
+    """Mean over runs, and the band from their minimum to their maximum, at each test; up to
+    the shortest run, or (``hold``: runs stopped at their goal) the longest, a run that
+    stopped held at its last test."""
     if not hs or not all(hs):
         return
+    if hold:
+        n = max(len(h) for h in hs)
+        longest = next(h for h in hs if len(h) == n)
+        hs = [h + [replace(h[-1], episode=t.episode) for t in longest[len(h):]] for h in hs]
     n = min(len(h) for h in hs)
     x = np.array([h.episode for h in hs[0][:n]]) + dx
     y = np.array([[metric(h) for h in hist[:n]] for hist in hs])
@@ -62,29 +97,47 @@ def _band(ax, hs: list[list[Test]], metric, colour: str, label: str, dx: int = 0
     ax.fill_between(x, y.min(0), y.max(0), color=colour, alpha=0.2)
 
 
+def _mark_not_run(ax, what: str) -> None:
+    ax.text(0.5, 0.5, what, ha="center", va="center", transform=ax.transAxes, fontsize=11,
+            color="0.4")
+    ax.set(xticks=[], yticks=[])
+
+
+def _fig5(res: HrlResult, path: Path, plt) -> str:
+    """Per base task: its pretraining runs (a band over seeds), the 90% they stop at and the
+    episodes the paper's agent needed to get there; once all its runs are recorded."""
+    bases = sorted({j.task for j in hrl.jobs(res.size)[0]})
+    waiting = pending(res)
+    fig, axes = plt.subplots(1, len(bases), figsize=(5 * len(bases), 3.6), squeeze=False)
+    for ax, b in zip(axes[0], bases):
+        title = f"Fig. 5: pretraining on {b}"
+        if b in waiting:
+            ax.set(title=title)
+            _mark_not_run(ax, _not_run(res, b))
+            continue
+        hs = [r.history for r in res.pretrain if r.task == b]
+        _band(ax, hs, _task_rate, "tab:green", "test success", hold=True)
+        _band(ax, hs, _reach_rate, "tab:purple", f"{LOW}: test subgoals reached", hold=True)
+        ax.axhline(res.size.until, color="0.5", linestyle=":", linewidth=1,
+                   label=f"{100 * res.size.until:.0f}%: pretraining stops")
+        ax.axvline(PAPER["pretrain"][b], color="tab:red", linestyle="--", linewidth=1,
+                   label=f"paper: {100 * res.size.until:.0f}% at {PAPER['pretrain'][b]:,}")
+        ax.set(xlabel="training episodes", ylabel="rate", ylim=(-0.02, 1.02), title=title)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path.name
+
+
 def figures(res: HrlResult, img: Path) -> list[str]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     img.mkdir(parents=True, exist_ok=True)
-    names = []
-    bases = sorted({r.task for r in res.pretrain})
-    fig, axes = plt.subplots(1, len(bases), figsize=(5 * len(bases), 3.6), squeeze=False)
-    for ax, b in zip(axes[0], bases):
-        _band(ax, [r.history for r in res.pretrain if r.task == b], _task_rate, "tab:green",
-              "test success")
-        _band(ax, [r.history for r in res.pretrain if r.task == b], _reach_rate, "tab:purple",
-              f"{LOW}: test subgoals reached")
-        ax.set(xlabel="training episodes", ylabel="rate", ylim=(-0.02, 1.02),
-               title=f"Fig. 5: pretraining on {b}")
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(img / FIG5, dpi=90)
-    plt.close(fig)
-    names.append(FIG5)
-    rows = summary(res)
-    if rows:
-        names.append(_fig6(res, rows, img / FIG6, plt))
+    names = [_fig5(res, img / FIG5, plt)]
+    if _variants(res):
+        names.append(_fig6(res, summary(res), img / FIG6, plt))
     if res.push_gap is not None and res.push_gap.q is not None:
         gap_plot(res.push_gap, img / CRITIC)
         names.append(CRITIC)
@@ -93,10 +146,18 @@ def figures(res: HrlResult, img: Path) -> list[str]:
 
 def _fig6(res: HrlResult, rows: dict, path: Path, plt) -> str:
     """Top row the paper's Fig. 6 (test success per variant); bottom row how often the
-    action level reached Top's test subgoals: what a transferred action level changes first."""
-    fig, axes = plt.subplots(2, len(rows), figsize=(4 * len(rows), 6.4), squeeze=False)
-    for col, (v, row) in enumerate(rows.items()):
-        shift = int(np.mean(row["pretrain_episodes"]))
+    action level reached Top's test subgoals: what a transferred action level changes first.
+    A variant's panels once all its runs (``rows``) are recorded."""
+    variants = _variants(res)
+    fig, axes = plt.subplots(2, len(variants), figsize=(4 * len(variants), 6.4),
+                             squeeze=False)
+    for col, v in enumerate(variants):
+        if v not in rows:
+            for ax in (axes[0][col], axes[1][col]):
+                ax.set(title=v)
+                _mark_not_run(ax, _not_run(res, v))
+            continue
+        shift = int(np.mean(rows[v]["pretrain_episodes"]))
         for ax, metric, ylabel in ((axes[0][col], _task_rate, "test success rate"),
                                    (axes[1][col], _reach_rate, f"{LOW}: subgoals reached")):
             for kind, colour, dx, label in (("scratch", "tab:blue", 0, "from scratch"),
@@ -173,7 +234,12 @@ def table(res: HrlResult) -> list[str]:
              "from scratch | final success (transferred / scratch) | "
              f"{LOW} reached Top's test subgoals, mean over the tests (transferred / scratch) | "
              "paper (transferred / scratch) |", "|---|---|---|---|---|---|---|---|"]
-    for v, row in summary(res).items():
+    rows = summary(res)
+    for v in _variants(res):
+        if v not in rows:
+            lines.append(f"| {v} | {_not_run(res, v)} |" + " |" * 6)
+            continue
+        row = rows[v]
         p = PAPER["to50"][v]
         paper = (f"{p['transfer']} / {p['scratch']}" if p["transfer"] else
                  PAPER["notes"].get(v, ""))
@@ -186,6 +252,9 @@ def table(res: HrlResult) -> list[str]:
 
 
 def _pretraining(res: HrlResult) -> list[str]:
+    have = {(r.task, r.seed) for r in res.pretrain}
+    missing = [(j.task, j.seed, f"- pretraining {j.task} seed {j.seed}: {NOT_RUN}")
+               for j in hrl.jobs(res.size)[0] if (j.task, j.seed) not in have]
     out = []
     for r in res.pretrain:
         last = r.last
@@ -197,7 +266,10 @@ def _pretraining(res: HrlResult) -> list[str]:
                    + f" (paper: {PAPER['pretrain'][r.task]}; {r.seconds} s"
                    + (", reused from an earlier run with the same settings)" if r.reused
                       else ")"))
-    return out
+    if not missing:
+        return out
+    return [line for _, _, line in sorted(missing + [(r.task, r.seed, line) for r, line
+                                                    in zip(res.pretrain, out)])]
 
 
 def _times(res: HrlResult) -> str:
@@ -292,13 +364,33 @@ def facts(res: HrlResult) -> dict:
     return f
 
 
+def _under_way(res: HrlResult) -> str:
+    """What a section of a study under way says in place of its commentary."""
+    waiting = pending(res)
+    n = len(res.pretrain) + len(res.training)
+    want = n + sum(w - h for h, w in waiting.values())
+    return (f"**The study is under way: {n} of {want} runs recorded.** This section is made "
+            f"from the records of the runs that have finished; a base task's pretraining "
+            f"curves, a variant's panel of Fig. 6 and its row of the table appear once all "
+            f"their runs are recorded ({NOT_RUN}: {', '.join(waiting)}). The commentary is "
+            f"written from the finished study's numbers.")
+
+
+def _gap_waiting(res: HrlResult) -> list[str]:
+    if "push_gap" not in res.size.variants or res.push_gap is not None:
+        return []
+    return ["", f"Push-Gap's cube paths and Top's critic: {NOT_RUN} (`hsl experiment hrl` "
+            "studies the Push-Gap policies once every Push-Gap run is recorded)."]
+
+
 def section(res: HrlResult) -> str:
-    notes = prose.render("hrl", {"r": res.to_json(), "f": facts(res), "paper": PAPER},
-                         size=res.size_name.split(",")[0])
+    notes = _under_way(res) if pending(res) else prose.render(
+        "hrl", {"r": res.to_json(), "f": facts(res), "paper": PAPER},
+        size=res.size_name.split(",")[0])
     lines = [notes, "", _size_line(res), "", *table(res), "", *_pretraining(res), "",
-             _times(res), *_gap(res),
+             _times(res), *_gap(res), *_gap_waiting(res),
              "", f"![](img/{FIG5})"]
-    if summary(res):
+    if _variants(res):
         lines.append(f"![](img/{FIG6})")
     return "\n".join(lines)
 
@@ -324,6 +416,16 @@ class Hrl:
         return HrlResult(experiment=self.name, title=self.title, command="", size_name="",
                          seconds=round(time.perf_counter() - t0, 1),
                          run_seconds=round(sum(r.seconds for r in runs), 1), **res)
+
+    def progress(self, ctx: Context, size: HrlSize) -> tuple[hrl_progress.Progress, HrlResult]:
+        """What the study has recorded so far, and the result made of the recorded runs
+        (nothing runs)."""
+        t0 = time.perf_counter()
+        prog, res = hrl_progress.progress(ctx, size, self.name)
+        runs = res["pretrain"] + res["training"]
+        return prog, HrlResult(experiment=self.name, title=self.title, command="",
+                               size_name="", seconds=round(time.perf_counter() - t0, 1),
+                               run_seconds=round(sum(r.seconds for r in runs), 1), **res)
 
     def figures(self, result: HrlResult, img: Path) -> list[str]:
         return figures(result, img)

@@ -109,11 +109,33 @@ class Records:
 
     def get(self, key: str, job: Any) -> dict | None:
         """The record of run ``key`` if it was made by ``job`` with this code."""
-        rec = self.store.load_run(self.folder, key) if self.store else None
-        if not isinstance(rec, dict) or rec.get("job") != _plain(job) \
-                or rec.get("code") != self.code:
-            return None
-        return rec
+        return self.check(key, job)[0]
+
+    def check(self, key: str, job: Any) -> tuple[dict | None, str | None]:
+        """(the record of run ``key`` if it was made by ``job`` with this code, else None;
+        why a record that is there is not that one, else None)."""
+        if self.store is None or not self.store.run_path(self.folder, key).exists():
+            return None, None
+        rec = self.store.load_run(self.folder, key)
+        if not isinstance(rec, dict):
+            return None, "unreadable"
+        want: dict = _plain(job)
+        if rec.get("job") != want:
+            got: dict = rec["job"] if isinstance(rec.get("job"), dict) else {}
+            fields = sorted(k for k in set(got) | set(want) if got.get(k) != want.get(k))
+            return None, "other settings: " + ", ".join(
+                f"{k} {got.get(k)!r}, now {want.get(k)!r}" for k in fields)
+        if rec.get("code") != self.code:
+            return None, ("made before the code digest was recorded" if "code" not in rec
+                          else f"other code: digest {rec['code']}, now {self.code}")
+        return rec, None
+
+    def keys(self) -> list[str]:
+        """Every run recorded in the folder (reusable or not)."""
+        if self.store is None:
+            return []
+        folder = self.store.folder / self.folder
+        return sorted(p.stem for p in folder.glob("*.json")) if folder.is_dir() else []
 
     def put(self, key: str, job: Any, **data: Any) -> None:
         if self.store:

@@ -1,0 +1,166 @@
+"""`hsl experiment hrl --progress`: what a study that takes several sittings has recorded so
+far, from its run records alone (nothing runs, nothing trains): per run whether it is
+recorded (and its numbers), still to run, or recorded by other settings or code (and why);
+what the recorded runs cost and an estimate of what remains; and the study's result made of
+the recorded runs, from which the report shows what is complete (hrl_report)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field, replace
+
+from .base import Context, decode
+from .hrl import Job, Run, Runs, episodes_to, gaps, jobs
+
+RECORDED, TO_RUN, STALE, FAILED = "recorded", "to run", "stale", "failed"
+
+
+@dataclass
+class Entry:
+    """One run of the study and what its record says."""
+
+    key: str
+    kind: str
+    task: str
+    seed: int
+    state: str  # RECORDED, TO_RUN, STALE (a record of other settings or code) or FAILED
+    why: str | None = None  # STALE, FAILED: why the record is not used (the run reruns)
+    episodes: int | None = None
+    to50: int | None = None  # training episodes to 50% test success (None: not reached)
+    to90: int | None = None
+    final: float | None = None  # the last test's success rate
+    seconds: float | None = None
+    cpu_seconds: float | None = None  # where the record has it
+
+
+@dataclass
+class Progress:
+    size_name: str
+    code: str  # the digest of the agent and scenes a record must match
+    folder: str  # where the records are
+    runs: list[Entry]
+    others: list[str] = field(default_factory=list)  # records of no run of this size
+    recorded_seconds: float = 0.0
+    recorded_episodes: int = 0
+    # an estimate: the runs still to run (stale and failed ones included) at the recorded
+    # runs' seconds per training episode; a pretraining at its recorded seeds' mean length,
+    # or at its cap where none of its base task is recorded
+    remaining_episodes: int = 0
+    remaining_seconds: float | None = None  # None: nothing recorded to estimate from
+
+    def text(self) -> str:
+        return text(self)
+
+    @property
+    def recorded(self) -> int:
+        return sum(e.state == RECORDED for e in self.runs)
+
+
+def _entry(j: Job, runs: Runs) -> tuple[Entry, Run | None]:
+    rec, why = runs.records.check(j.key, j)
+    e = Entry(j.key, j.kind, j.task, j.seed, TO_RUN if why is None else STALE, why)
+    if rec is None:
+        return e, None
+    doc = rec.get("run", {})
+    if doc.get("error"):
+        e.state, e.why = FAILED, f"the run failed: {doc['error']}"
+        return e, None
+    known = {f.name for f in dataclasses.fields(Run)}  # a field a newer record adds is shown
+    run = replace(decode(Run, {k: v for k, v in doc.items() if k in known}), reused=True)
+    e.state, e.episodes, e.seconds = RECORDED, run.episodes, run.seconds
+    e.to50, e.to90 = episodes_to(run.history, 0.5), episodes_to(run.history, 0.9)
+    e.final, e.cpu_seconds = run.last.success, doc.get("cpu_seconds")
+    return e, run
+
+
+def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
+    p.recorded_seconds = round(sum(r.seconds for r in done), 1)
+    p.recorded_episodes = sum(r.episodes for r in done)
+    lengths: dict[str, list[int]] = {}
+    for r in done:
+        if r.kind == "pretrain":
+            lengths.setdefault(r.task, []).append(r.episodes)
+    budget = {j.key: j.episodes for j in planned}
+    todo = [e for e in p.runs if e.state != RECORDED]
+    p.remaining_episodes = sum(
+        round(sum(lengths[e.task]) / len(lengths[e.task]))
+        if e.kind == "pretrain" and e.task in lengths else budget.get(e.key, 0)
+        for e in todo)
+    if p.recorded_episodes:
+        p.remaining_seconds = round(p.remaining_episodes * p.recorded_seconds
+                                    / p.recorded_episodes, 1)
+
+
+def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
+    """The study's progress, and the fields of its result made of the recorded runs (the
+    Push-Gap studies only once every one of them is recorded)."""
+    pre, scratch, transfer = jobs(size, ctx.robot_dir)
+    runs = Runs(ctx, name)
+    entries, done = [], []
+    for j in pre + scratch + transfer:
+        e, run = _entry(j, runs)
+        entries.append(e)
+        if run is not None:
+            done.append(run)
+    planned = {j.key for j in pre + scratch + transfer}
+    others = [k for k in runs.records.keys()
+              if k not in planned and k.removeprefix("gap_") not in planned]
+    folder = runs.records.store.folder / runs.records.folder if runs.records.store else ""
+    p = Progress(ctx.size_name, runs.records.code, str(folder), entries, others)
+    _estimate(p, pre + scratch + transfer, done)
+    fields = {"size": size,
+              "pretrain": sorted((r for r in done if r.kind == "pretrain"),
+                                 key=lambda r: (r.task, r.seed)),
+              "training": [r for r in done if r.kind != "pretrain"]}
+    if "push_gap" in size.variants:
+        fields.update(gaps(scratch, transfer, runs.recorded_gap))
+    return p, fields
+
+
+# ----------------------------------------------------------------------------- text
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.0f}%"
+
+
+def _num(x) -> str:
+    return "-" if x is None else f"{x:,}" if isinstance(x, int) else str(x)
+
+
+def _hours(s: float) -> str:
+    return f"{s / 3600:.2f} h"
+
+
+def text(p: Progress) -> str:
+    """The progress as plain text: one line per run, then the totals."""
+    counts = {s: sum(e.state == s for e in p.runs) for s in (RECORDED, TO_RUN, STALE, FAILED)}
+    out = [f"hrl --size {p.size_name}: {counts[RECORDED]} of {len(p.runs)} runs recorded "
+           f"(records in {p.folder}, code digest {p.code})", "",
+           f"{'run':32} {'state':9} {'episodes':>8} {'to 50%':>7} {'to 90%':>7} "
+           f"{'final':>6} {'seconds':>9} {'CPU s':>9}"]
+    for e in p.runs:
+        out.append(f"{e.key:32} {e.state:9} {_num(e.episodes):>8} {_num(e.to50):>7} "
+                   f"{_num(e.to90):>7} {_pct(e.final):>6} {_num(e.seconds):>9} "
+                   f"{_num(e.cpu_seconds):>9}" + (f"  ({e.why})" if e.why else ""))
+    out.append("")
+    if p.others:
+        out.append(f"records of no run of this size (other seeds or variants): "
+                   f"{', '.join(p.others)}")
+    out.append(f"recorded: {counts[RECORDED]} runs, {p.recorded_episodes:,} training "
+               f"episodes, {p.recorded_seconds:,} s ({_hours(p.recorded_seconds)}) of one "
+               f"core each")
+    left = counts[TO_RUN] + counts[STALE] + counts[FAILED]
+    if not left:
+        out.append("remaining: nothing; the study is complete")
+    elif p.remaining_seconds is None:
+        out.append(f"remaining: {left} runs, at most {p.remaining_episodes:,} training "
+                   "episodes (no recorded run to estimate their time from)")
+    else:
+        per = p.recorded_seconds / p.recorded_episodes
+        out.append(f"remaining: {left} runs, about {p.remaining_episodes:,} training "
+                   f"episodes; estimate {p.remaining_seconds:,} s "
+                   f"({_hours(p.remaining_seconds)}) of one core each, at the recorded "
+                   f"runs' {per:.3f} s per training episode (tests included; a pretraining "
+                   "counted at its base task's recorded mean length, else at its cap)")
+    return "\n".join(out)
+

@@ -1,0 +1,226 @@
+"""`hsl experiment hrl --progress / --partial-report`: a study under way, read from its run
+records alone (stand-in records, nothing trains): what is recorded, still to run or stale and
+why, its cost and an estimate of the rest; the report of what is complete, the rest marked
+not run yet; a finished study's report unchanged."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from hsl.cli.main import main
+from hsl.experiments import hrl, hrl_report
+from hsl.experiments.store import Store
+from standin_runs import RECORDED_SECONDS, hrl_record
+
+# --size paper --seeds 2: both base tasks, all four variants, two seeds each (20 runs)
+SIZE = replace(hrl.SIZES["paper"], seeds=2)
+PRE, SCRATCH, TRANSFER = hrl.jobs(SIZE)
+ARGS = ["experiment", "hrl", "--size", "paper", "--seeds", "2"]
+RATES = [0.2, 0.5, 0.7, 0.9]  # 50% at 200 episodes, 90% at 400
+
+
+@pytest.fixture(autouse=True)
+def no_training(monkeypatch):
+    monkeypatch.setattr(hrl, "train", lambda task: pytest.fail("--progress trained"))
+    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: pytest.fail("--progress ran"))
+
+
+def _record(docs, job, rates=RATES, code=None, **kw) -> None:
+    Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(
+        job, hrl.code_digest() if code is None else code, rates, **kw))
+
+
+def _progress(docs, capsys, *extra) -> dict:
+    assert main([*ARGS, "--progress", "--json", "--docs", str(docs), *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_progress_of_a_study_not_started_lists_every_run_to_run(tmp_path, capsys):
+    docs = tmp_path / "docs"
+    assert main([*ARGS, "--progress", "--docs", str(docs)]) == 0
+    out = capsys.readouterr().out
+    assert "0 of 20 runs recorded" in out
+    for j in PRE + SCRATCH + TRANSFER:
+        assert f"{j.key} " in out
+    assert out.count("to run") == 20
+    assert "no recorded run to estimate their time from" in out
+    # at most: pretraining at its cap, each variant run its budget
+    assert f"at most {4 * SIZE.pretrain + 16 * SIZE.episodes:,} training episodes" in out
+    assert not docs.exists()  # it wrote nothing
+
+
+def test_progress_lists_the_recorded_runs_their_cost_and_what_remains(tmp_path, capsys):
+    docs = tmp_path / "docs"
+    for j in PRE[2:] + SCRATCH[:1]:  # push's two pretrainings, one scratch run
+        _record(docs, j)
+    doc = _progress(docs, capsys)
+    by = {e["key"]: e for e in doc["runs"]}
+    done = [j.key for j in PRE[2:] + SCRATCH[:1]]
+    assert [k for k, e in by.items() if e["state"] == "recorded"] == done
+    e = by[SCRATCH[0].key]
+    assert (e["episodes"], e["to50"], e["to90"], e["final"], e["seconds"]) == \
+        (400, 200, 400, 0.9, RECORDED_SECONDS)
+    assert by[PRE[0].key]["state"] == "to run" and by[PRE[0].key]["episodes"] is None
+    assert doc["recorded_seconds"] == 3 * RECORDED_SECONDS and doc["recorded_episodes"] == 1200
+    # what remains: pick and place's pretrainings at their cap (none recorded), 15 variant
+    # runs at their budget, at the recorded runs' cost per episode
+    left = 2 * SIZE.pretrain + 15 * SIZE.episodes
+    assert doc["remaining_episodes"] == left
+    assert doc["remaining_seconds"] == pytest.approx(left * 3 * RECORDED_SECONDS / 1200, 0.01)
+    assert main([*ARGS, "--progress", "--docs", str(docs)]) == 0
+    out = capsys.readouterr().out
+    assert "3 of 20 runs recorded" in out and "estimate" in out
+    assert f"{SCRATCH[0].key:32} recorded       400     200     400    90%" in out
+
+
+def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(tmp_path,
+                                                                               capsys):
+    docs = tmp_path / "docs"
+    _record(docs, SCRATCH[0], code="0123456789ab")
+    _record(docs, replace(SCRATCH[1], episodes=SCRATCH[1].episodes + 1))
+    _record(docs, SCRATCH[2], error="diverged")
+    _record(docs, SCRATCH[3])
+    doc = _progress(docs, capsys)
+    by = {e["key"]: e for e in doc["runs"]}
+    assert by[SCRATCH[0].key]["state"] == "stale"
+    assert by[SCRATCH[0].key]["why"] == f"other code: digest 0123456789ab, now {doc['code']}"
+    assert by[SCRATCH[1].key]["state"] == "stale"
+    assert by[SCRATCH[1].key]["why"] == (f"other settings: episodes {SIZE.episodes + 1}, "
+                                         f"now {SIZE.episodes}")
+    assert by[SCRATCH[2].key]["state"] == "failed" and "diverged" in by[SCRATCH[2].key]["why"]
+    assert by[SCRATCH[3].key]["state"] == "recorded"
+    assert doc["recorded_episodes"] == 400  # the stale ones are not counted
+    # a record of no run of this size (a third seed) is named, not counted
+    _record(docs, replace(SCRATCH[0], seed=2))
+    assert _progress(docs, capsys)["others"] == [replace(SCRATCH[0], seed=2).key]
+
+
+def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, capsys,
+                                                                      monkeypatch):
+    docs = tmp_path / "docs"
+    gate = [j for j in SCRATCH + TRANSFER if j.task == "push_gate"]
+    for j in [j for j in PRE if j.task == "push"] + gate:
+        _record(docs, j)
+    _record(docs, next(j for j in SCRATCH if j.task == "push_gap"))  # 1 of push_gap's 4
+    marked = []
+    mark = hrl_report._mark_not_run
+    monkeypatch.setattr(hrl_report, "_mark_not_run",
+                        lambda ax, what: (marked.append((ax.get_title(), what)),
+                                          mark(ax, what)))
+    assert main([*ARGS, "--partial-report", "--docs", str(docs)]) == 0
+    assert "7 of 20 runs recorded" in capsys.readouterr().out
+    for fig in (hrl_report.FIG5, hrl_report.FIG6):
+        assert (docs / "img" / fig).stat().st_size > 1000
+    # Fig. 5: push's curves, pick and place marked; Fig. 6: push_gate's panels (both rows),
+    # the other three variants' marked
+    assert sorted(set(marked)) == [
+        ("Fig. 5: pretraining on pick_and_place", "not run yet (0 of 2 runs recorded)"),
+        ("pick_and_place_table", "not run yet (0 of 4 runs recorded)"),
+        ("pick_and_place_wall", "not run yet (0 of 4 runs recorded)"),
+        ("push_gap", "not run yet (1 of 4 runs recorded)")]
+    assert len(marked) == 1 + 2 * 3
+    text = (docs / "results.md").read_text()
+    for part in ("**The study is under way: 7 of 20 runs recorded.**",
+                 "It ran as the 7 of 20 runs recorded so far",
+                 "| push_gate | 400, 400 | 200 (2/2 seeds) | 600 (2/2 seeds) | 200 (2/2 seeds)",
+                 "| push_gap | not run yet (1 of 4 runs recorded) |",
+                 "| pick_and_place_wall | not run yet (0 of 4 runs recorded) |",
+                 "- pretraining pick_and_place seed 1: not run yet",
+                 "- pretraining push seed 1: 400 episodes, test success 90%",
+                 "Push-Gap's cube paths and Top's critic: not run yet"):
+        assert part in text
+    assert json.loads((docs / "results" / "hrl.json").read_text())["command"] == \
+        "hsl experiment hrl --size paper --seeds 2"
+
+
+def test_a_finished_study_read_from_its_records_reports_as_the_finished_study(tmp_path,
+                                                                              capsys,
+                                                                              monkeypatch):
+    """Every run recorded: the section is the one the study itself gives (no mark of a study
+    under way), and its figures have no panel marked."""
+    docs = tmp_path / "docs"
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gate",))
+    pre, scratch, transfer = hrl.jobs(size)
+    for j in pre + scratch + transfer:
+        _record(docs, j)
+    args = ["experiment", "hrl", "--size", "paper", "--seeds", "1", "--set",
+            "variants=push_gate", "--docs", str(docs)]
+    assert main([*args, "--partial-report"]) == 0
+    assert "remaining: nothing; the study is complete" in capsys.readouterr().out
+    stored = Store(docs / "results").load("hrl", hrl.HrlResult)
+    assert not hrl_report.pending(stored)
+    text = hrl_report.section(stored)
+    assert "not run yet" not in text and "under way" not in text
+    # the commentary's place: notes/hrl.md is the scaled run's, so it says it has none
+    assert text.startswith("*No commentary for this result: notes/hrl.md was written for")
+    assert "| push_gate | 400 | 200 (1/1 seeds) | 600 (1/1 seeds) | 200 (1/1 seeds)" in text
+    assert text.endswith("![](img/hrl_fig5.png)\n![](img/hrl_fig6.png)")
+    marked = []
+    monkeypatch.setattr(hrl_report, "_mark_not_run", lambda ax, what: marked.append(what))
+    assert hrl_report.figures(stored, tmp_path / "img") == [hrl_report.FIG5, hrl_report.FIG6]
+    assert not marked
+
+
+def test_progress_names_one_experiment_with_run_records(tmp_path, capsys):
+    assert main(["experiment", "fetch", "--progress", "--docs", str(tmp_path)]) == 2
+    assert "--progress: name one experiment whose runs are recorded one by one (hrl)" in \
+        capsys.readouterr().err
+    assert main(["experiment", "hrl", "--json", "--docs", str(tmp_path)]) == 2
+    assert "add --progress" in capsys.readouterr().err
+
+
+def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, capsys):
+    from hsl.experiments.base import encode
+    docs = tmp_path / "docs"
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gap",))
+    pre, scratch, transfer = hrl.jobs(size)
+    for j in pre + scratch + transfer:
+        _record(docs, j)
+    args = ["experiment", "hrl", "--size", "paper", "--seeds", "1", "--set",
+            "variants=push_gap", "--docs", str(docs)]
+    study = hrl.GapStudy(20, {"success": 5, "fell": 10, "other": 5},
+                         {"bridge": 8, "gap": 1, "not": 11})
+    store = Store(docs / "results")
+
+    def gap(j, critic):
+        store.save_run("hrl/paper", "gap_" + j.key, {
+            "job": encode(j), "code": hrl.code_digest(), "critic": critic, "gap": encode(study)})
+
+    gap(transfer[0], True)  # the scratch run's study is missing
+    assert main([*args, "--partial-report"]) == 0
+    assert "Push-Gap's cube paths and Top's critic: not run yet" in \
+        (docs / "results.md").read_text()
+    gap(scratch[0], False)
+    assert main([*args, "--partial-report"]) == 0
+    capsys.readouterr()
+    text = (docs / "results.md").read_text()
+    assert "not run yet" not in text
+    assert "Push-Gap, every agent from scratch (20 held-out episodes in all): 5 on the goal" \
+        in text
+
+
+def test_fig5_holds_a_stopped_run_and_marks_the_90_percent_and_the_papers_episodes(
+        tmp_path, monkeypatch):
+    import matplotlib.figure
+    from hsl.experiments.base import Context
+    docs = tmp_path / "docs"
+    push = [j for j in PRE if j.task == "push"]
+    _record(docs, push[0], RATES)  # stopped at 90% after 400 episodes
+    _record(docs, push[1], [0.1, 0.2, 0.4, 0.6, 0.8, 0.9])  # after 600
+    ctx = Context(tmp_path / "out", 1, results=docs / "results", size_name="paper")
+    _, res = hrl_report.Hrl().progress(ctx, SIZE)
+    saved = {}
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda fig, path, **kw: saved.setdefault(path.name, fig))
+    hrl_report.figures(res, tmp_path / "img")
+    push_ax = next(ax for ax in saved[hrl_report.FIG5].axes if ax.get_title().endswith("push"))
+    lines = {ln.get_label(): (list(ln.get_xdata()), list(ln.get_ydata()))
+             for ln in push_ax.get_lines()}
+    x, y = lines["test success"]
+    assert x == [100, 200, 300, 400, 500, 600]  # to the longer run's end ...
+    assert y[-2:] == pytest.approx([0.85, 0.9])  # ... the shorter one held at its 90%
+    assert lines["90%: pretraining stops"][1] == [0.9, 0.9]
+    assert lines["paper: 90% at 2,200"][0] == [2200, 2200]
