@@ -233,9 +233,13 @@ class Runs:
 
     def reused(self, j: Job) -> Run | None:
         rec = self.records.get(j.key, j)
-        if rec is None or rec["run"].get("error"):
+        run = rec.get("run") if rec else None
+        if not isinstance(run, dict) or run.get("error"):
             return None
-        return replace(decode(Run, rec["run"]), reused=True)
+        try:
+            return replace(decode(Run, run), reused=True)
+        except (AttributeError, TypeError, KeyError, ValueError):
+            return None  # a record of another shape (edited by hand): the run reruns
 
     def all(self, js: list[Job]) -> list[Run]:
         done: dict[Job, Run] = {}

@@ -61,14 +61,21 @@ def _entry(j: Job, runs: Runs) -> tuple[Entry, Run | None]:
     e = Entry(j.key, j.kind, j.task, j.seed, TO_RUN if why is None else STALE, why)
     if rec is None:
         return e, None
-    doc = rec.get("run", {})
+    doc = rec.get("run")
+    if not isinstance(doc, dict):
+        e.state, e.why = STALE, "not a run record (no run in it)"
+        return e, None
     if doc.get("error"):
         e.state, e.why = FAILED, f"the run failed: {doc['error']}"
         return e, None
     known = {f.name for f in dataclasses.fields(Run)}  # a field a newer record adds is shown
-    run = replace(decode(Run, {k: v for k, v in doc.items() if k in known}), reused=True)
+    try:  # a record of another shape (hand-edited, truncated by hand) reruns, as in the study
+        run = replace(decode(Run, {k: v for k, v in doc.items() if k in known}), reused=True)
+        e.to50, e.to90 = episodes_to(run.history, 0.5), episodes_to(run.history, 0.9)
+    except (TypeError, KeyError, ValueError) as err:
+        e.state, e.why = STALE, f"not a run record ({type(err).__name__}: {err})"
+        return e, None
     e.state, e.episodes, e.seconds = RECORDED, run.episodes, run.seconds
-    e.to50, e.to90 = episodes_to(run.history, 0.5), episodes_to(run.history, 0.9)
     e.final, e.cpu_seconds = run.last.success, doc.get("cpu_seconds")
     return e, run
 

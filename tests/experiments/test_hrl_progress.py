@@ -93,6 +93,22 @@ def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(t
     assert by[SCRATCH[2].key]["state"] == "failed" and "diverged" in by[SCRATCH[2].key]["why"]
     assert by[SCRATCH[3].key]["state"] == "recorded"
     assert doc["recorded_episodes"] == 400  # the stale ones are not counted
+    # a file that is no record, or a record without a run, is stale too (it reruns)
+    folder = docs / "results" / "hrl" / "paper"
+    (folder / f"{SCRATCH[3].key}.json").write_text("{not json")
+    (folder / f"{SCRATCH[4].key}.json").write_text('{"job": %s, "code": "%s", "run": 3}' % (
+        json.dumps(hrl_record(SCRATCH[4], "", [])["job"]), doc["code"]))
+    broken = hrl_record(SCRATCH[5], doc["code"], [0.5])
+    broken["run"]["history"] = [{"episode": 100}]  # a test without its rates
+    (folder / f"{SCRATCH[5].key}.json").write_text(json.dumps(broken))
+    by = {e["key"]: e for e in _progress(docs, capsys)["runs"]}
+    assert by[SCRATCH[3].key]["why"] == "unreadable"
+    assert by[SCRATCH[4].key]["why"] == "not a run record (no run in it)"
+    assert by[SCRATCH[5].key]["why"].startswith("not a run record (TypeError")
+    from hsl.experiments.base import Context
+    runs = hrl.Runs(Context(tmp_path / "out", 1, results=docs / "results", size_name="paper"))
+    # and the study reruns them, without a traceback
+    assert runs.reused(SCRATCH[4]) is None and runs.reused(SCRATCH[5]) is None
     # a record of no run of this size (a third seed) is named, not counted
     _record(docs, replace(SCRATCH[0], seed=2))
     assert _progress(docs, capsys)["others"] == [replace(SCRATCH[0], seed=2).key]
