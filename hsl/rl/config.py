@@ -26,7 +26,8 @@ class HacConfig:
     where its sigmoid critic is dead (a gradient of exactly 0), on both seeds of
     bench/rl_ablations.py's push-paper row (8% and 7% after 3,000 episodes), measured by
     bench/rl_critic_probe.py; normalised (push-paper-table, in fetch_push.hsl's box) push
-    reached 90% test success first at 1,600 and 2,100 episodes (the paper: 2,200).  The other
+    reached 90% test success first at 2,500, 1,600, 2,100 and 1,700 episodes on seeds 0-3
+    (the paper: 2,200).  The other
     departure is in the sketches, not here: Top's subgoal box lies on the table at a resting
     cube's height (programs/rl/fetch_push.hsl), not the paper's code's box up to 1.1 m, whose
     corners in the air caught Top even with normalised inputs (docs/learning.md has both).
