@@ -242,4 +242,4 @@ def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
     assert seen["paper"][0] == HacConfig() and seen["paper"][1].endswith("fetch_push.hsl")
     assert seen["scaled"][0] == HacConfig(**{**BEFORE, "batch": 256})
     assert seen["scaled"][1].endswith("fetch_push_top5.hsl")
-    assert seen["quick"][0] == HacConfig().everywhere(updates=20, warmup=256)
+    assert seen["quick"][0] == HacConfig().everywhere(batch=64, updates=10, warmup=256)
