@@ -153,6 +153,7 @@ class Run:
     error: str | None
     seconds: float
     reused: bool = False
+    cpu_seconds: float | None = None  # the worker process's CPU time (records before: none)
 
     @property
     def last(self) -> Test:
@@ -216,7 +217,7 @@ def train(task: _Task) -> dict:
         **{k: getattr(j, k) for k in ("batch", "updates", "warmup") if getattr(j, k)})
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     error = None
     try:
         tr = Trainer(program, j.task, robot, cfg, seed=j.seed, init=tuple(init),
@@ -229,7 +230,8 @@ def train(task: _Task) -> dict:
     finally:
         robot.close()
     return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
-                      decode(list[Test], history), error, round(time.perf_counter() - t0, 1)))
+                      decode(list[Test], history), error, round(time.perf_counter() - t0, 1),
+                      cpu_seconds=round(time.process_time() - c0, 1)))
 
 
 def code_digest(robot_dir: str | None = None) -> str:

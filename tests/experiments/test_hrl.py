@@ -178,6 +178,8 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     rec = json.loads((tmp_path / "docs" / "results" / "hrl" / "quick" /
                       "pretrain_push_0.json").read_text())
     assert rec["run"]["history"] and rec["job"]["episodes"] == hrl.SIZES["quick"].pretrain
+    # what the run cost in CPU (the worker's own clock; training does some, so it is > 0)
+    assert rec["run"]["cpu_seconds"] > 0
     assert "pretraining push seed 0" in (tmp_path / "docs" / "results.md").read_text()
 
 
