@@ -91,17 +91,22 @@ def main() -> int:
           f"{100 * learn.seconds / wall:.0f}%, rest (interpreter, actors, transitions) "
           f"{100 * rest / wall:.0f}%")
     for batch in dict.fromkeys((a.batch, a.compare_batch)):
-        rate = compiled_rate(tr.agent, batch, a.updates)
-        print(f"  compiled update alone (first level, minibatch {batch}): {rate:.0f} updates/s")
+        for name in sorted(tr.agent.levels):
+            rate, flops = compiled_rate(tr.agent, name, batch, a.updates)
+            print(f"  compiled update alone ({name}, minibatch {batch}): {rate:.0f} updates/s, "
+                  f"{flops / 1e6:.0f} MFLOP each (XLA's count): {rate * flops / 1e9:.1f} GFLOP/s")
+    print(f"  one XLA thread's float32 matrix product (1024 x 1024 by 1024 x 1024): "
+          f"{matmul_rate() / 1e9:.0f} GFLOP/s, the arithmetic ceiling of the updates")
     robot.close()
     return 0
 
 
-def compiled_rate(agent, batch: int, updates: int, calls: int = 5) -> float:
-    """Updates/s of ``learn_step`` on a level's own transitions, samples already in hand."""
+def compiled_rate(agent, name: str, batch: int, updates: int, calls: int = 5):
+    """Updates/s of ``learn_step`` on level ``name``'s own transitions, samples already in
+    hand, and the floating-point operations of one update as XLA counts them."""
     import jax
     from hsl.rl import update as U
-    name, lv = sorted(agent.levels.items())[0]
+    lv = agent.levels[name]
     raw = lv.buffer.sample(lv.rng, batch * updates)
     raw = {k: v.reshape(updates, batch, *v.shape[1:]) for k, v in raw.items()}
     hyper, st = agent.hyper(lv.spec), lv.state
@@ -110,7 +115,27 @@ def compiled_rate(agent, batch: int, updates: int, calls: int = 5) -> float:
     for _ in range(calls):
         st, _ = U.learn_step(st, raw, lv.norm, hyper, agent.config.tau)
     jax.block_until_ready(st)
-    return calls * updates / (time.perf_counter() - t)
+    rate = calls * updates / (time.perf_counter() - t)
+    cost = U.learn_step.lower(st, raw, lv.norm, hyper, agent.config.tau).compile() \
+        .cost_analysis()
+    cost = cost[0] if isinstance(cost, list) else cost  # a list in older jax versions
+    # XLA counts a loop's body once, whatever its trip count (measured: the same count for a
+    # scan of 1, 2 and 40 updates), so this is one update's
+    return rate, cost.get("flops", float("nan"))
+
+
+def matmul_rate(n: int = 1024, calls: int = 20) -> float:
+    """Floating-point operations per second of one n x n by n x n float32 product."""
+    import jax
+    import jax.numpy as jnp
+    x = jnp.ones((n, n), jnp.float32)
+    f = jax.jit(lambda m: m @ m)
+    jax.block_until_ready(f(x))
+    t = time.perf_counter()
+    for _ in range(calls):
+        y = f(x)
+    jax.block_until_ready(y)
+    return calls * 2 * n ** 3 / (time.perf_counter() - t)
 
 
 if __name__ == "__main__":
