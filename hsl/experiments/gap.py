@@ -38,12 +38,12 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
     from ..rl.probe import level
     from ..seeds import EVAL_SEED
     from ..robot import open_robot
-    program = check_file(sketch(f"rl/{program}"), robot_dir)
-    robot = open_robot(program.robot_name, robot_dir)
+    prog = check_file(sketch(f"rl/{program}"), robot_dir)
+    robot = open_robot(prog.robot_name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
     crossed = {"bridge": 0, "gap": 0, "not": 0}
     try:
-        pol = Policy.load(policy, program)
+        pol = Policy.load(policy, prog)
         top = level(pol, "Top")
         spec = top.spec
         robot.reset("push_gap", EVAL_SEED)  # the first test episode's initial state
@@ -51,7 +51,7 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
         # the scene's, published by it
         gap = [float(v) for v in getattr(robot, "landmarks", {})["gap"]]
         for i in range(episodes):
-            ep = run_episode(program, "push_gap", robot, seed=EVAL_SEED + i, policy=pol,
+            ep = run_episode(prog, "push_gap", robot, seed=EVAL_SEED + i, policy=pol,
                              trace=True)
             path = cube_path(ep.steps, spec.observe, spec.achieved)
             path.append(np.asarray(robot.act(spec.observe, ()))[list(spec.achieved)])

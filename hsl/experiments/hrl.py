@@ -16,10 +16,11 @@ run starts from its pretraining's policy file, which lives in the working folder
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 from ..bundled import sketch
 from ..errors import UsageError
@@ -154,6 +155,7 @@ class Run:
     seconds: float
     reused: bool = False
     cpu_seconds: float | None = None  # the worker process's CPU time (records before: none)
+    resumed_at: int | None = None  # the episode of the checkpoint it continued from, if any
 
     @property
     def last(self) -> Test:
@@ -197,41 +199,126 @@ def jobs(size: HrlSize, robot_dir=None) -> tuple[list[Job], list[Job], list[Job]
 
 @dataclass(frozen=True)
 class _Task:
-    """A job as it is sent to a worker: with the folder it writes its policy into."""
+    """A job as it is sent to a worker: with the folder it writes its policy into and the
+    code digest its record will carry (a checkpoint of other code is not resumed)."""
 
     job: Job
     out: str
+    code: str = ""
 
 
 def train(task: _Task) -> dict:
-    """One training run (in a worker): its :class:`Run` as JSON."""
+    """One training run (in a worker): its :class:`Run` as JSON.  A run stopped part-way (the
+    sitting ended, Ctrl-C) continues from its last test's checkpoint when the study is run
+    again, if the checkpoint's mark says it was made for this very job by this code."""
     from ..check import check_file
-    from ..rl.config import BEFORE, HacConfig
-    from ..rl.trainer import TrainFailed, Trainer
+    from ..rl.trainer import TrainFailed
     from ..robot import open_robot
     j, out = task.job, Path(task.out)
     program = check_file(sketch(f"rl/{j.program}"), j.robot_dir)
     robot = open_robot(program.robot_name, j.robot_dir)
-    # the size's settings at every level, as hsl train's options; 0 leaves the default
-    cfg = HacConfig(**(BEFORE if AGENTS[j.agent].before else {})).everywhere(
-        **{k: getattr(j, k) for k in ("batch", "updates", "warmup") if getattr(j, k)})
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
-    t0, c0 = time.perf_counter(), time.process_time()
+    mark = _Mark(out / f"{j.key}.job.json", json.loads(json.dumps(encode(j))), task.code)
     error = None
     try:
-        tr = Trainer(program, j.task, robot, cfg, seed=j.seed, init=tuple(init),
-                     init_skills=(LOW,) if init else (), out=policy)
+        tr, before = _trainer(j, program, robot, policy, init, mark)
         try:
-            res = tr.train(j.episodes, j.test_every, j.test_episodes, j.until, j.until_skill)
-            episodes, history = res.episodes, res.history
+            if not _reached(j, tr.history):  # else it stopped there before being recorded
+                res = tr.train(j.episodes, j.test_every, j.test_episodes, j.until,
+                               j.until_skill)
+                if res.stopped == "interrupted":  # Ctrl-C: not a finished run, no record;
+                    raise KeyboardInterrupt       # the checkpoint and its mark are kept
+            episodes, history = tr.episode, tr.history
         except TrainFailed as e:  # one diverged run is a result, not the end of the study
             episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
+    seconds, cpu = mark.spent(before)
     return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
-                      decode(list[Test], history), error, round(time.perf_counter() - t0, 1),
-                      cpu_seconds=round(time.process_time() - c0, 1)))
+                      decode(list[Test], history), error, seconds, cpu_seconds=cpu,
+                      resumed_at=before["episode"] or None))
+
+
+def _reached(j: Job, history: list[dict]) -> bool:
+    """Whether the last test met the job's stopping rate (a resumed run's last test can)."""
+    if j.until is None or not history:
+        return False
+    row = history[-1]
+    rate = row["success"] if j.until_skill is None else row["subgoal"].get(j.until_skill, 0.0)
+    return rate >= j.until
+
+
+def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark"):
+    """The run's Trainer, resumed from its checkpoint where the mark allows, and what the
+    attempts before this one recorded (episode, seconds, CPU seconds)."""
+    from ..errors import DataError
+    from ..rl.config import BEFORE, HacConfig
+    from ..rl.trainer import Trainer
+    # the size's settings at every level, as hsl train's options; 0 leaves the default
+    old = cast("dict[str, Any]", BEFORE) if AGENTS[j.agent].before else {}
+    cfg = HacConfig(**old).everywhere(
+        **{k: getattr(j, k) for k in ("batch", "updates", "warmup") if getattr(j, k)})
+
+    def make() -> Trainer:
+        t = Trainer(program, j.task, robot, cfg, seed=j.seed, init=tuple(init),
+                    init_skills=(LOW,) if init else (), out=policy)
+        # after every test, right after its checkpoint: the episode the checkpoint holds
+        t.progress = lambda _line: mark.write(t.history[-1]["episode"] if t.history else 0)
+        return t
+
+    tr = make()
+    before = mark.read()
+    if before["episode"] and tr.ckpt_path().exists():
+        try:
+            tr.resume()
+        except DataError:  # a damaged checkpoint: the run starts again
+            tr = make()
+        if tr.episode != before["episode"]:  # not the checkpoint the mark describes
+            tr, before = make(), _Mark.NONE
+    else:
+        before = _Mark.NONE
+    mark.start(before)
+    return tr, before
+
+
+class _Mark:
+    """What a run's checkpoint was made for (the job and the code digest) and what the run
+    had cost by then, written beside the checkpoint after every test."""
+
+    NONE = {"episode": 0, "seconds": 0.0, "cpu_seconds": 0.0}
+
+    def __init__(self, path: Path, job: dict, code: str):
+        self.path, self.job, self.code = path, job, code
+        self.t0, self.c0, self.base = time.perf_counter(), time.process_time(), self.NONE
+
+    def read(self) -> dict:
+        try:
+            doc = json.loads(self.path.read_text())
+        except (OSError, ValueError):
+            return self.NONE
+        if not isinstance(doc, dict) or doc.get("job") != self.job or \
+                doc.get("code") != self.code or not self.code:
+            return self.NONE
+        try:
+            return {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
+                    "cpu_seconds": float(doc["cpu_seconds"])}
+        except (KeyError, TypeError, ValueError):
+            return self.NONE
+
+    def start(self, before: dict) -> None:
+        self.t0, self.c0, self.base = time.perf_counter(), time.process_time(), before
+
+    def spent(self, before: dict) -> tuple[float, float]:
+        return (round(before["seconds"] + time.perf_counter() - self.t0, 1),
+                round(before["cpu_seconds"] + time.process_time() - self.c0, 1))
+
+    def write(self, episode: int) -> None:
+        from ..demos.format import write_atomic
+        seconds, cpu = self.spent(self.base)
+        doc = {"job": self.job, "code": self.code, "episode": episode, "seconds": seconds,
+               "cpu_seconds": cpu}
+        write_atomic(self.path, (json.dumps(doc) + "\n").encode())
 
 
 def code_digest(robot_dir: str | None = None) -> str:
@@ -288,7 +375,8 @@ class Runs:
         todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
-        for i, doc in run_each(train, [_Task(j, out) for j in todo], self.ctx.jobs):
+        tasks = [_Task(j, out, self.records.code) for j in todo]
+        for i, doc in run_each(train, tasks, self.ctx.jobs):
             j = todo[i]
             r = decode(Run, doc)
             self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
