@@ -238,10 +238,13 @@ def _progress(args, names: list[str], plans: dict, store) -> int:
     print(json.dumps(encode(prog), indent=1) if args.json else prog.text())
     if args.partial_report:
         cmd = f"hsl experiment {n}{said}"
-        res = dataclasses.replace(
-            res, command=cmd, size_name=label,
-            ran_as=f"the {prog.recorded} of {len(prog.runs)} runs recorded so far, read "
-            f"from their records by `{cmd} --partial-report`")
+        cpu = [e.cpu_seconds for e in prog.runs if e.state == "recorded"]
+        res = dataclasses.replace(  # its time: what the recorded runs took, one core each
+            res, command=cmd, size_name=label, seconds=prog.recorded_seconds,
+            cpu_seconds=round(sum(cpu), 1) if cpu and None not in cpu else None,
+            ran_as=f"a study under way, {prog.recorded} of its {len(prog.runs)} runs "
+            f"recorded so far (the time above is theirs), read from their records by "
+            f"`{cmd} --partial-report`")
         store.save(n, res)
         path = report.write(store, EXPERIMENTS.values(), Path(args.docs))
         print(f"wrote {path}", file=sys.stderr)

@@ -282,6 +282,8 @@ def _times(res: HrlResult) -> str:
     parts = [("pretraining", res.pretrain)] + [
         (name, [r for r in res.training if r.kind == kind])
         for kind, name in (("scratch", "from scratch"), ("transfer", "transferred"))]
+    if not any(rs for _, rs in parts):
+        return "Time, each run on one core: no run recorded yet."
     return "Time, each run on one core: " + "; ".join(
         f"{name} {len(rs)} run{'s' * (len(rs) != 1)}, {sum(r.seconds for r in rs) / 3600:.2f} "
         "hours"

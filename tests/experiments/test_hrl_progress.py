@@ -6,6 +6,7 @@ not run yet; a finished study's report unchanged."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from dataclasses import replace
 
 import pytest
@@ -141,7 +142,7 @@ def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, 
     assert len(marked) == 1 + 2 * 3
     text = (docs / "results.md").read_text()
     for part in ("**The study is under way: 7 of 20 runs recorded.**",
-                 "It ran as the 7 of 20 runs recorded so far",
+                 "It ran as a study under way, 7 of its 20 runs recorded so far",
                  "| push_gate | 400, 400 | 200 (2/2 seeds) | 600 (2/2 seeds) | 200 (2/2 seeds)",
                  "| push_gap | not run yet (1 of 4 runs recorded) |",
                  "| pick_and_place_wall | not run yet (0 of 4 runs recorded) |",
@@ -149,8 +150,12 @@ def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, 
                  "- pretraining push seed 1: 400 episodes, test success 90%",
                  "Push-Gap's cube paths and Top's critic: not run yet"):
         assert part in text
-    assert json.loads((docs / "results" / "hrl.json").read_text())["command"] == \
-        "hsl experiment hrl --size paper --seeds 2"
+    doc = json.loads((docs / "results" / "hrl.json").read_text())
+    assert doc["command"] == "hsl experiment hrl --size paper --seeds 2"
+    # its time is what the recorded runs took (the stand-ins' seconds), not the reading's
+    runs = [r["run"] for r in map(json.loads, map(Path.read_text, sorted(
+        (docs / "results" / "hrl" / "paper").glob("*.json"))))]
+    assert doc["seconds"] == round(sum(r["seconds"] for r in runs), 1) > 0
 
 
 def test_a_finished_study_read_from_its_records_reports_as_the_finished_study(tmp_path,
