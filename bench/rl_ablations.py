@@ -97,6 +97,11 @@ CONFIGS = {
     # pick and place with push-paper-table's settings: Top's subgoals in fetch_pick.hsl's box
     # (hsl train's defaults on fetch_pick.hsl)
     "pick-paper-table": (PICK_PAPER, "pick_and_place", {}, 6000),
+    # Top's z saturated at its box's floor in pick-paper-table (its floor 0.5 cm below a
+    # resting cube): the paper's code's box (floor 2.5 cm below), and fetch_pick's with its
+    # floor 7.5 cm below the cube
+    "pick-box-paper": ("programs/rl/fetch_pick_box_paper.hsl", "pick_and_place", {}, 6000),
+    "pick-box-low": ("programs/rl/fetch_pick_box_low.hsl", "pick_and_place", {}, 6000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 

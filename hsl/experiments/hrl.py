@@ -321,11 +321,12 @@ class _Mark:
         write_atomic(self.path, (json.dumps(doc) + "\n").encode())
 
 
-def code_digest(robot_dir: str | None = None) -> str:
+def code_digest(robot_dir: str | None = None, program: str | None = None) -> str:
     """Which version of the agent and the scenes a run was trained with (hsl.rl, what a
     reinforce clause means, the seeds; the robot folder's scenes, simulation and sketches,
-    the bundled one unless ``robot_dir``; programs/rl): a record made by other code is not
-    reused."""
+    the bundled one unless ``robot_dir``; the run's sketch of programs/rl, or every one of
+    them without ``program``): a record made by other code is not reused.  A run's own sketch
+    only, so that a changed pick-and-place sketch leaves the push runs' records standing."""
     from .. import rl
     from ..bundled import programs_dir, robots_dir
     root = Path(rl.__file__).parent
@@ -334,7 +335,8 @@ def code_digest(robot_dir: str | None = None) -> str:
     robots = Path(robot_dir) if robot_dir else robots_dir()
     named += sources("robots", robots, ROBOT_FILES)
     programs = programs_dir()
-    named += sources("programs/rl", programs / "rl" if programs else None, ("*.hsl",))
+    named += sources("programs/rl", programs / "rl" if programs else None,
+                     (program,) if program else ("*.hsl",))
     return digest(named)
 
 
@@ -353,7 +355,13 @@ class Runs:
     def __init__(self, ctx: Context, name: str = "hrl"):
         self.ctx = ctx
         self.work = ctx.out / name  # the policies
-        self.records = Records(ctx, name, code_digest(ctx.robot_dir))
+        codes: dict[str, str] = {}  # per sketch: its runs' digest, computed once
+
+        def code(j: Job) -> str:
+            if j.program not in codes:
+                codes[j.program] = code_digest(ctx.robot_dir, j.program)
+            return codes[j.program]
+        self.records = Records(ctx, name, code)
 
     def reused(self, j: Job) -> Run | None:
         rec = self.records.get(j.key, j)
@@ -375,7 +383,7 @@ class Runs:
         todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
-        tasks = [_Task(j, out, self.records.code) for j in todo]
+        tasks = [_Task(j, out, self.records.code_of(j)) for j in todo]
         for i, doc in run_each(train, tasks, self.ctx.jobs):
             j = todo[i]
             r = decode(Run, doc)

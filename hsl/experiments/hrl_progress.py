@@ -36,7 +36,7 @@ class Entry:
 @dataclass
 class Progress:
     size_name: str
-    code: str  # the digest of the agent and scenes a record must match
+    code: str  # the digests of the agent, scenes and sketch a record must match, per sketch
     folder: str  # where the records are
     runs: list[Entry]
     others: list[str] = field(default_factory=list)  # records of no run of this size
@@ -113,7 +113,10 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
     others = [k for k in runs.records.keys()
               if k not in planned and k.removeprefix("gap_") not in planned]
     folder = runs.records.store.folder / runs.records.folder if runs.records.store else ""
-    p = Progress(ctx.size_name, runs.records.code, str(folder), entries, others)
+    # the digest a record must carry: one per sketch (hrl.code_digest)
+    codes = sorted({(j.program, runs.records.code_of(j)) for j in pre + scratch + transfer})
+    p = Progress(ctx.size_name, ", ".join(f"{s} {c}" for s, c in codes), str(folder),
+                 entries, others)
     _estimate(p, pre + scratch + transfer, done)
     fields = {"size": size,
               "pretrain": sorted((r for r in done if r.kind == "pretrain"),
@@ -142,7 +145,7 @@ def text(p: Progress) -> str:
     """The progress as plain text: one line per run, then the totals."""
     counts = {s: sum(e.state == s for e in p.runs) for s in (RECORDED, TO_RUN, STALE, FAILED)}
     out = [f"hrl --size {p.size_name}: {counts[RECORDED]} of {len(p.runs)} runs recorded "
-           f"(records in {p.folder}, code digest {p.code})", "",
+           f"(records in {p.folder}; code digests: {p.code})", "",
            f"{'run':32} {'state':9} {'episodes':>8} {'to 50%':>7} {'to 90%':>7} "
            f"{'final':>6} {'seconds':>9} {'CPU s':>9}"]
     for e in p.runs:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from ..errors import DataError, UsageError
 from .base import Context, R, Result, encode
@@ -101,11 +101,15 @@ class Records:
     anew; each is written as its run ends, atomically, so a study stopped part-way keeps
     every run that finished.  Without a results folder nothing is kept."""
 
-    def __init__(self, ctx: Context, name: str, code: str):
+    def __init__(self, ctx: Context, name: str, code: str | Callable[[Any], str]):
         # a folder per size: a quick run's records never replace a full one's
         self.folder = f"{name}/{ctx.size_name}" if ctx.size_name else name
         self.store = Store(ctx.results) if ctx.results is not None else None
-        self.code = code
+        self.code = code  # one digest for every job, or the digest of each job's own code
+
+    def code_of(self, job: Any) -> str:
+        """The digest a record of ``job`` must carry."""
+        return self.code(job) if callable(self.code) else self.code
 
     def get(self, key: str, job: Any) -> dict | None:
         """The record of run ``key`` if it was made by ``job`` with this code."""
@@ -125,9 +129,10 @@ class Records:
             fields = sorted(k for k in set(got) | set(want) if got.get(k) != want.get(k))
             return None, "other settings: " + ", ".join(
                 f"{k} {got.get(k)!r}, now {want.get(k)!r}" for k in fields)
-        if rec.get("code") != self.code:
+        code = self.code_of(job)
+        if rec.get("code") != code:
             return None, ("made before the code digest was recorded" if "code" not in rec
-                          else f"other code: digest {rec['code']}, now {self.code}")
+                          else f"other code: digest {rec['code']}, now {code}")
         return rec, None
 
     def keys(self) -> list[str]:
@@ -140,4 +145,5 @@ class Records:
     def put(self, key: str, job: Any, **data: Any) -> None:
         if self.store:
             self.store.save_run(self.folder, key,
-                                {"job": _plain(job), "code": self.code, **encode(data)})
+                                {"job": _plain(job), "code": self.code_of(job),
+                                 **encode(data)})

@@ -91,7 +91,7 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
     _, scratch, _ = hrl.jobs(size)
     store = Store(tmp_path / "results")
     store.save_run("hrl/scaled", scratch[1].key,
-                   {"job": encode(scratch[1]), "code": hrl.code_digest(),
+                   {"job": encode(scratch[1]), "code": hrl.code_digest(None, scratch[1].program),
                     "run": encode(_run("scratch", "push_gap", 1))})
     ran = []
 
@@ -114,7 +114,7 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
     hrl.Runs(_ctx(tmp_path)).all(other)
     assert len(ran) == 3
     ran.clear()
-    monkeypatch.setattr(hrl, "code_digest", lambda robot_dir=None: "other")
+    monkeypatch.setattr(hrl, "code_digest", lambda robot_dir=None, program=None: "other")
     hrl.Runs(_ctx(tmp_path)).all(scratch)
     assert len(ran) == 3
 

@@ -31,7 +31,7 @@ def no_training(monkeypatch):
 
 def _record(docs, job, rates=RATES, code=None, **kw) -> None:
     Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(
-        job, hrl.code_digest() if code is None else code, rates, **kw))
+        job, hrl.code_digest(None, job.program) if code is None else code, rates, **kw))
 
 
 def _progress(docs, capsys, *extra) -> dict:
@@ -88,7 +88,9 @@ def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(t
     doc = _progress(docs, capsys)
     by = {e["key"]: e for e in doc["runs"]}
     assert by[SCRATCH[0].key]["state"] == "stale"
-    assert by[SCRATCH[0].key]["why"] == f"other code: digest 0123456789ab, now {doc['code']}"
+    now = hrl.code_digest(None, SCRATCH[0].program)  # its own sketch's, one of doc["code"]
+    assert by[SCRATCH[0].key]["why"] == f"other code: digest 0123456789ab, now {now}"
+    assert f"{SCRATCH[0].program} {now}" in doc["code"]
     assert by[SCRATCH[1].key]["state"] == "stale"
     assert by[SCRATCH[1].key]["why"] == (f"other settings: episodes {SIZE.episodes + 1}, "
                                          f"now {SIZE.episodes}")
@@ -99,8 +101,9 @@ def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(t
     folder = docs / "results" / "hrl" / "paper"
     (folder / f"{SCRATCH[3].key}.json").write_text("{not json")
     (folder / f"{SCRATCH[4].key}.json").write_text('{"job": %s, "code": "%s", "run": 3}' % (
-        json.dumps(hrl_record(SCRATCH[4], "", [])["job"]), doc["code"]))
-    broken = hrl_record(SCRATCH[5], doc["code"], [0.5])
+        json.dumps(hrl_record(SCRATCH[4], "", [])["job"]),
+        hrl.code_digest(None, SCRATCH[4].program)))
+    broken = hrl_record(SCRATCH[5], hrl.code_digest(None, SCRATCH[5].program), [0.5])
     broken["run"]["history"] = [{"episode": 100}]  # a test without its rates
     (folder / f"{SCRATCH[5].key}.json").write_text(json.dumps(broken))
     by = {e["key"]: e for e in _progress(docs, capsys)["runs"]}
@@ -209,7 +212,7 @@ def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, 
 
     def gap(j, critic):
         store.save_run("hrl/paper", "gap_" + j.key, {
-            "job": encode(j), "code": hrl.code_digest(), "critic": critic, "gap": encode(study)})
+            "job": encode(j), "code": hrl.code_digest(None, j.program), "critic": critic, "gap": encode(study)})
 
     gap(transfer[0], True)  # the scratch run's study is missing
     assert main([*args, "--partial-report"]) == 0

@@ -155,3 +155,24 @@ def test_a_record_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
         store.save_run("s/quick", "a", {"run": 2})
     monkeypatch.undo()
     assert store.load_run("s/quick", "a") == {"run": 1}
+
+
+def test_an_hrl_run_s_digest_covers_its_own_sketch_not_the_others(tmp_path, monkeypatch):
+    """A changed pick-and-place sketch makes the pick runs' records stale, not the push
+    runs'; the study gives each record its own sketch's digest."""
+    from hsl import bundled
+    from hsl.experiments import hrl
+    (tmp_path / "rl").mkdir()
+    for name in ("fetch_push.hsl", "fetch_pick.hsl"):
+        (tmp_path / "rl" / name).write_text(f"# {name}\n")
+    monkeypatch.setattr(bundled, "programs_dir", lambda: tmp_path)
+    push, pick = (hrl.code_digest(None, n) for n in ("fetch_push.hsl", "fetch_pick.hsl"))
+    assert push != pick
+    (tmp_path / "rl" / "fetch_pick.hsl").write_text("# fetch_pick.hsl, changed\n")
+    assert hrl.code_digest(None, "fetch_push.hsl") == push
+    assert hrl.code_digest(None, "fetch_pick.hsl") != pick
+    # the study's records: each job's own sketch's digest
+    runs = hrl.Runs(_ctx(tmp_path / "out"))
+    pre, _, _ = hrl.jobs(hrl.SIZES["paper"])
+    by_task = {j.task: runs.records.code_of(j) for j in pre}
+    assert by_task == {"push": push, "pick_and_place": hrl.code_digest(None, "fetch_pick.hsl")}
