@@ -29,7 +29,7 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
-from hsl.rl.config import BEFORE
+from hsl.rl.config import BEFORE, HacConfig
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results" / "rl_ablations"
@@ -102,6 +102,13 @@ CONFIGS = {
     # floor 7.5 cm below the cube
     "pick-box-paper": ("programs/rl/fetch_pick_box_paper.hsl", "pick_and_place", {}, 6000),
     "pick-box-low": ("programs/rl/fetch_pick_box_low.hsl", "pick_and_place", {}, 6000),
+    # Top's z saturated at its box's floor (bench/rl_critic_probe.py pick-paper-table --level
+    # Top: before tanh about -37 after 8,000 episodes): a penalty on Top's actor output before
+    # its tanh keeps it off the flat tails (MoveCube unpenalised)
+    "pick-pre-l2-0.1": (PICK_PAPER, "pick_and_place", {"pre_l2": 0.1, "action_level": (
+        *HacConfig().action_level, ("pre_l2", 0.0))}, 6000),
+    "pick-pre-l2-1": (PICK_PAPER, "pick_and_place", {"pre_l2": 1.0, "action_level": (
+        *HacConfig().action_level, ("pre_l2", 0.0))}, 6000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 

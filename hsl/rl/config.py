@@ -26,8 +26,8 @@ class HacConfig:
     where its sigmoid critic is dead (a gradient of exactly 0), on both seeds of
     bench/rl_ablations.py's push-paper row (8% and 7% after 3,000 episodes), measured by
     bench/rl_critic_probe.py; normalised (push-paper-table, in fetch_push.hsl's box) push
-    reached 90% test success first at 2,500, 1,600, 2,100 and 1,700 episodes on seeds 0-3
-    (the paper: 2,200).  The other
+    reached 90% test success first at 2,500, 1,600, 2,100, 1,700 and 1,800 episodes on
+    seeds 0-4 (the paper: 2,200).  The other
     departure is in the sketches, not here: Top's subgoal box lies on the table at a resting
     cube's height (programs/rl/fetch_push.hsl), not the paper's code's box up to 1.1 m, whose
     corners in the air caught Top even with normalised inputs (docs/learning.md has both).
@@ -77,6 +77,9 @@ class HacConfig:
     replay_k: int = 4  # "hac", "hac-k": goals that relabel a sequence (transitions_buffer.py)
     terminal: bool = True  # a reached goal ends the Bellman target (critic.py); HER's DDPG: no
     q_clip: float = 0.0  # the Bellman target's lower bound: -H if 0, else -q_clip (HER: 50)
+    # penalty on the mean squared actor output before its tanh (an option, off: measured on
+    # pick and place, bench/rl_ablations.py's pick-pre-l2 rows)
+    pre_l2: float = 0.0
     act_target: bool = True  # act (explore, test, the saved policy) with the target actor
     #                          (layer.py: use_target, True for the subgoal level)
     # subgoals a top subgoal level may propose in a test episode (0: its budget): the paper's

@@ -33,7 +33,7 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 import optax  # noqa: E402
 
-from .nets import actor, critic, normalize  # noqa: E402
+from .nets import actor, critic, mlp, normalize  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,9 @@ class Hyper:
     terminal: bool = True  # a finished transition's target is its reward (HAC's); False:
     # every target bootstraps (hindsight experience replay's DDPG, whose only bound is the clip)
     q_clip: float = 0.0  # targets clipped to [-q_clip, 0]; 0: [-H, 0]
+    # penalty on the mean squared actor output before its tanh: keeps it off the flat tails,
+    # where its gradient vanishes and a subgoal stays at its range's bound for every state
+    pre_l2: float = 0.0
 
 
 def init_state(params: dict, hyper: Hyper) -> dict:
@@ -77,9 +80,11 @@ def critic_loss(cp, st, batch, y, hyper: Hyper):
 
 
 def actor_loss(ap, cp, batch, hyper: Hyper):
-    a = actor(jnp, ap, batch["s"], batch["g"])
+    pre = mlp(jnp, ap, jnp.concatenate([batch["s"], batch["g"]], axis=-1))
+    a = jnp.tanh(pre)  # nets.actor
     q = critic(jnp, cp, batch["s"], batch["g"], a, hyper.budget, hyper.linear_q)
-    return -jnp.mean(q) + hyper.action_l2 * jnp.mean(a * a)
+    return -jnp.mean(q) + hyper.action_l2 * jnp.mean(a * a) + \
+        hyper.pre_l2 * jnp.mean(pre * pre)
 
 
 @partial(jax.jit, static_argnums=2)

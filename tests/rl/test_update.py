@@ -153,3 +153,19 @@ def test_q_clip_replaces_minus_h_as_the_targets_lower_bound(state):
     b = _batch(np.random.default_rng(8), r=-100.0)
     assert np.allclose(np.asarray(U.targets(state, b, U.Hyper(H))), -H)
     assert np.allclose(np.asarray(U.targets(state, b, U.Hyper(H, q_clip=50.0))), -50.0)
+
+
+def test_the_pre_tanh_penalty_pulls_a_saturated_actor_back(state):
+    """An actor whose output sits deep in tanh's tail gets no gradient from the critic (the
+    subgoal stays at its bound for every state); pre_l2 gives it one, towards the middle."""
+    p = dict(state["actor"])
+    last = f"b{nets.n_layers(p) - 1}"
+    p[last] = jnp.full_like(p[last], -30.0)  # every output at its range's lower bound
+    batch = _batch(np.random.default_rng(4))
+
+    def bias_grad(pre_l2: float) -> np.ndarray:
+        g = jax.grad(U.actor_loss)(p, state["critic"], batch, U.Hyper(H, pre_l2=pre_l2))
+        return np.asarray(g[last])
+
+    assert np.all(np.abs(bias_grad(0.0)) < 1e-9)  # dead: the critic cannot move it
+    assert np.all(bias_grad(1.0) < -10.0)  # descent raises the output towards 0
