@@ -234,7 +234,7 @@ def train(task: _Task) -> dict:
             episodes, history, error = tr.episode, tr.history, e.message
     finally:
         robot.close()
-    seconds, cpu = mark.spent(before)
+    seconds, cpu = mark.spent()
     return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
                       decode(list[Test], history), error, seconds, cpu_seconds=cpu,
                       resumed_at=before["episode"] or None))
@@ -267,17 +267,16 @@ def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark
         t.progress = lambda _line: mark.write(t.history[-1]["episode"] if t.history else 0)
         return t
 
-    tr = make()
-    before = mark.read()
+    tr, before = make(), mark.read()
+    resumed = False
     if before["episode"] and tr.ckpt_path().exists():
         try:
             tr.resume()
+            resumed = tr.episode == before["episode"]  # the checkpoint the mark describes
         except DataError:  # a damaged checkpoint: the run starts again
-            tr = make()
-        if tr.episode != before["episode"]:  # not the checkpoint the mark describes
-            tr, before = make(), _Mark.NONE
-    else:
-        before = _Mark.NONE
+            pass
+    if not resumed:
+        tr, before = (make() if before["episode"] else tr), _Mark.NONE
     mark.start(before)
     return tr, before
 
@@ -309,13 +308,14 @@ class _Mark:
     def start(self, before: dict) -> None:
         self.t0, self.c0, self.base = time.perf_counter(), time.process_time(), before
 
-    def spent(self, before: dict) -> tuple[float, float]:
-        return (round(before["seconds"] + time.perf_counter() - self.t0, 1),
-                round(before["cpu_seconds"] + time.process_time() - self.c0, 1))
+    def spent(self) -> tuple[float, float]:
+        """Seconds and CPU seconds of the run so far, its earlier attempts' included."""
+        return (round(self.base["seconds"] + time.perf_counter() - self.t0, 1),
+                round(self.base["cpu_seconds"] + time.process_time() - self.c0, 1))
 
     def write(self, episode: int) -> None:
         from ..demos.format import write_atomic
-        seconds, cpu = self.spent(self.base)
+        seconds, cpu = self.spent()
         doc = {"job": self.job, "code": self.code, "episode": episode, "seconds": seconds,
                "cpu_seconds": cpu}
         write_atomic(self.path, (json.dumps(doc) + "\n").encode())

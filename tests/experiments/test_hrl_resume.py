@@ -89,3 +89,13 @@ def test_a_run_that_met_its_rate_at_the_checkpoint_is_not_trained_on(tmp_path, m
     monkeypatch.setattr(T.Trainer, "train", lambda *a, **k: pytest.fail("trained on"))
     again = run(j, tmp_path)  # as if the study stopped before recording it
     assert again.resumed_at == 5 and rows(again) == rows(first)
+
+
+def test_a_damaged_checkpoint_starts_the_run_again(whole, tmp_path, monkeypatch):
+    interrupt_after(monkeypatch, 13)
+    with pytest.raises(KeyboardInterrupt):
+        run(job(), tmp_path)
+    monkeypatch.undo()
+    (tmp_path / "pretrain_reach_0.policy.json.train.npz").write_bytes(b"not a checkpoint")
+    again = run(job(), tmp_path)
+    assert again.resumed_at is None and rows(again) == rows(whole)
