@@ -81,21 +81,19 @@ class HrlSize:
 
 ALL = tuple(s[0] for s in SCENARIOS)
 PUSH = ("push_gate", "push_gap")
-# scaled (the default: what docs/results.md holds): what fitted two cores in about 2 hours:
+# paper (the default: what docs/results.md holds, a study under way): the paper's protocol
+# (Figs. 5-6) on all four variants with hsl train's defaults (the paper's code's settings):
+# 5 seeds, a pretraining per seed and base task to 90% test success (at most 4,000 episodes
+# on push, 8,000 on pick and place: the paper's agent needed 2,200 and 5,500), 5,000 episodes
+# per variant run, tests of 50 episodes every 100.
+# scaled: the study docs/results.md held before, what fitted two cores in about 2 hours:
 # push variants, one 10,000-episode pretraining for every transfer seed, 3,000 episodes per
 # variant run, minibatch 256, with hsl train's defaults of before and Top's budget 5.
-# paper: the paper's protocol (Figs. 5-6) on all four variants with hsl train's defaults
-# (the paper's code's settings): 5 seeds, a pretraining per seed and base task to 90% test
-# success (at most 4,000 episodes on push, 8,000 on pick and place: the paper's agent needed
-# 2,200 and 5,500), 5,000 episodes per variant run, tests of 50 episodes every 100.
-# quick: at most a few hundred pretraining episodes of push's action level, for CI; hsl
-# train's defaults but for a minibatch of 64, 10 updates and a warm-up of 256 at both levels,
-# which keep it cheap (about 11 CPU s: MoveCube reaches 90% of its test subgoals at 100).
 SIZES = {
-    "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH,
-                      agent="before"),
     "paper": HrlSize(5, 5, 4000, 0.9, "task", 5000, 100, 50, 0, 0, 0, ALL,
                      pretrain_caps=(("pick_and_place", 8000),)),
+    "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH,
+                      agent="before"),
     "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 64, 10, 256, ()),
 }
 
