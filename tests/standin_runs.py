@@ -37,3 +37,27 @@ def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
            "episodes": every * len(rates), "history": history, "error": error,
            "seconds": seconds, "reused": False}
     return {"job": encode(job), "code": code, "run": run}
+
+
+TRAINING_SECONDS = 3.5  # what each training attempt costs on the stand-in clock
+
+
+def standin_clock(monkeypatch) -> None:
+    """hsl.experiments.hrl's clocks as stand-ins: they read 1.0 and move on by
+    TRAINING_SECONDS each time a Trainer starts training, and not otherwise, so a run's
+    recorded seconds and CPU seconds are known exactly (no real clock is read)."""
+    from types import SimpleNamespace
+
+    from hsl.experiments import hrl
+    from hsl.rl.trainer import Trainer
+    state = {"now": 1.0}
+    real = Trainer.train
+
+    def train(self, *a, **k):
+        state["now"] += TRAINING_SECONDS
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(Trainer, "train", train)
+    clock = SimpleNamespace(perf_counter=lambda: state["now"],
+                            process_time=lambda: state["now"])
+    monkeypatch.setattr(hrl, "time", clock)

@@ -11,6 +11,7 @@ import pytest
 from hsl.experiments import hrl, hrl_report
 from hsl.experiments.base import Context, encode
 from hsl.experiments.store import Store
+from standin_runs import TRAINING_SECONDS, standin_clock
 
 
 def test_episodes_to_fifty_percent():
@@ -163,9 +164,10 @@ def test_report_only_rebuilds_the_section_without_training(tmp_path, monkeypatch
 
 
 @pytest.mark.slow
-def test_quick_trains_the_push_action_level(tmp_path, capsys):
+def test_quick_trains_the_push_action_level(tmp_path, capsys, monkeypatch):
     pytest.importorskip("jax")
     from hsl.cli.main import main
+    standin_clock(monkeypatch)
     assert main(["experiment", "hrl", "--quick", "--out", str(tmp_path),
                  "--docs", str(tmp_path / "docs")]) == 0
     # --quick is the pretraining on push alone: both levels of fetch_push.hsl
@@ -178,8 +180,8 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys):
     rec = json.loads((tmp_path / "docs" / "results" / "hrl" / "quick" /
                       "pretrain_push_0.json").read_text())
     assert rec["run"]["history"] and rec["job"]["episodes"] == hrl.SIZES["quick"].pretrain
-    # what the run cost in CPU (the worker's own clock; training does some, so it is > 0)
-    assert rec["run"]["cpu_seconds"] > 0
+    # what the run cost: its worker's clocks (stand-ins) across its training
+    assert rec["run"]["cpu_seconds"] == rec["run"]["seconds"] == TRAINING_SECONDS
     assert "pretraining push seed 0" in (tmp_path / "docs" / "results.md").read_text()
 
 

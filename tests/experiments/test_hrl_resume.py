@@ -9,6 +9,7 @@ import pytest
 
 from hsl.experiments import hrl
 from hsl.experiments.base import decode
+from standin_runs import TRAINING_SECONDS, standin_clock
 
 CODE = "digest-of-this-code"
 
@@ -55,18 +56,22 @@ def whole(tmp_path_factory) -> hrl.Run:
 
 def test_a_stopped_run_continues_from_its_checkpoint_to_the_same_result(
         whole, tmp_path, monkeypatch):
+    standin_clock(monkeypatch)
     interrupt_after(monkeypatch, 13)  # after the tests at episodes 5 and 10
     with pytest.raises(KeyboardInterrupt):  # no record of an unfinished run
         run(job(), tmp_path)
     mark = json.loads((tmp_path / "pretrain_reach_0.job.json").read_text())
     assert mark["episode"] == 10 and mark["code"] == CODE
     monkeypatch.undo()
+    standin_clock(monkeypatch)
     again = run(job(), tmp_path)
     assert again.resumed_at == 10 and again.episodes == 20
     # the checkpoint holds everything training depends on: the same tests as without a stop
     assert rows(again) == rows(whole)
     assert weights(again) == weights(whole)
-    assert again.cpu_seconds >= mark["cpu_seconds"]  # the first attempt's cost is counted
+    # the cost of both attempts: the mark's (written during the first) and the second's
+    assert mark["cpu_seconds"] == mark["seconds"] == TRAINING_SECONDS
+    assert again.cpu_seconds == again.seconds == 2 * TRAINING_SECONDS
 
 
 @pytest.mark.parametrize("change", ["code", "job"])
