@@ -9,7 +9,8 @@ when called again.
 
 Each CONFIG is one row of CONFIGS: a sketch, a task and the HacConfig fields that differ from
 hsl train's defaults (the transfer paper's code's settings).  The rows measured before those
-became the defaults pin the defaults of before (hsl.rl.config.BEFORE).  "today" rows are the
+became the defaults pin the defaults of before (hsl.rl.config.BEFORE), and the rows measured
+before Top's self-imitation became a default pin it off (NO_SIL).  "today" rows are the
 agent as it was before the learning-speed fixes (statistics frozen on the first transitions,
 the end goal in every level's state, subgoal test rate 0.2); each "no-..." row undoes one
 fix.
@@ -56,7 +57,11 @@ PUSH_PAPER_TABLE = "programs/rl/fetch_push_paper_table.hsl"  # the same, on the 
 PICK_PAPER = "programs/rl/fetch_pick_paper.hsl"  # Top: 10 subgoals in fetch_pick's box
 # The transfer paper's code's settings are hsl train's defaults (HacConfig's docstring and
 # comments cite them) but for Top's inputs, which that code feeds raw.
-PAPER = {"norm": "none"}
+# The rows measured before Top's self-imitation became a default (HacConfig.self_imitation)
+# run without it: NO_SIL, and the action level's fields as they were then.
+ACTION_LEVEL_BEFORE_SIL = tuple(p for p in HacConfig().action_level if p[0] != "self_imitation")
+NO_SIL = {"self_imitation": 0.0, "action_level": ACTION_LEVEL_BEFORE_SIL}
+PAPER = {"norm": "none", **NO_SIL}
 CONFIGS = {
     # the flat one-level agent: the shared core's sanity check (and reaching, its first step)
     "reach-default": ("programs/rl/fetch_reach.hsl", "push", {**BEFORE, "batch": 256}, 300),
@@ -69,7 +74,7 @@ CONFIGS = {
     "flat-stored": (FLAT, "push", {**BEFORE, "batch": 256, "relabel": "future",
                                    "action_l2": 1.0}, 2000),
     # today's flat agent: hsl train's defaults, the paper's code's action level alone
-    "flat-paper": (FLAT, "push", {}, 2000),
+    "flat-paper": (FLAT, "push", NO_SIL, 2000),
     # two-level HAC, push pretraining: hsl train's defaults of before, then one factor at a
     # time
     "push-today": (PUSH, "push", {**TODAY, "batch": 256}, 3000),
@@ -89,26 +94,37 @@ CONFIGS = {
     # the transfer paper's code's settings, both levels (PAPER), in its subgoal box
     "push-paper": (PUSH_PAPER, "push", PAPER, 3000),
     # one factor: Top with running input statistics (hsl's) instead of the raw inputs
-    "push-paper-top-norm": (PUSH_PAPER, "push", {}, 3000),
+    "push-paper-top-norm": (PUSH_PAPER, "push", NO_SIL, 3000),
     # and Top's subgoals on the table at the resting cube's height (fetch_push.hsl's box), out
     # of the box's corners in the air where push-paper-top-norm's seeds 1 and 2 were caught:
-    # hsl train's defaults on fetch_push.hsl
-    "push-paper-table": (PUSH_PAPER_TABLE, "push", {}, 3000),
+    # hsl train's defaults on fetch_push.hsl before Top's self-imitation
+    "push-paper-table": (PUSH_PAPER_TABLE, "push", NO_SIL, 3000),
     # pick and place with push-paper-table's settings: Top's subgoals in fetch_pick.hsl's box
-    # (hsl train's defaults on fetch_pick.hsl)
-    "pick-paper-table": (PICK_PAPER, "pick_and_place", {}, 6000),
+    # (hsl train's defaults on fetch_pick.hsl before Top's self-imitation)
+    "pick-paper-table": (PICK_PAPER, "pick_and_place", NO_SIL, 6000),
     # Top's z saturated at its box's floor in pick-paper-table (its floor 0.5 cm below a
     # resting cube): the paper's code's box (floor 2.5 cm below), and fetch_pick's with its
     # floor 7.5 cm below the cube
-    "pick-box-paper": ("programs/rl/fetch_pick_box_paper.hsl", "pick_and_place", {}, 6000),
-    "pick-box-low": ("programs/rl/fetch_pick_box_low.hsl", "pick_and_place", {}, 6000),
+    "pick-box-paper": ("programs/rl/fetch_pick_box_paper.hsl", "pick_and_place", NO_SIL,
+                       6000),
+    "pick-box-low": ("programs/rl/fetch_pick_box_low.hsl", "pick_and_place", NO_SIL, 6000),
+    # the transfer paper's code's exact settings for pick and place: Top's raw inputs in its
+    # box up to 1.1 m (PAPER, as push-paper)
+    "pick-paper": ("programs/rl/fetch_pick_box_paper.hsl", "pick_and_place", PAPER, 6000),
     # Top's z saturated at its box's floor (bench/rl_critic_probe.py pick-paper-table --level
     # Top: before tanh about -37 after 8,000 episodes): a penalty on Top's actor output before
     # its tanh keeps it off the flat tails (MoveCube unpenalised)
-    "pick-pre-l2-0.1": (PICK_PAPER, "pick_and_place", {"pre_l2": 0.1, "action_level": (
-        *HacConfig().action_level, ("pre_l2", 0.0))}, 6000),
-    "pick-pre-l2-1": (PICK_PAPER, "pick_and_place", {"pre_l2": 1.0, "action_level": (
-        *HacConfig().action_level, ("pre_l2", 0.0))}, 6000),
+    "pick-pre-l2-0.1": (PICK_PAPER, "pick_and_place", {**NO_SIL, "pre_l2": 0.1, "action_level": (
+        *ACTION_LEVEL_BEFORE_SIL, ("pre_l2", 0.0))}, 6000),
+    "pick-pre-l2-1": (PICK_PAPER, "pick_and_place", {**NO_SIL, "pre_l2": 1.0, "action_level": (
+        *ACTION_LEVEL_BEFORE_SIL, ("pre_l2", 0.0))}, 6000),
+    # hsl train's defaults now: Top's actor imitates its own hindsight successes where its
+    # critic rates them above its action (HacConfig.self_imitation; the action level not). In
+    # pick-paper-table's pretraining Top's critic rated the end goal as a subgoal far above
+    # the actor's subgoal at the box's floor for goals in the air (Q about -0.5 against -10),
+    # a plateau the actor's gradient cannot cross
+    "pick-sil": (PICK_PAPER, "pick_and_place", {}, 8000),
+    "push-sil": (PUSH_PAPER_TABLE, "push", {}, 3000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 

@@ -7,6 +7,16 @@ values before its sigmoid (HAC's critic, -H sigmoid(x); x > 17 gives -H with a g
 exactly 0 in float32: the critic no longer learns) and its Q at the stored actions.
 
     python bench/rl_critic_probe.py push-paper --seed 0 [--level Top]
+
+``--air`` (pick and place, Top): for 512 stored transitions whose goal is in the air (above
+0.55 m) and whose cube rests on the table, the critic's Q at the actor's subgoal against Q at
+other subgoals (the end goal itself, the cube lifted in place, ...), the slope of Q along the
+subgoal's height at the actor's subgoal, and the heights Top proposes for goals on the table
+and in the air.  ``--checkpoint POLICY`` probes another run of the row's settings, e.g. a
+pretraining of ``hsl experiment hrl`` (its policy file; the checkpoint beside it):
+
+    python bench/rl_critic_probe.py pick-paper-table --air \
+        --checkpoint out/experiments/paper/hrl/pretrain_pick_and_place_0.policy.json
 """
 
 from __future__ import annotations
@@ -23,14 +33,13 @@ import numpy as np
 import rl_ablations as R
 
 
-def probe(name: str, seed: int, level: str) -> None:
+def load(name: str, seed: int, src: Path):
+    """A trainer resumed from a copy of the checkpoint beside the policy file ``src``."""
     from hsl.check import check_file
-    from hsl.rl import nets
     from hsl.rl.agent import HacConfig
     from hsl.rl.trainer import Trainer
     from hsl.robot import open_robot
     program, task, fields, _ = R.CONFIGS[name]
-    src = R.CKPT / f"{name}-s{seed}.policy.json"
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / src.name
         shutil.copy(src, out)
@@ -42,6 +51,11 @@ def probe(name: str, seed: int, level: str) -> None:
             tr.resume()
         finally:
             robot.close()
+    return tr
+
+
+def probe(tr, name: str, seed: int, level: str) -> None:
+    from hsl.rl import nets
     lv = tr.agent.levels[level]
     h = lv.spec.budget
     b = {k: v[:lv.buffer.size] for k, v in lv.buffer.data.items()}
@@ -74,13 +88,60 @@ def probe(name: str, seed: int, level: str) -> None:
           f"{nets.critic(np, cp, s, g, pi, h).mean():.2f}")
 
 
+AIR_GOAL = 0.55  # a goal this high (m) needs the cube lifted 12.5 cm
+
+
+def air(tr, level: str = "Top") -> None:
+    from hsl.rl import nets
+    from hsl.rl.body import to_norm
+    lv = tr.agent.levels[level]
+    sp, h = lv.spec, lv.spec.budget
+    b = {k: v[:lv.buffer.size] for k, v in lv.buffer.data.items()}
+    s, g, r = b["s"], b["g"], b["r"]
+    cube = s[:, [sp.seen.index(i) for i in sp.achieved]]
+    lo, hi = sp.low[2], sp.high[2]
+    print(f"{level}: {lv.buffer.size} transitions; goal in the air {np.mean(g[:, 2] > AIR_GOAL):.1%}, "
+          f"reached there {np.mean((r == 0) & (g[:, 2] > AIR_GOAL)):.2%}; cube lifted above 0.5 m "
+          f"in {np.mean(cube[:, 2] > 0.5):.2%} of the states")
+    rows = np.where((g[:, 2] > AIR_GOAL) & (r > -h) & (cube[:, 2] < 0.45))[0]
+    i = np.random.default_rng(0).choice(rows, min(512, len(rows)), replace=False)
+    sn, gn = nets.normalize(lv.norm, s[i], g[i])
+    cp = {k: np.asarray(v) for k, v in lv.state["critic"].items()}
+    pi = nets.actor(np, lv.actor_np, sn, gn)  # the actor the level acts with
+    c, goal = cube[i], g[i]
+
+    def q(a):
+        return nets.critic(np, cp, sn, gn, np.asarray(a, np.float32), h)
+
+    for what, a in (("the actor's subgoal", pi), ("the end goal", to_norm(sp, goal)),
+                    ("the cube 5 cm up", to_norm(sp, np.c_[c[:, :2], c[:, 2] + 0.05])),
+                    ("the cube where it is", to_norm(sp, c))):
+        v = q(a)
+        print(f"  goals in the air, Q at {what}: mean {v.mean():.2f}, median {np.median(v):.2f}")
+    dz = np.zeros_like(pi)
+    dz[:, 2] = 0.02
+    slope = (q(np.clip(pi + dz, -1, 1)) - q(np.clip(pi - dz, -1, 1))) / 0.04
+    print(f"  slope of Q along the height at the actor's subgoal: mean {slope.mean():.3f}")
+    table = np.where((g[:, 2] < 0.45) & (r > -h))[0][:512]
+    for what, rows_ in (("on the table", table), ("in the air", i)):
+        sn_, gn_ = nets.normalize(lv.norm, s[rows_], g[rows_])
+        a = nets.actor(np, lv.actor_np, sn_, gn_)
+        print(f"  the actor's subgoal height for goals {what}: "
+              f"{np.mean(lo + (a[:, 2] + 1) * 0.5 * (hi - lo)):.3f} m")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("config", choices=sorted(R.CONFIGS))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--level", default="Top")
+    ap.add_argument("--air", action="store_true", help="Top's subgoals for goals in the air")
+    ap.add_argument("--checkpoint", type=Path, help="policy file of another run of CONFIG's "
+                    "settings (default: the row's own)")
     a = ap.parse_args()
-    probe(a.config, a.seed, a.level)
+    src = a.checkpoint or R.CKPT / f"{a.config}-s{a.seed}.policy.json"
+    tr = load(a.config, a.seed, src)
+    air(tr, a.level) if a.air else probe(tr, a.config, a.seed, a.level)
     return 0
 
 

@@ -230,7 +230,8 @@ class HacAgent:
         c = self.cfg(spec)
         l2 = c.action_l2 if spec.child is None else 0.0  # subgoals are not penalised
         return self.U.Hyper(spec.budget, c.gamma, c.tau, c.lr, c.lr, l2, c.linear_q,
-                            c.target_nets, c.terminal, c.q_clip, c.pre_l2)
+                            c.target_nets, c.terminal, c.q_clip, c.pre_l2,
+                            c.self_imitation)
 
     def acting(self, lv: Level) -> dict:
         """The numpy actor a level acts with: the online one, or its target (act_target)."""

@@ -12,7 +12,7 @@ from ..rlspec import HacSpec
 class HacConfig:
     """The transfer paper's code's settings (maltemosbach's HAC, the code of *Transfer of
     Hierarchical Reinforcement Learning Structures for Robotic Manipulation Tasks*: HAC/run.py,
-    layer.py, baselineDDPG.py, actor.py, critic.py, transitions_buffer.py), with one departure.
+    layer.py, baselineDDPG.py, actor.py, critic.py, transitions_buffer.py), with two departures.
 
     That code's subgoal level is HAC's actor-critic (3 x 64, critic ``-H sigmoid``, acting with
     its target actor) and its action level, the one that drives the robot, hindsight
@@ -21,16 +21,26 @@ class HacConfig:
     drives the robot.  A one-level sketch's only level drives the robot, so it is HER's DDPG
     with these settings (the flat HER baseline).
 
-    The departure: **the subgoal level's inputs are normalised** (``norm="running"``; the
+    The first departure: **the subgoal level's inputs are normalised** (``norm="running"``; the
     paper's code feeds them raw).  Raw, Top's actor saturated at a corner of its subgoal box,
     where its sigmoid critic is dead (a gradient of exactly 0), on both seeds of
     bench/rl_ablations.py's push-paper row (8% and 7% after 3,000 episodes), measured by
     bench/rl_critic_probe.py; normalised (push-paper-table, in fetch_push.hsl's box) push
     reached 90% test success first at 2,500, 1,600, 2,100, 1,700 and 1,800 episodes on
-    seeds 0-4 (the paper: 2,200).  The other
-    departure is in the sketches, not here: Top's subgoal box lies on the table at a resting
+    seeds 0-4 (the paper: 2,200).  A
+    departure in the sketches, not here: Top's subgoal box lies on the table at a resting
     cube's height (programs/rl/fetch_push.hsl), not the paper's code's box up to 1.1 m, whose
     corners in the air caught Top even with normalised inputs (docs/learning.md has both).
+
+    The second: **the subgoal level's actor imitates its own successes** (``self_imitation``,
+    update.py's imitation_loss: the stored subgoals that reached their goal, wherever the
+    critic rates them above the actor's).  Without it, on pick and place, Top's critic came to
+    rate the end goal as a subgoal for goals in the air far above the actor's subgoal at the
+    box's floor (Q about -0.5 against -10), but on the critic's -H plateau the actor had no
+    gradient to follow: the pretraining stopped at 60% (bench/rl_critic_probe.py --air).
+    Continued from that checkpoint at 8,000 episodes, with it: 90% at 8,900, 94% at 9,000;
+    without: 58% (docs/learning.md).
+
     Every field is an option that bench/rl_ablations.py measures; ``BEFORE`` holds hsl
     train's defaults before these (Levy's HAC code's settings).
     """
@@ -80,6 +90,11 @@ class HacConfig:
     # penalty on the mean squared actor output before its tanh (an option, off: measured on
     # pick and place, bench/rl_ablations.py's pick-pre-l2 rows)
     pre_l2: float = 0.0
+    # the actor's Q-filtered imitation of its level's hindsight successes (update.py:
+    # imitation_loss), this times its mean squared distance in the tanh's input; 0: off.  On
+    # at the subgoal level (this class's second departure: its docstring says why), off at
+    # the action level (action_level), as in the paper's code
+    self_imitation: float = 1.0
     act_target: bool = True  # act (explore, test, the saved policy) with the target actor
     #                          (layer.py: use_target, True for the subgoal level)
     # subgoals a top subgoal level may propose in a test episode (0: its budget): the paper's
@@ -96,7 +111,7 @@ class HacConfig:
     # episode, acting with the online actor
     action_level: tuple = (("norm", "running"), ("hidden", (256, 256, 256)), ("linear_q", True),
                            ("action_l2", 1.0), ("terminal", False), ("q_clip", 50.0),
-                           ("warmup", 1), ("act_target", False))
+                           ("warmup", 1), ("act_target", False), ("self_imitation", 0.0))
 
     def everywhere(self, **fields) -> "HacConfig":
         """These settings at every level: ``fields`` replace their ``action_level`` values
@@ -119,4 +134,5 @@ class HacConfig:
 # agent it measured.
 BEFORE = {"batch": 1024, "warmup": 1024, "random_action": 0.2, "test_subgoal": 0.3,
           "episodes_stored": 2000, "relabel": "hac", "replay_k": 3, "stop_above": True,
-          "act_target": False, "test_top_budget": 0, "max_actions": 0, "action_level": ()}
+          "act_target": False, "test_top_budget": 0, "max_actions": 0, "action_level": (),
+          "self_imitation": 0.0}

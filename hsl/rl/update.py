@@ -52,6 +52,8 @@ class Hyper:
     # penalty on the mean squared actor output before its tanh: keeps it off the flat tails,
     # where its gradient vanishes and a subgoal stays at its range's bound for every state
     pre_l2: float = 0.0
+    # weight of the actor's imitation of its own successes (``actor_loss``): 0 is DDPG's loss
+    self_imitation: float = 0.0
 
 
 def init_state(params: dict, hyper: Hyper) -> dict:
@@ -83,8 +85,31 @@ def actor_loss(ap, cp, batch, hyper: Hyper):
     pre = mlp(jnp, ap, jnp.concatenate([batch["s"], batch["g"]], axis=-1))
     a = jnp.tanh(pre)  # nets.actor
     q = critic(jnp, cp, batch["s"], batch["g"], a, hyper.budget, hyper.linear_q)
-    return -jnp.mean(q) + hyper.action_l2 * jnp.mean(a * a) + \
+    loss = -jnp.mean(q) + hyper.action_l2 * jnp.mean(a * a) + \
         hyper.pre_l2 * jnp.mean(pre * pre)
+    if hyper.self_imitation:
+        loss = loss + hyper.self_imitation * imitation_loss(pre, q, cp, batch, hyper)
+    return loss
+
+
+IMITATE_MAX = 0.995  # the tanh's input of an imitated action lies within ±atanh of this
+
+
+def imitation_loss(pre, q_pi, cp, batch, hyper: Hyper):
+    """The actor's pull towards the stored actions that reached their goal in one step
+    (reward 0) wherever the critic rates them above the actor's own action: the Q-filtered
+    behaviour cloning of Nair et al. (2018), with the level's hindsight successes as the
+    demonstrations.  The critic's -H plateau gives the actor no gradient towards a subgoal it
+    has never proposed, such as a lifted cube's for a goal in the air, even once the critic
+    rates that subgoal highly; this term carries the critic's judgement of actions the level
+    below did reach.  Measured in the tanh's input, so that a saturated output is pulled back
+    too (its gradient through the tanh is 0)."""
+    sg = jax.lax.stop_gradient
+    q_a = critic(jnp, cp, batch["s"], batch["g"], batch["a"], hyper.budget, hyper.linear_q)
+    keep = sg(((batch["r"] == 0.0) & (q_a > q_pi)).astype(jnp.float32))
+    target = jnp.arctanh(jnp.clip(batch["a"], -IMITATE_MAX, IMITATE_MAX))
+    per_row = jnp.mean((pre - sg(target)) ** 2, axis=-1)
+    return jnp.sum(keep * per_row) / jnp.maximum(jnp.sum(keep), 1.0)
 
 
 @partial(jax.jit, static_argnums=2)

@@ -1,6 +1,7 @@
 """hsl train's defaults are the transfer paper's code's settings (maltemosbach/Learning-
 Transferable-Hierarchical-Structures-for-Robotic-Mainpulation, folder HAC/), but for Top's
-normalised inputs; the ablation rows measured before them still run what they measured."""
+normalised inputs and its actor's self-imitation; the ablation rows measured before them still
+run what they measured."""
 
 from __future__ import annotations
 
@@ -46,10 +47,12 @@ ACTION_LEVEL = {
     "q_clip": 50.0,           # baselineDDPG.py: clip_return 50
     "warmup": 1,              # layer.py: the action level learns from its first episode
     "act_target": False,      # layer.py: use_target False for the action level
+    "self_imitation": 0.0,    # layer.py: the actor's loss is -Q and the action penalty
 }
-# The one departure: the subgoal level's inputs normalised (the paper's code feeds them raw),
-# measured in bench/rl_ablations.py's push-paper (raw) and push-paper-table rows.
-DEPARTURES = {"norm": ("running", "none")}
+# The departures: the subgoal level's inputs normalised (the paper's code feeds them raw),
+# measured in bench/rl_ablations.py's push-paper (raw) and push-paper-table rows; its actor
+# imitates its own successes (actor.py: the loss is -Q alone), the pick-sil and push-sil rows.
+DEPARTURES = {"norm": ("running", "none"), "self_imitation": (1.0, 0.0)}
 
 
 def test_hacconfig_defaults_are_the_paper_codes_settings():

@@ -169,3 +169,42 @@ def test_the_pre_tanh_penalty_pulls_a_saturated_actor_back(state):
 
     assert np.all(np.abs(bias_grad(0.0)) < 1e-9)  # dead: the critic cannot move it
     assert np.all(bias_grad(1.0) < -10.0)  # descent raises the output towards 0
+
+
+def _saturated_actor(state, value: float = -30.0):
+    p = dict(state["actor"])
+    last = f"b{nets.n_layers(p) - 1}"
+    p[last] = jnp.full_like(p[last], value)  # every output at its range's lower bound
+    return p, last
+
+
+def test_self_imitation_pulls_a_saturated_actor_to_a_success_the_critic_rates_higher(state):
+    """A saturated actor on the critic's plateau has no gradient (above); the imitation term
+    pulls it towards stored actions that reached their goal (reward 0), but only where the
+    critic rates them above the actor's action (the Q filter) and never towards a failure."""
+    p, last = _saturated_actor(state)
+    rng = np.random.default_rng(5)
+    success = {**_batch(rng, r=0.0), "a": np.full((64, 2), 0.9, "f4")}
+    failure = {**success, "r": np.full(64, -1.0, "f4")}
+
+    def bias_grad(batch, critic, weight=1.0) -> np.ndarray:
+        g = jax.grad(U.actor_loss)(p, critic, batch, U.Hyper(H, self_imitation=weight))
+        return np.asarray(g[last])
+
+    def critic_rising(sign: float) -> dict:
+        """A critic whose Q rises (sign 1) or falls (-1) with the action's sum where it is
+        positive, and is flat where it is not (the actor's action, -1, -1)."""
+        c = {k: jnp.zeros_like(v) for k, v in state["critic"].items()}
+        n = nets.n_layers(c)
+        c["W0"] = c["W0"].at[-2:, :].set(1.0)  # only the action's two inputs
+        for i in range(1, n - 1):
+            c[f"W{i}"] = jnp.full_like(c[f"W{i}"], 1.0 / c[f"W{i}"].shape[0])
+        c[f"W{n - 1}"] = jnp.full_like(c[f"W{n - 1}"], -sign)
+        return c
+
+    up = critic_rising(1.0)
+    assert np.all(bias_grad(success, up) < -1.0)  # descent raises the output towards 0.9
+    assert np.all(np.abs(bias_grad(success, up, 0.0)) < 1e-9)  # off: DDPG's dead gradient
+    assert np.all(np.abs(bias_grad(failure, up)) < 1e-9)  # not a success: not imitated
+    # the critic rates the stored action below the actor's: filtered out
+    assert np.all(np.abs(bias_grad(success, critic_rising(-1.0))) < 1e-9)
