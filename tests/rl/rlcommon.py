@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -17,3 +18,12 @@ FAST = ["--batch", "128", "--updates", "20", "--test-episodes", "50", "-q"]
 def report(path) -> dict:
     doc = json.loads(Path(path).read_text())
     return {n: d["report"] for n, d in doc["skills"].items()}
+
+
+def bench_module(name: str):
+    """bench/NAME.py loaded as a module (the benchmarks are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod

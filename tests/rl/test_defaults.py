@@ -5,12 +5,11 @@ run what they measured."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from dataclasses import asdict, replace
 
 from hsl.rl.config import BEFORE, HacConfig
-from rlcommon import ROOT
+from rlcommon import ROOT, bench_module
 
 # Each value with the file of the paper's code that sets it.  Every level, and the subgoal
 # level (HAC's actor-critic: actor.py, critic.py):
@@ -85,11 +84,7 @@ def test_before_pins_every_default_that_changed():
 
 
 def _ablations():
-    spec = importlib.util.spec_from_file_location("rl_ablations",
-                                                  ROOT / "bench" / "rl_ablations.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return bench_module("rl_ablations")
 
 
 # Measured before bench/rl_ablations.py's HER row gained its 1e6-transition buffer.

@@ -4,23 +4,18 @@ and output rules, and the paper's test episode on a stand-in environment."""
 
 from __future__ import annotations
 
-import importlib.util
 import struct
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from rlcommon import bench_module
 
 
 @pytest.fixture(scope="module")
 def pc():
-    spec = importlib.util.spec_from_file_location("paper_checkpoint",
-                                                  ROOT / "bench" / "paper_checkpoint.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return bench_module("paper_checkpoint")
 
 
 # ---- a minimal writer of the format: LevelDB's table layout and protobuf's wire format -------
