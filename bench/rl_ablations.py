@@ -125,6 +125,11 @@ CONFIGS = {
     # a plateau the actor's gradient cannot cross
     "pick-sil": (PICK_PAPER, "pick_and_place", {}, 8000),
     "push-sil": (PUSH_PAPER_TABLE, "push", {}, 3000),
+    # self-imitation at both levels: the action level imitating its own hindsight successes
+    # too, as Nair et al.'s agent imitates its demonstrations (it might speed up learning to
+    # lift, which sets pick and place's pace once Top imitates)
+    "pick-sil-both": (PICK_PAPER, "pick_and_place", {"action_level": (
+        *ACTION_LEVEL_BEFORE_SIL, ("self_imitation", 1.0))}, 8000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
 
