@@ -25,7 +25,8 @@ def task_run(task: str, *, program: str = "table.hsl", new_demos: int = 5,
 
 
 def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
-               seconds: float = RECORDED_SECONDS, error: str | None = None) -> dict:
+               seconds: float = RECORDED_SECONDS, error: str | None = None,
+               cpu_seconds: float | None = None) -> dict:
     """The record of one HRL training run (`hsl experiment hrl`'s RUN.json) of ``job``, made
     with code digest ``code``: a test after every ``every`` episodes with these success
     rates (the action level reaching its subgoals as often)."""
@@ -36,6 +37,8 @@ def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
            "program": job.program, "policy": f"{job.key}.policy.json",
            "episodes": every * len(rates), "history": history, "error": error,
            "seconds": seconds, "reused": False}
+    if cpu_seconds is not None:  # records made since runs count their CPU time
+        run["cpu_seconds"] = cpu_seconds
     return {"job": encode(job), "code": code, "run": run}
 
 

@@ -47,6 +47,10 @@ class Progress:
     # or at its cap where none of its base task is recorded
     remaining_episodes: int = 0
     remaining_seconds: float | None = None  # None: nothing recorded to estimate from
+    # the same in CPU time, where every recorded run has its CPU seconds: runs that shared
+    # cores took longer in wall time than one core's work
+    recorded_cpu_seconds: float | None = None
+    remaining_cpu_seconds: float | None = None
 
     def text(self) -> str:
         return text(self)
@@ -96,6 +100,12 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
     if p.recorded_episodes:
         p.remaining_seconds = round(p.remaining_episodes * p.recorded_seconds
                                     / p.recorded_episodes, 1)
+    cpu = [e.cpu_seconds for e in p.runs if e.state == RECORDED]
+    known = [c for c in cpu if c is not None]
+    if p.recorded_episodes and len(known) == len(cpu):
+        p.recorded_cpu_seconds = round(sum(known), 1)
+        p.remaining_cpu_seconds = round(p.remaining_episodes * p.recorded_cpu_seconds
+                                        / p.recorded_episodes, 1)
 
 
 def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
@@ -156,9 +166,10 @@ def text(p: Progress) -> str:
     if p.others:
         out.append(f"records of no run of this size (other seeds or variants): "
                    f"{', '.join(p.others)}")
+    cpu = p.recorded_cpu_seconds
     out.append(f"recorded: {counts[RECORDED]} runs, {p.recorded_episodes:,} training "
                f"episodes, {p.recorded_seconds:,} s ({_hours(p.recorded_seconds)}) of one "
-               f"core each")
+               f"core each" + (f", {cpu:,} CPU s ({_hours(cpu)})" if cpu is not None else ""))
     left = counts[TO_RUN] + counts[STALE] + counts[FAILED]
     if not left:
         out.append("remaining: nothing; the study is complete")
@@ -166,11 +177,14 @@ def text(p: Progress) -> str:
         out.append(f"remaining: {left} runs, at most {p.remaining_episodes:,} training "
                    "episodes (no recorded run to estimate their time from)")
     else:
-        per = p.recorded_seconds / p.recorded_episodes
+        # CPU time where known: the wall time of runs that shared cores overstates the work
+        left_s, what = (p.remaining_seconds, "s") if p.remaining_cpu_seconds is None else \
+            (p.remaining_cpu_seconds, "CPU s")
+        per = (p.recorded_seconds if cpu is None else cpu) / p.recorded_episodes
         out.append(f"remaining: {left} runs, about {p.remaining_episodes:,} training "
-                   f"episodes; estimate {p.remaining_seconds:,} s "
-                   f"({_hours(p.remaining_seconds)}) of one core each, at the recorded "
-                   f"runs' {per:.3f} s per training episode (tests included; a pretraining "
+                   f"episodes; estimate {left_s:,} {what} "
+                   f"({_hours(left_s)}) of one core each, at the recorded "
+                   f"runs' {per:.3f} {what} per training episode (tests included; a pretraining "
                    "counted at its base task's recorded mean length, else at its cap)")
     return "\n".join(out)
 

@@ -76,6 +76,24 @@ def test_progress_lists_the_recorded_runs_their_cost_and_what_remains(tmp_path, 
     out = capsys.readouterr().out
     assert "3 of 20 runs recorded" in out and "estimate" in out
     assert f"{SCRATCH[0].key:32} recorded       400     200     400    90%" in out
+    assert doc["remaining_cpu_seconds"] is None  # these records have no CPU seconds
+
+
+def test_the_estimate_is_in_cpu_time_where_every_record_has_it(tmp_path, capsys):
+    """Runs that shared cores took longer in wall time than one core's work: with CPU
+    seconds in every record, the estimate counts those."""
+    docs = tmp_path / "docs"
+    for j in PRE[2:] + SCRATCH[:1]:
+        _record(docs, j, seconds=2 * RECORDED_SECONDS, cpu_seconds=RECORDED_SECONDS)
+    doc = _progress(docs, capsys)
+    left = 2 * SIZE.cap("pick_and_place") + 15 * SIZE.episodes
+    assert doc["recorded_cpu_seconds"] == 3 * RECORDED_SECONDS
+    assert doc["remaining_cpu_seconds"] == pytest.approx(left * 3 * RECORDED_SECONDS / 1200, 0.01)
+    assert doc["remaining_seconds"] == pytest.approx(2 * doc["remaining_cpu_seconds"], 0.01)
+    assert main([*ARGS, "--progress", "--docs", str(docs)]) == 0
+    out = capsys.readouterr().out
+    assert f"estimate {doc['remaining_cpu_seconds']:,} CPU s" in out
+    assert f"{3 * RECORDED_SECONDS:,} CPU s" in out
 
 
 def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(tmp_path,
