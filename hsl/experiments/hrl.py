@@ -144,9 +144,9 @@ class Run:
     kind: str
     task: str
     seed: int
-    init: list[str]  # the policy files it started from
+    init: list[str]  # the policy files it started from, their names in the working folder
     program: str
-    policy: str  # the policy file it wrote (in the working folder)
+    policy: str  # the policy file it wrote, its name in the working folder
     episodes: int
     history: list[Test]
     error: str | None
@@ -233,7 +233,10 @@ def train(task: _Task) -> dict:
     finally:
         robot.close()
     seconds, cpu = mark.spent()
-    return encode(Run(j.kind, j.task, j.seed, init, j.program, str(policy), episodes,
+    # the record names its policy files inside the working folder, not where that folder
+    # was on the machine that ran it (records are committed)
+    return encode(Run(j.kind, j.task, j.seed, [Path(i).name for i in init], j.program,
+                      policy.name, episodes,
                       decode(list[Test], history), error, seconds, cpu_seconds=cpu,
                       resumed_at=before["episode"] or None))
 

@@ -4,11 +4,13 @@ one made for the same job by the same code (hrl.train, on the toy goal task)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 from hsl.experiments import hrl
-from hsl.experiments.base import decode
+from hsl.experiments.base import decode, encode
 from standin_runs import TRAINING_SECONDS, standin_clock
 
 CODE = "digest-of-this-code"
@@ -31,7 +33,12 @@ def weights(run: hrl.Run) -> dict:
 
 
 def run(j: hrl.Job, out, code: str = CODE) -> hrl.Run:
-    return decode(hrl.Run, hrl.train(hrl._Task(j, str(out), code)))
+    """The run's record, its policy file named with the working folder for reading."""
+    res = decode(hrl.Run, hrl.train(hrl._Task(j, str(out), code)))
+    # a record is committed: it names its policy file inside the working folder, never the
+    # folder's place on the machine that ran it
+    assert res.policy == f"{j.key}.policy.json" and str(out) not in json.dumps(encode(res))
+    return replace(res, policy=str(Path(out) / res.policy))
 
 
 def interrupt_after(monkeypatch, learns: int) -> None:
