@@ -138,6 +138,18 @@ def path_of(name: str, seed: int) -> Path:
     return OUT / f"{name}-s{seed}.json"
 
 
+def save_curve(out: Path, doc: dict, history: list[dict], cpu_seconds: float) -> None:
+    """A run's curve so far (its tests' success and subgoals reached, its CPU time) into
+    ``doc``, written atomically to ``out``: a run cut short keeps the curve of its last test."""
+    doc.update(curve=[[r["episode"], r["success"]] for r in history],
+               reached=[[r["episode"], r["subgoal"]] for r in history],
+               cpu_seconds=round(cpu_seconds, 1))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(doc, indent=None) + "\n")
+    tmp.replace(out)
+
+
 def run(name: str, seed: int, episodes: int | None) -> Path:
     from hsl.check import check_file
     from hsl.rl.agent import HacConfig
@@ -162,13 +174,7 @@ def run(name: str, seed: int, episodes: int | None) -> Path:
 
     def save(line: str) -> None:
         print(line, flush=True)
-        doc.update(curve=[[r["episode"], r["success"]] for r in tr.history],
-                   reached=[[r["episode"], r["subgoal"]] for r in tr.history],
-                   cpu_seconds=round(doc.get("cpu_before", 0) + time.process_time() - t0, 1))
-        OUT.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_suffix(".tmp")
-        tmp.write_text(json.dumps(doc, indent=None) + "\n")
-        tmp.replace(out)
+        save_curve(out, doc, tr.history, doc.get("cpu_before", 0) + time.process_time() - t0)
 
     CKPT.mkdir(parents=True, exist_ok=True)
     policy = CKPT / f"{name}-s{seed}.policy.json"

@@ -49,13 +49,7 @@ def run(config: str, src: Path, name: str, episodes: int, seed: int) -> Path:
 
     def save(line: str) -> None:
         print(line, flush=True)
-        doc.update(curve=[[r["episode"], r["success"]] for r in tr.history],
-                   reached=[[r["episode"], r["subgoal"]] for r in tr.history],
-                   cpu_seconds=round(before + time.process_time() - t0, 1))
-        R.OUT.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_suffix(".tmp")
-        tmp.write_text(json.dumps(doc) + "\n")
-        tmp.replace(out)
+        R.save_curve(out, doc, tr.history, before + time.process_time() - t0)
 
     prog = check_file(R.ROOT / program)
     robot = open_robot(prog.manifest.name)

@@ -123,9 +123,8 @@ def air(tr, level: str = "Top") -> None:
     slope = (q(np.clip(pi + dz, -1, 1)) - q(np.clip(pi - dz, -1, 1))) / 0.04
     print(f"  slope of Q along the height at the actor's subgoal: mean {slope.mean():.3f}")
     table = np.where((g[:, 2] < 0.45) & (r > -h))[0][:512]
-    for what, rows_ in (("on the table", table), ("in the air", i)):
-        sn_, gn_ = nets.normalize(lv.norm, s[rows_], g[rows_])
-        a = nets.actor(np, lv.actor_np, sn_, gn_)
+    on_table = nets.actor(np, lv.actor_np, *nets.normalize(lv.norm, s[table], g[table]))
+    for what, a in (("on the table", on_table), ("in the air", pi)):
         print(f"  the actor's subgoal height for goals {what}: "
               f"{np.mean(lo + (a[:, 2] + 1) * 0.5 * (hi - lo)):.3f} m")
 
