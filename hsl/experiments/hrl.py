@@ -84,14 +84,16 @@ PUSH = ("push_gate", "push_gap")
 # paper (the default: what docs/results.md holds, a study under way): the paper's protocol
 # (Figs. 5-6) on all four variants with hsl train's defaults (the paper's code's settings):
 # 5 seeds, a pretraining per seed and base task to 90% test success (at most 4,000 episodes
-# on push, 8,000 on pick and place: the paper's agent needed 2,200 and 5,500), 5,000 episodes
-# per variant run, tests of 50 episodes every 100.
+# on push, 12,000 on pick and place: the paper's agent needed 2,200 and 5,500; hsl's passed
+# 90% at 6,200 on one seed and ended at 66-80% on two others at the 8,000 of before, which
+# would have sent a MoveCube short of the protocol's 90% into their transfer runs), 5,000
+# episodes per variant run, tests of 50 episodes every 100.
 # scaled: the study docs/results.md held before, what fitted two cores in about 2 hours:
 # push variants, one 10,000-episode pretraining for every transfer seed, 3,000 episodes per
 # variant run, minibatch 256, with hsl train's defaults of before and Top's budget 5.
 SIZES = {
     "paper": HrlSize(5, 5, 4000, 0.9, "task", 5000, 100, 50, 0, 0, 0, ALL,
-                     pretrain_caps=(("pick_and_place", 8000),)),
+                     pretrain_caps=(("pick_and_place", 12000),)),
     "scaled": HrlSize(5, 1, 10000, 0.9, "task", 3000, 250, 20, 256, 40, 1024, PUSH,
                       agent="before"),
     "quick": HrlSize(1, 1, 300, 0.9, LOW, 0, 50, 10, 64, 10, 256, ()),
@@ -250,6 +252,34 @@ def _reached(j: Job, history: list[dict]) -> bool:
     return rate >= j.until
 
 
+def _but_cap(recorded: dict, wanted: dict) -> bool:
+    """Whether two jobs (as they read from JSON) differ at most in their episode cap."""
+    return {**recorded, "episodes": 0} == {**wanted, "episodes": 0}
+
+
+def recorded(records: Records, j: Job) -> tuple[dict | None, str | None]:
+    """The record of run ``j`` and why a record that is there is not it (Records.check):
+    also the record of a job that differs only in its episode cap, if its run is ``j``'s run
+    too: it met ``j``'s rate within ``j``'s cap, or ended at ``j``'s cap.  Training does not
+    depend on the cap, so raising a study's cap keeps the runs that met their rate, and a run
+    cut off at the old cap trains on from its checkpoint (_Mark.read)."""
+    rec, why = records.check(j.key, j, _but_cap)
+    if rec is None or rec["job"].get("episodes") == j.episodes:
+        return rec, why
+    run: Any = rec.get("run")
+    n: int | None = None
+    try:
+        n = int(run["episodes"])
+        if n == j.episodes or (n < j.episodes and _reached(j, list(run["history"]))):
+            return rec, None
+    except (TypeError, KeyError, ValueError, AttributeError):
+        pass  # a record of another shape: the run reruns
+    cap = rec["job"].get("episodes")
+    more = (" (cut off at its cap: it trains on from its checkpoint, where there is one)"
+            if n is not None and n == cap and n < j.episodes else "")
+    return None, f"other settings: episodes {cap!r}, now {j.episodes!r}{more}"
+
+
 def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark"):
     """The run's Trainer, resumed from its checkpoint where the mark allows, and what the
     attempts before this one recorded (episode, seconds, CPU seconds)."""
@@ -297,14 +327,17 @@ class _Mark:
             doc = json.loads(self.path.read_text())
         except (OSError, ValueError):
             return self.NONE
-        if not isinstance(doc, dict) or doc.get("job") != self.job or \
-                doc.get("code") != self.code or not self.code:
+        if not isinstance(doc, dict) or not isinstance(doc.get("job"), dict) or \
+                not _but_cap(doc["job"], self.job) or doc.get("code") != self.code or \
+                not self.code:
             return self.NONE
         try:
-            return {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
-                    "cpu_seconds": float(doc["cpu_seconds"])}
+            got = {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
+                   "cpu_seconds": float(doc["cpu_seconds"])}
         except (KeyError, TypeError, ValueError):
             return self.NONE
+        # a checkpoint made under another cap is this run's while it is within this cap
+        return got if got["episode"] <= self.job["episodes"] else self.NONE
 
     def start(self, before: dict) -> None:
         self.t0, self.c0, self.base = time.perf_counter(), time.process_time(), before
@@ -365,7 +398,7 @@ class Runs:
         self.records = Records(ctx, name, code)
 
     def reused(self, j: Job) -> Run | None:
-        rec = self.records.get(j.key, j)
+        rec = recorded(self.records, j)[0]
         run = rec.get("run") if rec else None
         if not isinstance(run, dict) or run.get("error"):
             return None

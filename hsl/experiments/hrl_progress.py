@@ -10,7 +10,7 @@ import dataclasses
 from dataclasses import dataclass, field, replace
 
 from .base import Context, decode
-from .hrl import Job, Run, Runs, episodes_to, gaps, jobs
+from .hrl import Job, Run, Runs, episodes_to, gaps, jobs, recorded
 
 RECORDED, TO_RUN, STALE, FAILED = "recorded", "to run", "stale", "failed"
 
@@ -61,7 +61,7 @@ class Progress:
 
 
 def _entry(j: Job, runs: Runs) -> tuple[Entry, Run | None]:
-    rec, why = runs.records.check(j.key, j)
+    rec, why = recorded(runs.records, j)
     e = Entry(j.key, j.kind, j.task, j.seed, TO_RUN if why is None else STALE, why)
     if rec is None:
         return e, None

@@ -76,6 +76,9 @@ def digest(files: Iterable[tuple[str, Path]], also: Iterable[str] = ()) -> str:
     return h.hexdigest()[:12]
 
 
+# Whether a record made by one job (as it reads from JSON) stands for another
+Same = Callable[[dict, dict], bool]
+
 # The files of a robot folder that make its scenes, simulation and oracle (not its docs).
 ROBOT_FILES = ("*.py", "*.hsl", "*.yaml", "*.xml")
 
@@ -111,20 +114,23 @@ class Records:
         """The digest a record of ``job`` must carry."""
         return self.code(job) if callable(self.code) else self.code
 
-    def get(self, key: str, job: Any) -> dict | None:
+    def get(self, key: str, job: Any, same: Same | None = None) -> dict | None:
         """The record of run ``key`` if it was made by ``job`` with this code."""
-        return self.check(key, job)[0]
+        return self.check(key, job, same)[0]
 
-    def check(self, key: str, job: Any) -> tuple[dict | None, str | None]:
+    def check(self, key: str, job: Any,
+              same: Same | None = None) -> tuple[dict | None, str | None]:
         """(the record of run ``key`` if it was made by ``job`` with this code, else None;
-        why a record that is there is not that one, else None)."""
+        why a record that is there is not that one, else None).  ``same(recorded, wanted)``,
+        given both jobs as they read from JSON, widens "made by ``job``" (default: equal)."""
         if self.store is None or not self.store.run_path(self.folder, key).exists():
             return None, None
         rec = self.store.load_run(self.folder, key)
         if not isinstance(rec, dict):
             return None, "unreadable"
         want: dict = _plain(job)
-        if rec.get("job") != want:
+        if rec.get("job") != want and not (same and isinstance(rec.get("job"), dict)
+                                           and same(rec["job"], want)):
             got: dict = rec["job"] if isinstance(rec.get("job"), dict) else {}
             fields = sorted(k for k in set(got) | set(want) if got.get(k) != want.get(k))
             return None, "other settings: " + ", ".join(

@@ -28,7 +28,7 @@ def test_the_paper_size_is_the_full_protocol_on_all_four_variants():
     assert len(pre) == 2 * size.pretrain_seeds and size.seeds == size.pretrain_seeds == 5
     assert all(j.until == 0.9 and j.until_skill is None for j in pre)
     # to 90% with a cap per base task (the paper's agent: 2,200 and 5,500 episodes)
-    assert {(j.task, j.episodes) for j in pre} == {("push", 4000), ("pick_and_place", 8000)}
+    assert {(j.task, j.episodes) for j in pre} == {("push", 4000), ("pick_and_place", 12000)}
     for kind in (scratch, transfer):
         assert {j.task for j in kind} == set(hrl.ALL) and len(kind) == 4 * size.seeds
         assert all(j.episodes == 5000 for j in kind)
@@ -118,6 +118,40 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
     monkeypatch.setattr(hrl, "code_digest", lambda robot_dir=None, program=None: "other")
     hrl.Runs(_ctx(tmp_path)).all(scratch)
     assert len(ran) == 3
+
+
+def test_a_raised_cap_keeps_the_runs_that_met_their_rate_and_trains_on_the_rest(
+        tmp_path, monkeypatch):
+    from hsl.experiments import hrl_progress
+    from standin_runs import hrl_record
+    size = replace(hrl.SIZES["paper"], seeds=2, variants=("push_gate",))
+    pre, _, _ = hrl.jobs(size)  # push pretraining, seeds 0 and 1: to 90%, at most 4,000
+    store = Store(tmp_path / "results")
+    code = hrl.code_digest(None, pre[0].program)
+    # seed 0 met its rate at 2,000 episodes; seed 1 ended at its cap at 60%
+    met = hrl_record(pre[0], code, [0.5, 0.95], every=1000)
+    cut = hrl_record(pre[1], code, [0.3, 0.5, 0.6, 0.6], every=1000)
+    for j, rec in zip(pre, (met, cut)):
+        store.save_run("hrl/paper", j.key, rec)
+    ran = []
+
+    def train(task):
+        ran.append(task.job)
+        return encode(_run(task.job.kind, task.job.task, task.job.seed, episodes=6000))
+
+    monkeypatch.setattr(hrl, "train", train)
+    raised = [replace(j, episodes=6000) for j in pre]
+    ctx = _ctx(tmp_path, "paper")
+    _, why = hrl.recorded(hrl.Runs(ctx).records, raised[1])
+    assert why is not None and "episodes 4000, now 6000" in why and "trains on" in why
+    entries = {e.key: e for e in hrl_progress.progress(ctx, replace(size, pretrain=6000))[0].runs}
+    assert [entries[j.key].state for j in pre] == [hrl_progress.RECORDED, hrl_progress.STALE]
+    out = hrl.Runs(ctx).all(raised)
+    assert [j.seed for j in ran] == [1] and out[0].reused and out[0].episodes == 2000
+    # a cap below where seed 0 met its rate: its run would have been cut off before
+    ran.clear()
+    hrl.Runs(ctx).all([replace(pre[0], episodes=1500)])
+    assert [j.seed for j in ran] == [0]
 
 
 def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, capsys):

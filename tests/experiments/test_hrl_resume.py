@@ -89,7 +89,7 @@ def test_a_checkpoint_of_other_code_or_another_job_is_not_resumed(
         run(job(), tmp_path)
     monkeypatch.undo()
     again = run(job(), tmp_path, code="other code") if change == "code" else \
-        run(job(episodes=15), tmp_path)
+        run(job(warmup=4), tmp_path)
     assert again.resumed_at is None and again.history[0].episode == 5
 
 
@@ -111,3 +111,19 @@ def test_a_damaged_checkpoint_starts_the_run_again(whole, tmp_path, monkeypatch)
     (tmp_path / "pretrain_reach_0.policy.json.train.npz").write_bytes(b"not a checkpoint")
     again = run(job(), tmp_path)
     assert again.resumed_at is None and rows(again) == rows(whole)
+
+
+def test_a_run_cut_off_at_its_cap_trains_on_from_its_checkpoint_when_the_cap_is_raised(
+        whole, tmp_path):
+    first = run(job(episodes=10), tmp_path)
+    assert first.episodes == 10 and first.resumed_at is None
+    again = run(job(), tmp_path)  # the cap raised to 20: training never depended on it
+    assert again.resumed_at == 10 and again.episodes == 20
+    assert rows(again) == rows(whole) and weights(again) == weights(whole)
+
+
+def test_a_checkpoint_past_a_lowered_cap_is_not_resumed(whole, tmp_path):
+    run(job(), tmp_path)  # 20 episodes: its checkpoint holds episode 20
+    again = run(job(episodes=10), tmp_path)
+    assert again.resumed_at is None and again.episodes == 10
+    assert rows(again) == rows(whole)[:2]
