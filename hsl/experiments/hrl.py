@@ -16,6 +16,7 @@ run starts from its pretraining's policy file, which lives in the working folder
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from dataclasses import dataclass, field, replace
@@ -394,8 +395,21 @@ class Runs:
         def code(j: Job) -> str:
             if j.program not in codes:
                 codes[j.program] = code_digest(ctx.robot_dir, j.program)
-            return codes[j.program]
+            # a transfer run is made of the pretraining it starts from too: its record is
+            # not reused once that pretraining's record holds another run (rerun, or
+            # trained on past a raised cap)
+            return codes[j.program] + "".join(f"; {k} {self._trained(k)}" for k in j.init)
         self.records = Records(ctx, name, code)
+
+    def _trained(self, key: str) -> str:
+        """Which run the record of run ``key`` holds: a hash of its tests ("unrecorded")."""
+        store = self.records.store
+        rec = store.load_run(self.records.folder, key) if store else None
+        run = rec.get("run") if isinstance(rec, dict) else None
+        if not isinstance(run, dict):
+            return "unrecorded"
+        tests = json.dumps([run.get("episodes"), run.get("history")], sort_keys=True)
+        return hashlib.sha256(tests.encode()).hexdigest()[:12]
 
     def reused(self, j: Job) -> Run | None:
         rec = recorded(self.records, j)[0]

@@ -123,8 +123,9 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
     others = [k for k in runs.records.keys()
               if k not in planned and k.removeprefix("gap_") not in planned]
     folder = runs.records.store.folder / runs.records.folder if runs.records.store else ""
-    # the digest a record must carry: one per sketch (hrl.code_digest)
-    codes = sorted({(j.program, runs.records.code_of(j)) for j in pre + scratch + transfer})
+    # the digest a record must carry: one per sketch (hrl.code_digest; a transfer run's adds
+    # its pretraining's, which its row's "why" shows where it differs)
+    codes = sorted({(j.program, runs.records.code_of(j)) for j in pre + scratch})
     p = Progress(ctx.size_name, ", ".join(f"{s} {c}" for s, c in codes), str(folder),
                  entries, others)
     _estimate(p, pre + scratch + transfer, done)

@@ -154,6 +154,36 @@ def test_a_raised_cap_keeps_the_runs_that_met_their_rate_and_trains_on_the_rest(
     assert [j.seed for j in ran] == [0]
 
 
+def test_a_transfer_run_is_not_reused_once_its_pretraining_holds_another_run(
+        tmp_path, monkeypatch):
+    from standin_runs import hrl_record
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gate",))
+    pre, _, transfer = hrl.jobs(size)
+    store, ctx = Store(tmp_path / "results"), _ctx(tmp_path, "paper")
+    code = hrl.code_digest(None, pre[0].program)
+    store.save_run("hrl/paper", pre[0].key, hrl_record(pre[0], code, [0.5, 0.95], every=1000))
+    work = hrl.Runs(ctx).work
+    work.mkdir(parents=True)
+    (work / f"{pre[0].key}.policy.json").write_text("{}")
+    ran = []
+
+    def train(task):
+        ran.append(task.job)
+        return encode(_run(task.job.kind, task.job.task, task.job.seed))
+
+    monkeypatch.setattr(hrl, "train", train)
+    hrl.Runs(ctx).all(transfer)
+    hrl.Runs(ctx).all(transfer)
+    assert ran == transfer  # recorded once, then reused
+    # the pretraining trained on past a raised cap: its policy is another one now
+    store.save_run("hrl/paper", pre[0].key,
+                   hrl_record(pre[0], code, [0.5, 0.8, 0.95], every=1000))
+    _, why = hrl.recorded(hrl.Runs(ctx).records, transfer[0])
+    assert why is not None and why.startswith("other code") and pre[0].key in why
+    hrl.Runs(ctx).all(transfer)
+    assert ran == transfer * 2
+
+
 def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, capsys):
     from hsl.errors import UsageError
     size = replace(hrl.SIZES["scaled"], seeds=1, variants=("push_gate",))

@@ -30,8 +30,13 @@ def no_training(monkeypatch):
 
 
 def _record(docs, job, rates=RATES, code=None, **kw) -> None:
-    Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(
-        job, hrl.code_digest(None, job.program) if code is None else code, rates, **kw))
+    """A record of ``job``, by default with the code a record of it must carry now (a
+    transfer run's: made from its pretraining's record, so record that one first)."""
+    if code is None:
+        from hsl.experiments.base import Context
+        ctx = Context(docs / "out", 1, results=docs / "results", size_name="paper")
+        code = hrl.Runs(ctx).records.code_of(job)
+    Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(job, code, rates, **kw))
 
 
 def _progress(docs, capsys, *extra) -> dict:
@@ -227,10 +232,13 @@ def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, 
     study = hrl.GapStudy(20, {"success": 5, "fell": 10, "other": 5},
                          {"bridge": 8, "gap": 1, "not": 11})
     store = Store(docs / "results")
+    from hsl.experiments.base import Context
+    runs = hrl.Runs(Context(docs / "out", 1, results=docs / "results", size_name="paper"))
 
     def gap(j, critic):
         store.save_run("hrl/paper", "gap_" + j.key, {
-            "job": encode(j), "code": hrl.code_digest(None, j.program), "critic": critic, "gap": encode(study)})
+            "job": encode(j), "code": runs.records.code_of(j), "critic": critic,
+            "gap": encode(study)})
 
     gap(transfer[0], True)  # the scratch run's study is missing
     assert main([*args, "--partial-report"]) == 0
