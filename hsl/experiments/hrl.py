@@ -300,15 +300,16 @@ def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark
         return t
 
     tr, before = make(), mark.read()
-    resumed = False
+    tried = resumed = False
     if before["episode"] and tr.ckpt_path().exists():
+        tried = True
         try:
             tr.resume()
             resumed = tr.episode == before["episode"]  # the checkpoint the mark describes
         except DataError:  # a damaged checkpoint: the run starts again
             pass
-    if not resumed:
-        tr, before = (make() if before["episode"] else tr), _Mark.NONE
+    if not resumed:  # a trainer a failed resume may have changed is not trained on
+        tr, before = (make() if tried else tr), _Mark.NONE
     mark.start(before)
     return tr, before
 
