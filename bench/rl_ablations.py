@@ -130,10 +130,11 @@ CONFIGS = {
     # lift, which sets pick and place's pace once Top imitates)
     "pick-sil-both": (PICK_PAPER, "pick_and_place", {"action_level": (
         *ACTION_LEVEL_BEFORE_SIL, ("self_imitation", 1.0))}, 8000),
-    # the replay buffers hold about 3,000 episodes (HacConfig.episodes_stored), the paper's
-    # code's 10^7 transitions never fill: pick and place's climb from 50% to 90% (3,100-4,800
-    # episodes in the HRL study) overwrites its first lifts. 10,000 keeps every episode of
-    # Top's, and MoveCube's up to the agent's cap of 2,000,000 transitions (about 4,400)
+    # the replay buffers hold 3,000 episodes of the most an episode can store
+    # (HacConfig.episodes_stored), the paper's code's 10^7 transitions never fill; in pick and
+    # place about 5,600 of Top's episodes and 7,100 of MoveCube's, less than its pretraining's
+    # 6,200-9,200. 10,000 keeps every episode of Top's, and MoveCube's up to the agent's cap
+    # of 2,000,000 transitions (about 8,600)
     "pick-sil-buffer": (PICK_PAPER, "pick_and_place", {"episodes_stored": 10000}, 8000),
 }
 TEST_EVERY, TEST_EPISODES = 100, 50
