@@ -86,9 +86,9 @@ PUSH = ("push_gate", "push_gap")
 # (Figs. 5-6) on all four variants with hsl train's defaults (the paper's code's settings):
 # 5 seeds, a pretraining per seed and base task to 90% test success (at most 4,000 episodes
 # on push, 12,000 on pick and place: the paper's agent needed 2,200 and 5,500; hsl's passed
-# 90% at 6,200 on one seed and ended at 66-80% on two others at the 8,000 of before, which
-# would have sent a MoveCube short of the protocol's 90% into their transfer runs), 5,000
-# episodes per variant run, tests of 50 episodes every 100.
+# 90% at 6,200-9,200, four seeds of five after the 8,000 of before, which would have sent a
+# MoveCube short of the protocol's 90% into their transfer runs), 5,000 episodes per
+# variant run, tests of 50 episodes every 100.
 # scaled: the study docs/results.md held before, what fitted two cores in about 2 hours:
 # push variants, one 10,000-episode pretraining for every transfer seed, 3,000 episodes per
 # variant run, minibatch 256, with hsl train's defaults of before and Top's budget 5.

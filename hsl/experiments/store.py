@@ -114,9 +114,9 @@ class Records:
         """The digest a record of ``job`` must carry."""
         return self.code(job) if callable(self.code) else self.code
 
-    def get(self, key: str, job: Any, same: Same | None = None) -> dict | None:
+    def get(self, key: str, job: Any) -> dict | None:
         """The record of run ``key`` if it was made by ``job`` with this code."""
-        return self.check(key, job, same)[0]
+        return self.check(key, job)[0]
 
     def check(self, key: str, job: Any,
               same: Same | None = None) -> tuple[dict | None, str | None]:
