@@ -220,7 +220,7 @@ def train(task: _Task) -> dict:
     robot = open_robot(program.robot_name, j.robot_dir)
     policy = out / f"{j.key}.policy.json"
     init = [str(out / f"{k}.policy.json") for k in j.init]
-    mark = _Mark(out / f"{j.key}.job.json", json.loads(json.dumps(encode(j))), task.code)
+    mark = _Mark.of(out, j, task.code)
     error = None
     try:
         tr, before = _trainer(j, program, robot, policy, init, mark)
@@ -296,7 +296,10 @@ def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark
         t = Trainer(program, j.task, robot, cfg, seed=j.seed, init=tuple(init),
                     init_skills=(LOW,) if init else (), out=policy)
         # after every test, right after its checkpoint: the episode the checkpoint holds
-        t.progress = lambda _line: mark.write(t.history[-1]["episode"] if t.history else 0)
+        # and its last test's rate (what --progress shows of a run under way)
+        t.progress = lambda _line: mark.write(*((t.history[-1]["episode"],
+                                                 t.history[-1]["success"])
+                                                if t.history else (0, None)))
         return t
 
     tr, before = make(), mark.read()
@@ -324,6 +327,12 @@ class _Mark:
         self.path, self.job, self.code = path, job, code
         self.t0, self.c0, self.base = time.perf_counter(), time.process_time(), self.NONE
 
+    @classmethod
+    def of(cls, work: Path, j: Job, code: str) -> "_Mark":
+        """The mark of run ``j`` in the working folder ``work``; it compares the job as it
+        reads from JSON (tuples as lists)."""
+        return cls(work / f"{j.key}.job.json", json.loads(json.dumps(encode(j))), code)
+
     def read(self) -> dict:
         try:
             doc = json.loads(self.path.read_text())
@@ -336,6 +345,8 @@ class _Mark:
         try:
             got = {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
                    "cpu_seconds": float(doc["cpu_seconds"])}
+            # a mark of before the rate was kept has none
+            got["success"] = None if doc.get("success") is None else float(doc["success"])
         except (KeyError, TypeError, ValueError):
             return self.NONE
         # a checkpoint made under another cap is this run's while it is within this cap
@@ -349,12 +360,21 @@ class _Mark:
         return (round(self.base["seconds"] + time.perf_counter() - self.t0, 1),
                 round(self.base["cpu_seconds"] + time.process_time() - self.c0, 1))
 
-    def write(self, episode: int) -> None:
+    def write(self, episode: int, success: float | None = None) -> None:
         from ..demos.format import write_atomic
         seconds, cpu = self.spent()
         doc = {"job": self.job, "code": self.code, "episode": episode, "seconds": seconds,
-               "cpu_seconds": cpu}
+               "cpu_seconds": cpu, "success": success}
         write_atomic(self.path, (json.dumps(doc) + "\n").encode())
+
+
+def under_way(work: Path, j: Job, code: str) -> dict | None:
+    """Where run ``j`` stands if it was stopped part-way and will train on from its checkpoint
+    (in the working folder ``work``): its mark's episode, seconds, CPU seconds and last rate."""
+    got = _Mark.of(work, j, code).read()
+    # the checkpoint hsl train writes beside the policy file (Trainer.ckpt_path)
+    ckpt = work / f"{j.key}.policy.json.train.npz"
+    return got if got["episode"] and ckpt.exists() else None
 
 
 def code_digest(robot_dir: str | None = None, program: str | None = None) -> str:

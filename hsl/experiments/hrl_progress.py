@@ -1,8 +1,9 @@
 """`hsl experiment hrl --progress`: what a study that takes several sittings has recorded so
-far, from its run records alone (nothing runs, nothing trains): per run whether it is
-recorded (and its numbers), still to run, or recorded by other settings or code (and why);
-what the recorded runs cost and an estimate of what remains; and the study's result made of
-the recorded runs, from which the report shows what is complete (hrl_report)."""
+far, from its run records and the marks beside its checkpoints (nothing runs, nothing
+trains): per run whether it is recorded (and its numbers), under way (stopped part-way; its
+checkpoint's numbers), still to run, or recorded by other settings or code (and why); what
+the recorded runs cost and an estimate of what remains; and the study's result made of the
+recorded runs, from which the report shows what is complete (hrl_report)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,12 @@ import dataclasses
 from dataclasses import dataclass, field, replace
 
 from .base import Context, decode
-from .hrl import Job, Run, Runs, episodes_to, gaps, jobs, recorded
+from .hrl import Job, Run, Runs, episodes_to, gaps, jobs, recorded, under_way
 
 RECORDED, TO_RUN, STALE, FAILED = "recorded", "to run", "stale", "failed"
+# not recorded, with a checkpoint of its job and code: being trained now, or stopped part-way
+# (the study, run again, trains it on from there)
+TRAINING = "training"
 
 
 @dataclass
@@ -23,7 +27,8 @@ class Entry:
     kind: str
     task: str
     seed: int
-    state: str  # RECORDED, TO_RUN, STALE (a record of other settings or code) or FAILED
+    state: str  # RECORDED, TO_RUN, STALE (a record of other settings or code), FAILED or
+    # TRAINING (its numbers are its checkpoint's: episodes so far, their cost, the last rate)
     why: str | None = None  # STALE, FAILED: why the record is not used (the run reruns)
     episodes: int | None = None
     to50: int | None = None  # training episodes to 50% test success (None: not reached)
@@ -51,6 +56,9 @@ class Progress:
     # cores took longer in wall time than one core's work
     recorded_cpu_seconds: float | None = None
     remaining_cpu_seconds: float | None = None
+    # the runs under way (TRAINING): episodes and CPU seconds their checkpoints hold
+    training_episodes: int = 0
+    training_cpu_seconds: float = 0.0
 
     def text(self) -> str:
         return text(self)
@@ -64,6 +72,11 @@ def _entry(j: Job, runs: Runs) -> tuple[Entry, Run | None]:
     rec, why = recorded(runs.records, j)
     e = Entry(j.key, j.kind, j.task, j.seed, TO_RUN if why is None else STALE, why)
     if rec is None:
+        mark = under_way(runs.work, j, runs.records.code_of(j))
+        if mark is not None:  # the study, run again, trains it on from there
+            e.state, e.why = TRAINING, f"last checkpoint at {mark['episode']:,} episodes"
+            e.episodes, e.final = mark["episode"], mark["success"]
+            e.seconds, e.cpu_seconds = mark["seconds"], mark["cpu_seconds"]
         return e, None
     doc = rec.get("run")
     if not isinstance(doc, dict):
@@ -92,11 +105,21 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
         if r.kind == "pretrain":
             lengths.setdefault(r.task, []).append(r.episodes)
     budget = {j.key: j.episodes for j in planned}
-    todo = [e for e in p.runs if e.state != RECORDED]
-    p.remaining_episodes = sum(
-        round(sum(lengths[e.task]) / len(lengths[e.task]))
-        if e.kind == "pretrain" and e.task in lengths else budget.get(e.key, 0)
-        for e in todo)
+    every = {j.key: j.test_every for j in planned}
+
+    def left(e: Entry) -> int:
+        whole = round(sum(lengths[e.task]) / len(lengths[e.task])) \
+            if e.kind == "pretrain" and e.task in lengths else budget.get(e.key, 0)
+        if e.state != TRAINING:
+            return whole
+        # past its base task's mean length, a pretraining still needs one more test
+        done = e.episodes or 0
+        return max(whole - done, min(every.get(e.key, 0), budget.get(e.key, 0) - done))
+
+    p.remaining_episodes = sum(left(e) for e in p.runs if e.state != RECORDED)
+    under = [e for e in p.runs if e.state == TRAINING]
+    p.training_episodes = sum(e.episodes or 0 for e in under)
+    p.training_cpu_seconds = round(sum(e.cpu_seconds or 0.0 for e in under), 1)
     if p.recorded_episodes:
         p.remaining_seconds = round(p.remaining_episodes * p.recorded_seconds
                                     / p.recorded_episodes, 1)
@@ -154,7 +177,8 @@ def _hours(s: float) -> str:
 
 def text(p: Progress) -> str:
     """The progress as plain text: one line per run, then the totals."""
-    counts = {s: sum(e.state == s for e in p.runs) for s in (RECORDED, TO_RUN, STALE, FAILED)}
+    counts = {s: sum(e.state == s for e in p.runs)
+              for s in (RECORDED, TO_RUN, STALE, FAILED, TRAINING)}
     out = [f"hrl --size {p.size_name}: {counts[RECORDED]} of {len(p.runs)} runs recorded "
            f"(records in {p.folder}; code digests: {p.code})", "",
            f"{'run':32} {'state':9} {'episodes':>8} {'to 50%':>7} {'to 90%':>7} "
@@ -171,7 +195,12 @@ def text(p: Progress) -> str:
     out.append(f"recorded: {counts[RECORDED]} runs, {p.recorded_episodes:,} training "
                f"episodes, {p.recorded_seconds:,} s ({_hours(p.recorded_seconds)}) of one "
                f"core each" + (f", {cpu:,} CPU s ({_hours(cpu)})" if cpu is not None else ""))
-    left = counts[TO_RUN] + counts[STALE] + counts[FAILED]
+    if counts[TRAINING]:
+        out.append(f"under way: {counts[TRAINING]} runs being trained or stopped part-way, "
+                   f"{p.training_episodes:,} training episodes and "
+                   f"{p.training_cpu_seconds:,} CPU s at their last checkpoints (a stopped "
+                   "one trains on from there when the study is run again)")
+    left = counts[TO_RUN] + counts[STALE] + counts[FAILED] + counts[TRAINING]
     if not left:
         out.append("remaining: nothing; the study is complete")
     elif p.remaining_seconds is None:

@@ -17,7 +17,7 @@ from .hrl import AGENTS, KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test,
 from .papers import HRL as PAPER
 
 FIG5, FIG6, CRITIC = "hrl_fig5.png", "hrl_fig6.png", "hrl_push_gap_q.png"
-NOT_RUN = "not run yet"
+NOT_RUN = "not recorded yet"
 
 
 def _task_rate(row: Test) -> float:
@@ -269,8 +269,9 @@ def _pretraining(res: HrlResult) -> list[str]:
                    f"{100 * last.subgoal.get(LOW, 0):.0f}% of its test subgoals; 90% "
                    + (f"first at {first}" if first else "not reached")
                    + f" (paper: {PAPER['pretrain'][r.task]}; {r.seconds} s"
-                   + (", reused from an earlier run with the same settings)" if r.reused
-                      else ")"))
+                   # a run of several sittings: its seconds are every attempt's
+                   + (f", trained on from its checkpoint at {r.resumed_at:,} episodes)"
+                      if r.resumed_at else ")"))
     if not missing:
         return out
     return [line for _, _, line in sorted(missing + [(r.task, r.seed, line) for r, line

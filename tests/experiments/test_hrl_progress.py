@@ -1,7 +1,7 @@
 """`hsl experiment hrl --progress / --partial-report`: a study under way, read from its run
 records alone (stand-in records, nothing trains): what is recorded, still to run or stale and
 why, its cost and an estimate of the rest; the report of what is complete, the rest marked
-not run yet; a finished study's report unchanged."""
+not recorded yet; a finished study's report unchanged."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ import pytest
 
 from hsl.cli.main import main
 from hsl.experiments import hrl, hrl_report
+from hsl.experiments.base import Context
 from hsl.experiments.store import Store
-from standin_runs import RECORDED_SECONDS, hrl_record
+from standin_runs import RECORDED_SECONDS, hrl_record, standin_clock
 
 # --size paper --seeds 2: both base tasks, all four variants, two seeds each (20 runs)
 SIZE = replace(hrl.SIZES["paper"], seeds=2)
@@ -33,7 +34,6 @@ def _record(docs, job, rates=RATES, code=None, **kw) -> None:
     """A record of ``job``, by default with the code a record of it must carry now (a
     transfer run's: made from its pretraining's record, so record that one first)."""
     if code is None:
-        from hsl.experiments.base import Context
         ctx = Context(docs / "out", 1, results=docs / "results", size_name="paper")
         code = hrl.Runs(ctx).records.code_of(job)
     Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(job, code, rates, **kw))
@@ -101,6 +101,41 @@ def test_the_estimate_is_in_cpu_time_where_every_record_has_it(tmp_path, capsys)
     assert f"{3 * RECORDED_SECONDS:,} CPU s" in out
 
 
+def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, capsys,
+                                                                  monkeypatch):
+    """A run with no record but a checkpoint of its job and code (its mark says so): its
+    checkpoint's episodes, cost and last rate, and only the rest of it is still to do."""
+    docs, out = tmp_path / "docs", tmp_path / "out"
+    for j in PRE[2:]:
+        _record(docs, j, cpu_seconds=RECORDED_SECONDS)
+    work = out / "paper" / "hrl"  # the working folder of --out OUT --size paper
+    work.mkdir(parents=True)
+    code = hrl.Runs(Context(out / "paper", 1, results=docs / "results",
+                            size_name="paper")).records.code_of(SCRATCH[0])
+    standin_clock(monkeypatch)  # the mark's seconds are those it started from
+    for j, c in ((SCRATCH[0], code), (SCRATCH[1], "other code"), (SCRATCH[2], code)):
+        mark = hrl._Mark.of(work, j, c)
+        mark.start({"episode": 0, "seconds": 30.0, "cpu_seconds": 20.0})
+        mark.write(1500, 0.62)
+        if j is not SCRATCH[2]:  # its checkpoint is gone: it starts again
+            (work / f"{j.key}.policy.json.train.npz").write_bytes(b"a checkpoint")
+    doc = _progress(docs, capsys, "--out", str(out))
+    by = {e["key"]: e for e in doc["runs"]}
+    e = by[SCRATCH[0].key]
+    assert (e["state"], e["episodes"], e["final"], e["why"], e["seconds"], e["cpu_seconds"]) \
+        == ("training", 1500, 0.62, "last checkpoint at 1,500 episodes", 30.0, 20.0)
+    # a checkpoint of other code is not resumed, and one that is gone cannot be
+    assert by[SCRATCH[1].key]["state"] == by[SCRATCH[2].key]["state"] == "to run"
+    assert doc["training_episodes"] == 1500
+    left = 2 * SIZE.cap("pick_and_place") + 16 * SIZE.episodes - 1500
+    assert doc["remaining_episodes"] == left
+    assert doc["recorded_episodes"] == 800  # a run under way is not recorded
+    assert main([*ARGS, "--progress", "--docs", str(docs), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "2 of 20 runs recorded" in text and "under way: 1 runs" in text
+    assert f"{SCRATCH[0].key:32} training     1,500" in text
+
+
 def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(tmp_path,
                                                                                capsys):
     docs = tmp_path / "docs"
@@ -133,7 +168,6 @@ def test_a_record_of_other_code_settings_or_a_failed_run_is_stale_and_says_why(t
     assert by[SCRATCH[3].key]["why"] == "unreadable"
     assert by[SCRATCH[4].key]["why"] == "not a run record (no run in it)"
     assert by[SCRATCH[5].key]["why"].startswith("not a run record (TypeError")
-    from hsl.experiments.base import Context
     runs = hrl.Runs(Context(tmp_path / "out", 1, results=docs / "results", size_name="paper"))
     # and the study reruns them, without a traceback
     assert runs.reused(SCRATCH[4]) is None and runs.reused(SCRATCH[5]) is None
@@ -146,7 +180,10 @@ def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, 
                                                                       monkeypatch):
     docs = tmp_path / "docs"
     gate = [j for j in SCRATCH + TRANSFER if j.task == "push_gate"]
-    for j in [j for j in PRE if j.task == "push"] + gate:
+    push = [j for j in PRE if j.task == "push"]
+    _record(docs, push[0])
+    _record(docs, push[1], resumed_at=200)  # trained in two sittings
+    for j in gate:  # after the pretrainings: a transfer record names its pretraining's
         _record(docs, j)
     _record(docs, next(j for j in SCRATCH if j.task == "push_gap"))  # 1 of push_gap's 4
     marked = []
@@ -161,20 +198,22 @@ def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, 
     # Fig. 5: push's curves, pick and place marked; Fig. 6: push_gate's panels (both rows),
     # the other three variants' marked
     assert sorted(set(marked)) == [
-        ("Fig. 5: pretraining on pick_and_place", "not run yet (0 of 2 runs recorded)"),
-        ("pick_and_place_table", "not run yet (0 of 4 runs recorded)"),
-        ("pick_and_place_wall", "not run yet (0 of 4 runs recorded)"),
-        ("push_gap", "not run yet (1 of 4 runs recorded)")]
+        ("Fig. 5: pretraining on pick_and_place", "not recorded yet (0 of 2 runs recorded)"),
+        ("pick_and_place_table", "not recorded yet (0 of 4 runs recorded)"),
+        ("pick_and_place_wall", "not recorded yet (0 of 4 runs recorded)"),
+        ("push_gap", "not recorded yet (1 of 4 runs recorded)")]
     assert len(marked) == 1 + 2 * 3
     text = (docs / "results.md").read_text()
     for part in ("**The study is under way: 7 of 20 runs recorded.**",
                  "It ran as a study under way, 7 of its 20 runs recorded so far",
                  "| push_gate | 400, 400 | 200 (2/2 seeds) | 600 (2/2 seeds) | 200 (2/2 seeds)",
-                 "| push_gap | not run yet (1 of 4 runs recorded) |",
-                 "| pick_and_place_wall | not run yet (0 of 4 runs recorded) |",
-                 "- pretraining pick_and_place seed 1: not run yet",
-                 "- pretraining push seed 1: 400 episodes, test success 90%",
-                 "Push-Gap's cube paths and Top's critic: not run yet"):
+                 "| push_gap | not recorded yet (1 of 4 runs recorded) |",
+                 "| pick_and_place_wall | not recorded yet (0 of 4 runs recorded) |",
+                 "- pretraining pick_and_place seed 1: not recorded yet",
+                 "- pretraining push seed 0: 400 episodes, test success 90%",
+                 "(paper: 2200; 2.0 s)\n- pretraining push seed 1: 400 episodes",
+                 "(paper: 2200; 2.0 s, trained on from its checkpoint at 200 episodes)",
+                 "Push-Gap's cube paths and Top's critic: not recorded yet"):
         assert part in text
     doc = json.loads((docs / "results" / "hrl.json").read_text())
     assert doc["command"] == "hsl experiment hrl --size paper --seeds 2"
@@ -201,7 +240,7 @@ def test_a_finished_study_read_from_its_records_reports_as_the_finished_study(tm
     stored = Store(docs / "results").load("hrl", hrl.HrlResult)
     assert not hrl_report.pending(stored)
     text = hrl_report.section(stored)
-    assert "not run yet" not in text and "under way" not in text
+    assert "not recorded yet" not in text and "under way" not in text
     # the commentary's place: notes/hrl.md is the scaled run's, so it says it has none
     assert text.startswith("*No commentary for this result: notes/hrl.md was written for")
     assert "| push_gate | 400 | 200 (1/1 seeds) | 600 (1/1 seeds) | 200 (1/1 seeds)" in text
@@ -232,7 +271,6 @@ def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, 
     study = hrl.GapStudy(20, {"success": 5, "fell": 10, "other": 5},
                          {"bridge": 8, "gap": 1, "not": 11})
     store = Store(docs / "results")
-    from hsl.experiments.base import Context
     runs = hrl.Runs(Context(docs / "out", 1, results=docs / "results", size_name="paper"))
 
     def gap(j, critic):
@@ -242,13 +280,13 @@ def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, 
 
     gap(transfer[0], True)  # the scratch run's study is missing
     assert main([*args, "--partial-report"]) == 0
-    assert "Push-Gap's cube paths and Top's critic: not run yet" in \
+    assert "Push-Gap's cube paths and Top's critic: not recorded yet" in \
         (docs / "results.md").read_text()
     gap(scratch[0], False)
     assert main([*args, "--partial-report"]) == 0
     capsys.readouterr()
     text = (docs / "results.md").read_text()
-    assert "not run yet" not in text
+    assert "not recorded yet" not in text
     assert "Push-Gap, every agent from scratch (20 held-out episodes in all): 5 on the goal" \
         in text
 

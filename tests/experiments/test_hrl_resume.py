@@ -69,6 +69,11 @@ def test_a_stopped_run_continues_from_its_checkpoint_to_the_same_result(
         run(job(), tmp_path)
     mark = json.loads((tmp_path / "pretrain_reach_0.job.json").read_text())
     assert mark["episode"] == 10 and mark["code"] == CODE
+    # what --progress shows of it: where its checkpoint is, and that test's rate
+    assert mark["success"] == whole.history[1].success
+    assert hrl.under_way(tmp_path, job(), CODE) == {
+        k: mark[k] for k in ("episode", "seconds", "cpu_seconds", "success")}
+    assert hrl.under_way(tmp_path, job(), "other code") is None
     monkeypatch.undo()
     standin_clock(monkeypatch)
     again = run(job(), tmp_path)
