@@ -490,15 +490,31 @@ def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:
     pre, scratch, transfer = jobs(size, ctx.robot_dir)
     runs = Runs(ctx, name)
     runs.work.mkdir(parents=True, exist_ok=True)
-    # Scratch runs need no pretraining: they share the first round with it, so a worker is
-    # not idle while another pretrains; the transfer runs follow.
-    first = runs.all(pre + scratch)
-    pretrained = sorted(first[:len(pre)], key=lambda r: (r.task, r.seed))
-    trained = first[len(pre):] + runs.all(transfer)
-    res = {"size": size, "pretrain": pretrained, "training": trained}
+    first, then = rounds(pre, scratch, transfer, runs)
+    got = dict(zip(first, runs.all(first)))
+    got.update(zip(then, runs.all(then)))
+    pretrained = sorted((got[j] for j in pre), key=lambda r: (r.task, r.seed))
+    # in the order of jobs(), whichever order they ran in
+    res = {"size": size, "pretrain": pretrained, "training": [got[j] for j in scratch + transfer]}
     if "push_gap" in size.variants:
         res.update(gaps(scratch, transfer, runs.gap))
     return res
+
+
+def rounds(pre: list[Job], scratch: list[Job], transfer: list[Job],
+           runs: Runs) -> tuple[list[Job], list[Job]]:
+    """The study's two rounds of runs.  The first: the pretrainings, the scratch runs (which
+    need none: a worker is not idle while another pretrains) and the transfer runs whose
+    pretraining is recorded already (a study in a later sitting), variant by variant, the
+    seeds of scratch and transfer side by side, so each variant's comparison is complete as
+    early as it can be; the second: the transfer runs that wait for a pretraining of the
+    first."""
+    ready = {j.key for j in pre if runs.reused(j) is not None}
+    now = [t for t in transfer if all(k in ready for k in t.init)]
+    # the variants' order, seed by seed; the scratch run of a seed first
+    pair = {p: i for i, p in enumerate(dict.fromkeys((j.task, j.seed) for j in scratch + now))}
+    side = sorted(scratch + now, key=lambda j: (pair[j.task, j.seed], j.kind != "scratch"))
+    return pre + side, [t for t in transfer if t not in now]
 
 
 def gaps(scratch: list[Job], transfer: list[Job], study) -> dict:

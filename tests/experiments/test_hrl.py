@@ -184,6 +184,40 @@ def test_a_transfer_run_is_not_reused_once_its_pretraining_holds_another_run(
     assert ran == transfer * 2
 
 
+def test_a_later_sitting_runs_each_variants_transfer_runs_beside_its_scratch_runs(
+        tmp_path, monkeypatch):
+    """With a pretraining recorded, its transfer runs need not wait for every scratch run:
+    each variant's runs go seed by seed, scratch then transfer, so a variant's comparison is
+    complete early; those waiting for a pretraining still to train come after it.  The
+    result lists the runs in the order of hrl.jobs() however they ran."""
+    size = replace(hrl.SIZES["paper"], seeds=2, variants=("push_gate", "push_gap"))
+    pre, scratch, transfer = hrl.jobs(size)
+    ctx = _ctx(tmp_path, "paper")
+    runs = hrl.Runs(ctx)
+    runs.records.put(pre[0].key, pre[0], run=encode(_run("pretrain", "push", 0)))
+    ran: list[str] = []
+
+    def train(task):
+        ran.append(task.job.key)
+        (tmp_path / "out" / "hrl" / f"{task.job.key}.policy.json").write_text("{}")
+        return encode(_run(task.job.kind, task.job.task, task.job.seed))
+
+    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
+        1, {"success": 1, "fell": 0, "other": 0}, {"bridge": 1, "gap": 0, "not": 0}))
+    (tmp_path / "out" / "hrl").mkdir(parents=True)
+    (tmp_path / "out" / "hrl" / "pretrain_push_0.policy.json").write_text("{}")
+    res = hrl.study(ctx, size)
+    assert ran == ["pretrain_push_1",
+                   "scratch_push_gate_0", "transfer_push_gate_0", "scratch_push_gate_1",
+                   "scratch_push_gap_0", "transfer_push_gap_0", "scratch_push_gap_1",
+                   # these two start from pretrain_push_1, trained in the first round
+                   "transfer_push_gate_1", "transfer_push_gap_1"]
+    assert [(r.kind, r.task, r.seed) for r in res["training"]] == \
+        [(j.kind, j.task, j.seed) for j in scratch + transfer]
+    assert [r.seed for r in res["pretrain"]] == [0, 1] and res["pretrain"][0].reused
+
+
 def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, capsys):
     from hsl.errors import UsageError
     size = replace(hrl.SIZES["scaled"], seeds=1, variants=("push_gate",))
