@@ -343,10 +343,11 @@ class _Mark:
                 not self.code:
             return self.NONE
         try:
-            got = {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
-                   "cpu_seconds": float(doc["cpu_seconds"])}
             # a mark of before the rate was kept has none
-            got["success"] = None if doc.get("success") is None else float(doc["success"])
+            rate = None if doc.get("success") is None else float(doc["success"])
+            got: dict[str, Any] = {"episode": int(doc["episode"]),
+                                   "seconds": float(doc["seconds"]),
+                                   "cpu_seconds": float(doc["cpu_seconds"]), "success": rate}
         except (KeyError, TypeError, ValueError):
             return self.NONE
         # a checkpoint made under another cap is this run's while it is within this cap
