@@ -56,8 +56,8 @@ def add_parser(sub) -> None:
                    help="regenerate the report from the stored JSON results, running nothing")
     p.add_argument("--progress", action="store_true",
                    help="hrl: list what the study of this size has recorded so far (per run: "
-                   "recorded, training (stopped part-way: how far its checkpoint is), to run, or a "
-                   "record of other settings or code and why), what "
+                   "recorded, training (being trained or stopped part-way: how far its checkpoint "
+                   "is), to run, or a record of other settings or code and why), what "
                    "that cost and an estimate of what remains; runs nothing")
     p.add_argument("--json", action="store_true", help="--progress as JSON")
     p.add_argument("--partial-report", action="store_true",

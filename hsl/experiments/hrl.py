@@ -370,8 +370,9 @@ class _Mark:
 
 
 def under_way(work: Path, j: Job, code: str) -> dict | None:
-    """Where run ``j`` stands if it was stopped part-way and will train on from its checkpoint
-    (in the working folder ``work``): its mark's episode, seconds, CPU seconds and last rate."""
+    """Where run ``j`` stands if it is being trained or was stopped part-way (and will train
+    on from its checkpoint in the working folder ``work``): its mark's episode, seconds, CPU
+    seconds and last rate."""
     got = _Mark.of(work, j, code).read()
     # the checkpoint hsl train writes beside the policy file (Trainer.ckpt_path)
     ckpt = work / f"{j.key}.policy.json.train.npz"
