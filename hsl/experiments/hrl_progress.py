@@ -1,9 +1,10 @@
 """`hsl experiment hrl --progress`: what a study that takes several sittings has recorded so
 far, from its run records and the marks beside its checkpoints (nothing runs, nothing
 trains): per run whether it is recorded (and its numbers), under way (being trained or
-stopped part-way; its checkpoint's numbers), still to run, or recorded by other settings or code (and why); what
-the recorded runs cost and an estimate of what remains; and the study's result made of the
-recorded runs, from which the report shows what is complete (hrl_report)."""
+stopped part-way; its checkpoint's numbers), still to run, or recorded by other settings or
+code (and why); what the recorded runs cost and an estimate of what remains; and the study's
+result made of the recorded runs, from which the report shows what is complete
+(hrl_report)."""
 
 from __future__ import annotations
 
