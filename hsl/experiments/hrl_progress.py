@@ -98,26 +98,33 @@ def _entry(j: Job, runs: Runs) -> tuple[Entry, Run | None]:
     return e, run
 
 
-def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
-    p.recorded_seconds = round(sum(r.seconds for r in done), 1)
-    p.recorded_episodes = sum(r.episodes for r in done)
+def _remaining(runs: list[Entry], planned: list[Job], done: list[Run]) -> int:
+    """The training episodes still to run: a pretraining at the mean length of its base
+    task's recorded ones (else at its cap), a variant run at its budget, a run under way less
+    the episodes its checkpoint holds."""
     lengths: dict[str, list[int]] = {}
     for r in done:
         if r.kind == "pretrain":
             lengths.setdefault(r.task, []).append(r.episodes)
-    budget = {j.key: j.episodes for j in planned}
-    every = {j.key: j.test_every for j in planned}
+    job = {j.key: j for j in planned}
 
     def left(e: Entry) -> int:
+        j = job[e.key]
         whole = round(sum(lengths[e.task]) / len(lengths[e.task])) \
-            if e.kind == "pretrain" and e.task in lengths else budget.get(e.key, 0)
+            if e.kind == "pretrain" and e.task in lengths else j.episodes
         if e.state != TRAINING:
             return whole
         # past its base task's mean length, a pretraining still needs one more test
-        done = e.episodes or 0
-        return max(whole - done, min(every.get(e.key, 0), budget.get(e.key, 0) - done))
+        ran = e.episodes or 0
+        return max(whole - ran, min(j.test_every, j.episodes - ran))
 
-    p.remaining_episodes = sum(left(e) for e in p.runs if e.state != RECORDED)
+    return sum(left(e) for e in runs if e.state != RECORDED)
+
+
+def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
+    p.recorded_seconds = round(sum(r.seconds for r in done), 1)
+    p.recorded_episodes = sum(r.episodes for r in done)
+    p.remaining_episodes = _remaining(p.runs, planned, done)
     under = [e for e in p.runs if e.state == TRAINING]
     p.training_episodes = sum(e.episodes or 0 for e in under)
     p.training_cpu_seconds = round(sum(e.cpu_seconds or 0.0 for e in under), 1)
