@@ -297,9 +297,7 @@ def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark
                     init_skills=(LOW,) if init else (), out=policy)
         # after every test, right after its checkpoint: the episode the checkpoint holds
         # and its last test's rate (what --progress shows of a run under way)
-        t.progress = lambda _line: mark.write(*((t.history[-1]["episode"],
-                                                 t.history[-1]["success"])
-                                                if t.history else (0, None)))
+        t.progress = lambda _line: mark.write(t.history[-1] if t.history else None)
         return t
 
     tr, before = make(), mark.read()
@@ -361,11 +359,13 @@ class _Mark:
         return (round(self.base["seconds"] + time.perf_counter() - self.t0, 1),
                 round(self.base["cpu_seconds"] + time.process_time() - self.c0, 1))
 
-    def write(self, episode: int, success: float | None = None) -> None:
+    def write(self, last: dict | None) -> None:
+        """After the test ``last`` (a row of hsl train's history; None: before any)."""
         from ..demos.format import write_atomic
         seconds, cpu = self.spent()
-        doc = {"job": self.job, "code": self.code, "episode": episode, "seconds": seconds,
-               "cpu_seconds": cpu, "success": success}
+        doc = {"job": self.job, "code": self.code, "episode": last["episode"] if last else 0,
+               "seconds": seconds, "cpu_seconds": cpu,
+               "success": last["success"] if last else None}
         write_atomic(self.path, (json.dumps(doc) + "\n").encode())
 
 

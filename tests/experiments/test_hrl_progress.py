@@ -116,7 +116,7 @@ def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, caps
     for j, c in ((SCRATCH[0], code), (SCRATCH[1], "other code"), (SCRATCH[2], code)):
         mark = hrl._Mark.of(work, j, c)
         mark.start({"episode": 0, "seconds": 30.0, "cpu_seconds": 20.0})
-        mark.write(1500, 0.62)
+        mark.write({"episode": 1500, "success": 0.62})
         if j is not SCRATCH[2]:  # its checkpoint is gone: it starts again
             (work / f"{j.key}.policy.json.train.npz").write_bytes(b"a checkpoint")
     doc = _progress(docs, capsys, "--out", str(out))
