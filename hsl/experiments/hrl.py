@@ -297,9 +297,7 @@ def _trainer(j: Job, program, robot, policy: Path, init: list[str], mark: "_Mark
                     init_skills=(LOW,) if init else (), out=policy)
         # after every test, right after its checkpoint: the episode the checkpoint holds
         # and its last test's rate (what --progress shows of a run under way)
-        t.progress = lambda _line: mark.write(*((t.history[-1]["episode"],
-                                                 t.history[-1]["success"])
-                                                if t.history else (0, None)))
+        t.progress = lambda _line: mark.write(t.history[-1] if t.history else None)
         return t
 
     tr, before = make(), mark.read()
@@ -343,10 +341,11 @@ class _Mark:
                 not self.code:
             return self.NONE
         try:
-            got = {"episode": int(doc["episode"]), "seconds": float(doc["seconds"]),
-                   "cpu_seconds": float(doc["cpu_seconds"])}
             # a mark of before the rate was kept has none
-            got["success"] = None if doc.get("success") is None else float(doc["success"])
+            rate = None if doc.get("success") is None else float(doc["success"])
+            got: dict[str, Any] = {"episode": int(doc["episode"]),
+                                   "seconds": float(doc["seconds"]),
+                                   "cpu_seconds": float(doc["cpu_seconds"]), "success": rate}
         except (KeyError, TypeError, ValueError):
             return self.NONE
         # a checkpoint made under another cap is this run's while it is within this cap
@@ -360,17 +359,20 @@ class _Mark:
         return (round(self.base["seconds"] + time.perf_counter() - self.t0, 1),
                 round(self.base["cpu_seconds"] + time.process_time() - self.c0, 1))
 
-    def write(self, episode: int, success: float | None = None) -> None:
+    def write(self, last: dict | None) -> None:
+        """After the test ``last`` (a row of hsl train's history; None: before any)."""
         from ..demos.format import write_atomic
         seconds, cpu = self.spent()
-        doc = {"job": self.job, "code": self.code, "episode": episode, "seconds": seconds,
-               "cpu_seconds": cpu, "success": success}
+        doc = {"job": self.job, "code": self.code, "episode": last["episode"] if last else 0,
+               "seconds": seconds, "cpu_seconds": cpu,
+               "success": last["success"] if last else None}
         write_atomic(self.path, (json.dumps(doc) + "\n").encode())
 
 
 def under_way(work: Path, j: Job, code: str) -> dict | None:
-    """Where run ``j`` stands if it was stopped part-way and will train on from its checkpoint
-    (in the working folder ``work``): its mark's episode, seconds, CPU seconds and last rate."""
+    """Where run ``j`` stands if it is being trained or was stopped part-way (and will train
+    on from its checkpoint in the working folder ``work``): its mark's episode, seconds, CPU
+    seconds and last rate."""
     got = _Mark.of(work, j, code).read()
     # the checkpoint hsl train writes beside the policy file (Trainer.ckpt_path)
     ckpt = work / f"{j.key}.policy.json.train.npz"
