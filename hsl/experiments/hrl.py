@@ -472,6 +472,7 @@ class Runs:
         """The Push-Gap study of run ``j``'s policy, reused from its record like a run."""
         g = self.recorded_gap(j, critic)
         if g is None:
+            self.ctx.log(f"{j.key}: studying its policy on Push-Gap")
             g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic,
                           program=j.program)
             self.records.put("gap_" + j.key, j, critic=critic, gap=g)
@@ -492,6 +493,8 @@ def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:
     pre, scratch, transfer = jobs(size, ctx.robot_dir)
     runs = Runs(ctx, name)
     runs.work.mkdir(parents=True, exist_ok=True)
+    if "push_gap" in size.variants:
+        early_gaps(scratch, transfer, runs)
     first, then = rounds(pre, scratch, transfer, runs)
     got = dict(zip(first, runs.all(first)))
     got.update(zip(then, runs.all(then)))
@@ -517,6 +520,17 @@ def rounds(pre: list[Job], scratch: list[Job], transfer: list[Job],
     pair = {p: i for i, p in enumerate(dict.fromkeys((j.task, j.seed) for j in scratch + now))}
     side = sorted(scratch + now, key=lambda j: (pair[j.task, j.seed], j.kind != "scratch"))
     return pre + side, [t for t in transfer if t not in now]
+
+
+def early_gaps(scratch: list[Job], transfer: list[Job], runs: Runs) -> None:
+    """The Push-Gap studies, recorded at once where a later sitting finds every Push-Gap run
+    recorded and its policy in the working folder: the report (``--partial-report`` too) shows
+    the cube paths and the heat map while the other variants still train, not only after the
+    whole study.  The end of the study reuses them."""
+    js = [j for j in scratch + transfer if j.task == "push_gap"]
+    if all(runs.reused(j) is not None and (runs.work / f"{j.key}.policy.json").exists()
+           for j in js):
+        gaps(scratch, transfer, runs.gap)
 
 
 def gaps(scratch: list[Job], transfer: list[Job], study) -> dict:

@@ -183,11 +183,15 @@ def _hours(s: float) -> str:
     return f"{s / 3600:.2f} h"
 
 
+def _runs(n: int) -> str:
+    return f"{n} run" if n == 1 else f"{n} runs"
+
+
 def text(p: Progress) -> str:
     """The progress as plain text: one line per run, then the totals."""
     counts = {s: sum(e.state == s for e in p.runs)
               for s in (RECORDED, TO_RUN, STALE, FAILED, TRAINING)}
-    out = [f"hrl --size {p.size_name}: {counts[RECORDED]} of {len(p.runs)} runs recorded "
+    out = [f"hrl --size {p.size_name}: {counts[RECORDED]} of {_runs(len(p.runs))} recorded "
            f"(records in {p.folder}; code digests: {p.code})", "",
            f"{'run':32} {'state':9} {'episodes':>8} {'to 50%':>7} {'to 90%':>7} "
            f"{'final':>6} {'seconds':>9} {'CPU s':>9}"]
@@ -200,11 +204,11 @@ def text(p: Progress) -> str:
         out.append(f"records of no run of this size (other seeds or variants): "
                    f"{', '.join(p.others)}")
     cpu = p.recorded_cpu_seconds
-    out.append(f"recorded: {counts[RECORDED]} runs, {p.recorded_episodes:,} training "
+    out.append(f"recorded: {_runs(counts[RECORDED])}, {p.recorded_episodes:,} training "
                f"episodes, {p.recorded_seconds:,} s ({_hours(p.recorded_seconds)}) of one "
                f"core each" + (f", {cpu:,} CPU s ({_hours(cpu)})" if cpu is not None else ""))
     if counts[TRAINING]:
-        out.append(f"under way: {counts[TRAINING]} runs being trained or stopped part-way, "
+        out.append(f"under way: {_runs(counts[TRAINING])} being trained or stopped part-way, "
                    f"{p.training_episodes:,} training episodes and "
                    f"{p.training_cpu_seconds:,} CPU s at their last checkpoints (a stopped "
                    "one trains on from there when the study is run again)")
@@ -212,14 +216,14 @@ def text(p: Progress) -> str:
     if not left:
         out.append("remaining: nothing; the study is complete")
     elif p.remaining_seconds is None:
-        out.append(f"remaining: {left} runs, at most {p.remaining_episodes:,} training "
+        out.append(f"remaining: {_runs(left)}, at most {p.remaining_episodes:,} training "
                    "episodes (no recorded run to estimate their time from)")
     else:
         # CPU time where known: the wall time of runs that shared cores overstates the work
         left_s, what = (p.remaining_seconds, "s") if p.remaining_cpu_seconds is None else \
             (p.remaining_cpu_seconds, "CPU s")
         per = (p.recorded_seconds if cpu is None else cpu) / p.recorded_episodes
-        out.append(f"remaining: {left} runs, about {p.remaining_episodes:,} training "
+        out.append(f"remaining: {_runs(left)}, about {p.remaining_episodes:,} training "
                    f"episodes; estimate {left_s:,} {what} "
                    f"({_hours(left_s)}) of one core each, at the recorded "
                    f"runs' {per:.3f} {what} per training episode (tests included; a pretraining "

@@ -218,6 +218,37 @@ def test_a_later_sitting_runs_each_variants_transfer_runs_beside_its_scratch_run
     assert [r.seed for r in res["pretrain"]] == [0, 1] and res["pretrain"][0].reused
 
 
+def test_a_later_sitting_studies_push_gaps_policies_before_the_rest_trains(
+        tmp_path, monkeypatch):
+    """Every Push-Gap run recorded and its policy at hand: the cube paths and the critic are
+    recorded before the first other run trains, so a partial report has them."""
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gap", "push_gate"))
+    pre, scratch, transfer = hrl.jobs(size)
+    ctx = _ctx(tmp_path, "paper")
+    runs = hrl.Runs(ctx)
+    (tmp_path / "out" / "hrl").mkdir(parents=True)
+    for j in pre + [j for j in scratch + transfer if j.task == "push_gap"]:
+        runs.records.put(j.key, j, run=encode(_run(j.kind, j.task, j.seed)))
+        (tmp_path / "out" / "hrl" / f"{j.key}.policy.json").write_text("{}")
+    studied: list[tuple[str, bool]] = []
+
+    def gap_study(policy, *a, critic, **k):
+        studied.append((policy.name, critic))
+        return hrl.GapStudy(1, {"success": 1, "fell": 0, "other": 0},
+                            {"bridge": 1, "gap": 0, "not": 0})
+
+    def train(task):
+        assert sorted(studied) == [("scratch_push_gap_0.policy.json", False),
+                                   ("transfer_push_gap_0.policy.json", True)]
+        return encode(_run(task.job.kind, task.job.task, task.job.seed))
+
+    monkeypatch.setattr(hrl, "gap_study", gap_study)
+    monkeypatch.setattr(hrl, "train", train)
+    res = hrl.study(ctx, size)
+    assert len(studied) == 2  # the study's end reused the recorded studies
+    assert res["push_gap_ends"]["transfer"].crossed["bridge"] == 1
+
+
 def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, capsys):
     from hsl.errors import UsageError
     size = replace(hrl.SIZES["scaled"], seeds=1, variants=("push_gate",))

@@ -132,7 +132,7 @@ def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, caps
     assert doc["recorded_episodes"] == 800  # a run under way is not recorded
     assert main([*ARGS, "--progress", "--docs", str(docs), "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "2 of 20 runs recorded" in text and "under way: 1 runs" in text
+    assert "2 of 20 runs recorded" in text and "under way: 1 run being" in text
     assert f"{SCRATCH[0].key:32} training     1,500" in text
 
 
