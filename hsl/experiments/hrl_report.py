@@ -202,7 +202,7 @@ def _cell(vals) -> str:
     got = [v for v in vals if v is not None]
     if not got:
         return f"not reached (0/{len(vals)} seeds)"
-    return f"{np.mean(got):.0f} ({len(got)}/{len(vals)} seeds)"
+    return f"{np.mean(got):,.0f} ({len(got)}/{len(vals)} seeds)"
 
 
 def _reach_cell(row: dict) -> str:
@@ -221,14 +221,15 @@ def _size_line(res: HrlResult) -> str:
     shared = ("" if npre == size.seeds else
               f" ({npre} per base task; transfer seed s starts from pretraining s mod {npre})")
     until = "the task" if size.criterion == "task" else size.criterion + " reaching its subgoals"
-    caps = "".join(f" ({b}: {n})" for b, n in size.pretrain_caps)
+    caps = "".join(f" ({b}: {n:,})" for b, n in size.pretrain_caps)
     settings = [f"minibatch {size.batch}"] if size.batch else []
     settings += [f"{size.updates} updates per level and episode"] if size.updates else []
     if not AGENTS[size.agent].before:  # the stored scaled study's line stays as it was
         settings.insert(0, "hsl train's settings (the transfer paper's code's)")
-    return (f"{size.seeds} seed(s) per scenario; pretraining{shared}: both levels for at most "
-            f"{size.pretrain} episodes{caps}, stopped at {100 * size.until:.0f}% test success "
-            f"of {until}; {size.episodes} training episodes per variant run; a test of "
+    seeds = f"{size.seeds} seed{'s' * (size.seeds != 1)}"
+    return (f"{seeds} per scenario; pretraining{shared}: both levels for at most "
+            f"{size.pretrain:,} episodes{caps}, stopped at {100 * size.until:.0f}% test success "
+            f"of {until}; {size.episodes:,} training episodes per variant run; a test of "
             f"{size.test_episodes} held-out episodes every {size.test_every}; "
             f"{', '.join(settings)}.")
 
@@ -246,11 +247,11 @@ def table(res: HrlResult) -> list[str]:
             continue
         row = rows[v]
         p = PAPER["to50"][v]
-        paper = (f"{p['transfer']} / {p['scratch']}" if p["transfer"] else
+        paper = (f"{p['transfer']:,} / {p['scratch']:,}" if p["transfer"] else
                  PAPER["notes"].get(v, ""))
         fin = (f"{100 * np.mean(row['transfer_final']):.0f}% / "
                f"{100 * np.mean(row['scratch_final']):.0f}%")
-        lines.append(f"| {v} | {', '.join(map(str, row['pretrain_episodes']))} | "
+        lines.append(f"| {v} | {'; '.join(f'{n:,}' for n in row['pretrain_episodes'])} | "
                      f"{_cell(row['transfer'])} | {_cell(row['transfer_with_pretraining'])} | "
                      f"{_cell(row['scratch'])} | {fin} | {_reach_cell(row)} | {paper} |")
     return lines
@@ -264,11 +265,11 @@ def _pretraining(res: HrlResult) -> list[str]:
     for r in res.pretrain:
         last = r.last
         first = episodes_to(r.history, 0.9)
-        out.append(f"- pretraining {r.task} seed {r.seed}: {r.episodes} episodes, test success "
+        out.append(f"- pretraining {r.task} seed {r.seed}: {r.episodes:,} episodes, test success "
                    f"{100 * last.success:.0f}%, {LOW} reached "
                    f"{100 * last.subgoal.get(LOW, 0):.0f}% of its test subgoals; 90% "
-                   + (f"first at {first}" if first else "not reached")
-                   + f" (paper: {PAPER['pretrain'][r.task]}; {r.seconds} s"
+                   + (f"first at {first:,}" if first else "not reached")
+                   + f" (paper: {PAPER['pretrain'][r.task]:,}; {r.seconds} s"
                    # a run of several sittings: its seconds are every attempt's
                    + (f", trained on from its checkpoint at {r.resumed_at:,} episodes)"
                       if r.resumed_at else ")"))

@@ -67,7 +67,7 @@ def test_summary_and_table_compare_transfer_with_scratch():
     assert summ["scratch"] == [None, 150] and summ["transfer"] == [50, 100]
     assert summ["transfer_with_pretraining"] == [350, 400]
     row = next(line for line in hrl_report.table(res) if line.startswith("| push_gate"))
-    assert "75 (2/2 seeds)" in row and "150 (1/2 seeds)" in row and "3300 / 4900" in row
+    assert "75 (2/2 seeds)" in row and "150 (1/2 seeds)" in row and "3,300 / 4,900" in row
 
 
 def test_a_result_survives_json_and_the_section_is_built_from_it_alone(tmp_path):

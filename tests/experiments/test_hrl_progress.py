@@ -206,13 +206,13 @@ def test_the_partial_report_shows_what_is_complete_and_marks_the_rest(tmp_path, 
     text = (docs / "results.md").read_text()
     for part in ("**The study is under way: 7 of 20 runs recorded.**",
                  "It ran as a study under way, 7 of its 20 runs recorded so far",
-                 "| push_gate | 400, 400 | 200 (2/2 seeds) | 600 (2/2 seeds) | 200 (2/2 seeds)",
+                 "| push_gate | 400; 400 | 200 (2/2 seeds) | 600 (2/2 seeds) | 200 (2/2 seeds)",
                  "| push_gap | not recorded yet (1 of 4 runs recorded) |",
                  "| pick_and_place_wall | not recorded yet (0 of 4 runs recorded) |",
                  "- pretraining pick_and_place seed 1: not recorded yet",
                  "- pretraining push seed 0: 400 episodes, test success 90%",
-                 "(paper: 2200; 2.0 s)\n- pretraining push seed 1: 400 episodes",
-                 "(paper: 2200; 2.0 s, trained on from its checkpoint at 200 episodes)",
+                 "(paper: 2,200; 2.0 s)\n- pretraining push seed 1: 400 episodes",
+                 "(paper: 2,200; 2.0 s, trained on from its checkpoint at 200 episodes)",
                  "Push-Gap's cube paths and Top's critic: not recorded yet"):
         assert part in text
     doc = json.loads((docs / "results" / "hrl.json").read_text())
