@@ -64,7 +64,7 @@ def summary(res: HrlResult) -> dict:
     for v, b in SCENARIOS:
         if v not in size.variants or v in waiting:
             continue
-        row: dict[str, Any] = {"base": b, "pretrain_episodes": [
+        row: dict[str, Any] = {"task": v, "base": b, "pretrain_episodes": [
             pre[(b, s % size.pretrain_seeds)] for s in range(size.seeds)]}
         for kind in ("scratch", "transfer"):
             rs = [r for r in res.training if r.task == v and r.kind == kind]
@@ -349,6 +349,59 @@ def _variant_facts(res: HrlResult, v: str, row: dict) -> dict:
             "transfer_finals": _words([f"{100 * x:.0f}%" for x in row["transfer_final"]])}
 
 
+def _mean(values) -> float | None:
+    got = [v for v in values if v is not None]
+    return float(np.mean(got)) if got else None
+
+
+def _times_as(a: float | None, b: float | None, what: str) -> str:
+    """How ``a`` episodes compare with ``b`` (both means, None: never), as the prose says it:
+    "3.7 times sooner than WHAT"."""
+    if a is None or b is None:
+        return (f"where {what} never did" if b is None and a is not None else
+                f"never, where {what} did" if a is None and b is not None else
+                f"never, and neither did {what}")
+    if 0.9 <= a / b <= 1.1:
+        return f"about as soon as {what}"
+    r = b / a if a < b else a / b
+    return f"{r:.1f} times {'sooner' if a < b else 'later'} than {what}"
+
+
+def _comparison_facts(res: HrlResult, row: dict) -> dict:
+    """Transfer against scratch on one variant: means, and how they compare in words; the
+    test rates a fifth of the way through (where the paper sees transfer help at once)."""
+    t, s = _mean(row["transfer"]), _mean(row["scratch"])
+    tp = _mean(row["transfer_with_pretraining"])
+    early = res.size.episodes // 5
+
+    def at(kind: str) -> list[float]:
+        return [next((100 * h.success for h in r.history if h.episode >= early), 0.0)
+                for r in res.training if r.task == row["task"] and r.kind == kind]
+    first = {k: [100 * x[0] for x in row[k + "_reach"] if x] for k in KINDS}
+    return {"transfer_mean": t, "scratch_mean": s, "with_pretraining_mean": tp,
+            "scratch_list": _words(["never" if x is None else x for x in row["scratch"]]),
+            "transfer_vs_scratch": _times_as(t, s, "the agents from scratch"),
+            "counted_vs_scratch": _times_as(tp, s, "the agents from scratch"),
+            "early": early, **{f"{k}_early": _words([f"{x:.0f}%" for x in at(k)])
+                               for k in KINDS},
+            **{f"{k}_early_mean": _mean(at(k)) or 0.0 for k in KINDS},
+            **{f"first_reach_{k}_mean": _mean(first[k]) or 0.0 for k in KINDS}}
+
+
+def _pretrain_facts(res: HrlResult, base: str) -> dict:
+    """A base task's pretraining over its seeds, against the paper's episodes to 90%."""
+    rs = sorted((r for r in res.pretrain if r.task == base), key=lambda r: r.seed)
+    to90 = [episodes_to(r.history, 0.9) for r in rs]
+    paper = PAPER["pretrain"][base]
+    got = [t for t in to90 if t is not None]
+    return {"seeds": len(rs), "to90_list": _words(["never" if t is None else t for t in to90]),
+            "to90_mean": _mean(to90), "to90_min": min(got, default=None),
+            "to90_max": max(got, default=None),
+            "within_paper": sum(t is not None and t <= paper for t in to90),
+            "vs_paper": _times_as(_mean(to90), paper, "the paper's agent"),
+            "cpu_hours": sum(r.cpu_seconds or r.seconds for r in rs) / 3600}
+
+
 def _critic_facts(gap) -> dict:
     if gap is None or gap.q is None:
         return {}
@@ -360,9 +413,15 @@ def _critic_facts(gap) -> dict:
 
 def facts(res: HrlResult) -> dict:
     """Numbers the commentary cites that are not single fields of the result."""
-    f: dict = {"run_hours": (res.run_seconds or 0) / 3600, "critic": _critic_facts(res.push_gap)}
+    cpu = [r.cpu_seconds for r in res.pretrain + res.training]
+    known = [c for c in cpu if c is not None]
+    f: dict = {"run_hours": (res.run_seconds or 0) / 3600, "critic": _critic_facts(res.push_gap),
+               # None where a record predates CPU times: the prose cites run_hours then
+               "cpu_hours": sum(known) / 3600 if len(known) == len(cpu) else None}
     for v, row in summary(res).items():
-        f[v] = _variant_facts(res, v, row)
+        f[v] = _variant_facts(res, v, row) | _comparison_facts(res, row)
+    f["pretraining"] = {b: _pretrain_facts(res, b) for b in dict.fromkeys(
+        r.task for r in res.pretrain)}
     for r in res.pretrain:
         best = max(r.history, key=lambda h: h.success) if r.history else None
         f[f"pretrain_{r.task}_{r.seed}"] = {

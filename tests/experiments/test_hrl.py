@@ -376,3 +376,23 @@ def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
     assert seen["scaled"][0] == HacConfig(**{**BEFORE, "batch": 256})
     assert seen["scaled"][1].endswith("fetch_push_top5.hsl")
     assert seen["quick"][0] == HacConfig().everywhere(batch=64, updates=10, warmup=256)
+
+
+def test_the_commentarys_comparisons_are_said_from_the_numbers():
+    say = hrl_report._times_as
+    assert say(520, 1940, "the agents from scratch") == \
+        "3.7 times sooner than the agents from scratch"
+    assert say(2700, 1940, "them") == "1.4 times later than them"
+    assert say(2180, 2200, "the paper's agent") == "about as soon as the paper's agent"
+    assert say(None, 1940, "them") == "never, where them did"
+    assert say(500, None, "them") == "where them never did"
+
+
+def test_the_pretraining_facts_count_the_seeds_within_the_papers_episodes():
+    size = replace(hrl.SIZES["paper"], seeds=3, variants=())
+    runs = [replace(_run("pretrain", "push", s), history=[
+        hrl.Test(n, 0.9 if n == at else 0.1, {}, 0.0) for n in (1000, at)])
+        for s, at in enumerate((2100, 2300, 2200))]
+    f = hrl_report.facts(_result(size, runs, []))["pretraining"]["push"]
+    assert f["within_paper"] == 2 and f["to90_list"] == "2,100, 2,300 and 2,200"
+    assert f["to90_mean"] == 2200 and f["vs_paper"] == "about as soon as the paper's agent"
