@@ -369,7 +369,8 @@ def _times_as(a: float | None, b: float | None, what: str) -> str:
 
 def _comparison_facts(res: HrlResult, row: dict) -> dict:
     """Transfer against scratch on one variant: means, and how they compare in words; the
-    test rates a fifth of the way through (where the paper sees transfer help at once)."""
+    test rates a fifth of the way through (where the paper sees transfer help at once) and
+    over the last fifth (whether the help lasts)."""
     t, s = _mean(row["transfer"]), _mean(row["scratch"])
     tp = _mean(row["transfer_with_pretraining"])
     early = res.size.episodes // 5
@@ -377,6 +378,9 @@ def _comparison_facts(res: HrlResult, row: dict) -> dict:
     def at(kind: str) -> list[float]:
         return [next((100 * h.success for h in r.history if h.episode >= early), 0.0)
                 for r in res.training if r.task == row["task"] and r.kind == kind]
+    def late(kind: str) -> list[float]:  # the last fifth's tests, every seed's
+        return [100 * h.success for r in res.training if r.task == row["task"] and r.kind == kind
+                for h in r.history if h.episode > res.size.episodes - early]
     first = {k: [100 * x[0] for x in row[k + "_reach"] if x] for k in KINDS}
     return {"transfer_mean": t, "scratch_mean": s, "with_pretraining_mean": tp,
             "scratch_list": _words(["never" if x is None else x for x in row["scratch"]]),
@@ -385,6 +389,7 @@ def _comparison_facts(res: HrlResult, row: dict) -> dict:
             "early": early, **{f"{k}_early": _words([f"{x:.0f}%" for x in at(k)])
                                for k in KINDS},
             **{f"{k}_early_mean": _mean(at(k)) or 0.0 for k in KINDS},
+            **{f"{k}_late_mean": _mean(late(k)) or 0.0 for k in KINDS},
             **{f"first_reach_{k}_mean": _mean(first[k]) or 0.0 for k in KINDS}}
 
 
