@@ -88,6 +88,22 @@ def cube_path(steps, observe: str, achieved) -> list[np.ndarray]:
 
 def crossing(path, gap) -> str:
     """How the cube got past the gap: ``robots/fetch/crossing.py``'s class from the cube's
-    footprint ("bridge", "gap": skipped over it, "fell" in), a fall counted as "not" past."""
-    from ..robots.fetch.crossing import crossing as by_footprint
-    return "not" if (c := by_footprint(path, gap)) == "fell" else c
+    footprint ("bridge", "gap": skipped over it, "fell" in), a fall counted as "not" past.
+
+    A cube that ends on the far side at table height did not fall in, whatever it dipped on
+    the way: skipped at about 1 m/s, a cube drops 1-2 cm in the flight over the hole before
+    its front lands on the far edge, and the footprint classifier's 1 cm reads that as a fall.
+    Such a path is classed as if it had not dipped."""
+    from ..robots.fetch.crossing import DROP, HALF, crossing as by_footprint
+    c = by_footprint(path, gap)
+    rest = float(gap[3]) + HALF
+    if c == "fell" and len(path) and path[-1][1] >= gap[1] and path[-1][2] >= rest - DROP:
+        c = by_footprint([(x, y, max(z, rest)) for x, y, z in path], gap)
+    return "not" if c == "fell" else c
+
+
+def classifier() -> str:
+    """The version of the crossing and end classes (this module's source): a Push-Gap study
+    recorded with another is made again (a study takes seconds, a run an hour)."""
+    import hashlib
+    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]

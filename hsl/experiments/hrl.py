@@ -27,7 +27,7 @@ from ..bundled import sketch
 from ..errors import UsageError
 from .base import Context, Result, decode, encode, run_each
 # crossing and cube_path: hrl.crossing as well, where the study's commentary names it
-from .gap import GapStudy, crossing, cube_path, gap_study  # noqa: F401
+from .gap import GapStudy, classifier, crossing, cube_path, gap_study  # noqa: F401
 from .store import ROBOT_FILES, Records, digest, sources
 
 SCENARIOS = (("push_gate", "push"), ("push_gap", "push"),
@@ -466,7 +466,9 @@ class Runs:
     def recorded_gap(self, j: Job, critic: bool) -> GapStudy | None:
         """The recorded Push-Gap study of run ``j``'s policy, if there is one."""
         rec = self.records.get("gap_" + j.key, j)
-        return decode(GapStudy, rec["gap"]) if rec and rec.get("critic") == critic else None
+        if not rec or rec.get("critic") != critic or rec.get("classifier") != classifier():
+            return None
+        return decode(GapStudy, rec["gap"])
 
     def gap(self, j: Job, critic: bool) -> GapStudy:
         """The Push-Gap study of run ``j``'s policy, reused from its record like a run."""
@@ -475,7 +477,7 @@ class Runs:
             self.ctx.log(f"{j.key}: studying its policy on Push-Gap")
             g = gap_study(self.work / f"{j.key}.policy.json", j.robot_dir, critic=critic,
                           program=j.program)
-            self.records.put("gap_" + j.key, j, critic=critic, gap=g)
+            self.records.put("gap_" + j.key, j, critic=critic, classifier=classifier(), gap=g)
         return g
 
     def _check_inits(self, todo: list[Job]) -> None:

@@ -325,6 +325,34 @@ def test_crossing_tells_the_bridge_from_a_skip_over_the_gap():
     assert hrl.crossing(fell, gap) == "not" and hrl.crossing([start], gap) == "not"
     # the cube half a cube short of the bridge's start still rests on it
     assert hrl.crossing([start, (1.34, 0.75, 0.425), goal], gap) == "bridge"
+    # a skip at 1 m/s, observed every 4 cm: it dips 1.1 cm over the hole, lands tilted on
+    # the far side (a trained agent's, Push-Gap's first held-out episode); and a dip that
+    # ends in the hole is a fall
+    dipped = [(1.33, 0.67, 0.425), (1.326, 0.711, 0.427), (1.327, 0.748, 0.423),
+              (1.328, 0.774, 0.414), (1.337, 0.8, 0.433)]
+    gap2 = (0.7175, 0.7825, 1.42, 0.40)
+    assert hrl.crossing(dipped, gap2) == "gap"
+    assert hrl.crossing(dipped[:-1] + [(1.33, 0.76, 0.39)], gap2) == "not"
+
+
+def test_a_push_gap_study_recorded_by_another_classifier_is_made_again(tmp_path,
+                                                                      monkeypatch):
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gap",))
+    _, scratch, _ = hrl.jobs(size)
+    runs = hrl.Runs(_ctx(tmp_path, "paper"))
+    made = []
+
+    def gap_study(*a, **k):
+        made.append(1)
+        return hrl.GapStudy(1, {"success": 1, "fell": 0, "other": 0},
+                            {"bridge": 0, "gap": 1, "not": 0})
+    monkeypatch.setattr(hrl, "gap_study", gap_study)
+    runs.gap(scratch[0], critic=False)
+    runs.gap(scratch[0], critic=False)
+    assert len(made) == 1  # recorded, then reused
+    monkeypatch.setattr(hrl, "classifier", lambda: "another")
+    runs.gap(scratch[0], critic=False)
+    assert len(made) == 2
 
 
 def test_cube_path_reads_the_observations_of_a_trace():

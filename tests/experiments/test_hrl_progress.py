@@ -276,7 +276,7 @@ def test_the_push_gap_studies_are_reported_once_every_one_is_recorded(tmp_path, 
     def gap(j, critic):
         store.save_run("hrl/paper", "gap_" + j.key, {
             "job": encode(j), "code": runs.records.code_of(j), "critic": critic,
-            "gap": encode(study)})
+            "classifier": hrl.classifier(), "gap": encode(study)})
 
     gap(transfer[0], True)  # the scratch run's study is missing
     assert main([*args, "--partial-report"]) == 0
