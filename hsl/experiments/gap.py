@@ -18,6 +18,9 @@ class GapStudy:
     episodes: int
     ends: dict[str, int]  # success, fell (in the gap), other
     crossed: dict[str, int]  # bridge, gap (skipped over it), not
+    # the episodes on the goal by how they crossed: "not" = held on the gap's far edge,
+    # the centre short of it, within the task's distance of the goal (records before: none)
+    success_by: dict[str, int] | None = None
     q: list[list[float]] | None = None
     x: list[float] | None = None
     y: list[float] | None = None
@@ -42,6 +45,7 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
     robot = open_robot(prog.robot_name, robot_dir)
     ends = {"success": 0, "fell": 0, "other": 0}
     crossed = {"bridge": 0, "gap": 0, "not": 0}
+    success_by = dict(crossed)
     try:
         pol = Policy.load(policy, prog)
         top = level(pol, "Top")
@@ -57,10 +61,12 @@ def gap_study(policy: Path, robot_dir=None, episodes: int = 20, critic: bool = T
             path.append(np.asarray(robot.act(spec.observe, ()))[list(spec.achieved)])
             fell = path[-1][2] < gap[3] - 0.02  # below the table top
             ends["success" if ep.success else "fell" if fell else "other"] += 1
-            crossed[crossing(path, gap)] += 1
+            c = crossing(path, gap)
+            crossed[c] += 1
+            success_by[c] += bool(ep.success)
     finally:
         robot.close()
-    out = GapStudy(episodes, ends, crossed)
+    out = GapStudy(episodes, ends, crossed, success_by)
     return _with_critic(out, top, obs, gap) if critic else out
 
 

@@ -550,9 +550,13 @@ def gaps(scratch: list[Job], transfer: list[Job], study) -> dict:
 
 
 def sum_counts(studies: list[GapStudy]) -> GapStudy:
+    by = [g.success_by for g in studies if g.success_by is not None]
     return GapStudy(sum(g.episodes for g in studies),
                     {c: sum(g.ends[c] for g in studies) for c in studies[0].ends},
-                    {c: sum(g.crossed[c] for g in studies) for c in studies[0].crossed})
+                    {c: sum(g.crossed[c] for g in studies) for c in studies[0].crossed},
+                    # none where a study's record predates it
+                    {c: sum(b[c] for b in by) for c in by[0]} if len(by) == len(studies)
+                    else None)
 
 
 def episodes_to(history: list[Test], rate: float = 0.5, shift: int = 0) -> int | None:

@@ -313,9 +313,12 @@ def _gap(res: HrlResult) -> list[str]:
 
 def _crossed(gap) -> str:
     c = gap.crossed
+    held = "" if gap.success_by is None else (
+        f" ({gap.success_by['not']} of them on the goal all the same: the cube held on the "
+        "gap's far edge, its centre short of it, within the task's distance of the goal)")
     return (f". The cube got past the gap over the bridge in {c['bridge']}, skipped over the "
             f"gap beside it in {c['gap']} (the paper's agents' way), and not at all in "
-            f"{c['not']}")
+            f"{c['not']}{held}")
 
 
 def _words(values) -> str:

@@ -379,6 +379,14 @@ def test_push_gap_counts_are_summed_over_seeds_and_reported():
     md = "\n".join(hrl_report._gap(res))
     assert "over the bridge in 8, skipped over the gap beside it in 1" in md
     assert "every transferred agent (40 held-out episodes in all): 7 on the goal" in md
+    assert "on the goal all the same" not in md  # studies recorded before it was counted
+    held = [replace(g, success_by={"bridge": 1, "gap": 0, "not": n}) for g, n in
+            ((one, 3), (two, 1))]
+    assert hrl.sum_counts(held).success_by == {"bridge": 2, "gap": 0, "not": 4}
+    assert hrl.sum_counts([held[0], two]).success_by is None
+    res = replace(res, push_gap=held[0])
+    assert "not at all in 11 (3 of them on the goal all the same: the cube held on the " \
+        "gap's far edge" in "\n".join(hrl_report._gap(res))
 
 
 def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
