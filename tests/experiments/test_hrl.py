@@ -67,7 +67,7 @@ def test_summary_and_table_compare_transfer_with_scratch():
     assert summ["scratch"] == [None, 150] and summ["transfer"] == [50, 100]
     assert summ["transfer_with_pretraining"] == [350, 400]
     row = next(line for line in hrl_report.table(res) if line.startswith("| push_gate"))
-    assert "75 (2/2 seeds)" in row and "150 (1/2 seeds)" in row and "3300 / 4900" in row
+    assert "75 (2/2 seeds)" in row and "150 (1/2 seeds)" in row and "3,300 / 4,900" in row
 
 
 def test_a_result_survives_json_and_the_section_is_built_from_it_alone(tmp_path):
@@ -325,6 +325,34 @@ def test_crossing_tells_the_bridge_from_a_skip_over_the_gap():
     assert hrl.crossing(fell, gap) == "not" and hrl.crossing([start], gap) == "not"
     # the cube half a cube short of the bridge's start still rests on it
     assert hrl.crossing([start, (1.34, 0.75, 0.425), goal], gap) == "bridge"
+    # a skip at 1 m/s, observed every 4 cm: it dips 1.1 cm over the hole, lands tilted on
+    # the far side (a trained agent's, Push-Gap's first held-out episode); and a dip that
+    # ends in the hole is a fall
+    dipped = [(1.33, 0.67, 0.425), (1.326, 0.711, 0.427), (1.327, 0.748, 0.423),
+              (1.328, 0.774, 0.414), (1.337, 0.8, 0.433)]
+    gap2 = (0.7175, 0.7825, 1.42, 0.40)
+    assert hrl.crossing(dipped, gap2) == "gap"
+    assert hrl.crossing(dipped[:-1] + [(1.33, 0.76, 0.39)], gap2) == "not"
+
+
+def test_a_push_gap_study_recorded_by_another_classifier_is_made_again(tmp_path,
+                                                                      monkeypatch):
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gap",))
+    _, scratch, _ = hrl.jobs(size)
+    runs = hrl.Runs(_ctx(tmp_path, "paper"))
+    made = []
+
+    def gap_study(*a, **k):
+        made.append(1)
+        return hrl.GapStudy(1, {"success": 1, "fell": 0, "other": 0},
+                            {"bridge": 0, "gap": 1, "not": 0})
+    monkeypatch.setattr(hrl, "gap_study", gap_study)
+    runs.gap(scratch[0], critic=False)
+    runs.gap(scratch[0], critic=False)
+    assert len(made) == 1  # recorded, then reused
+    monkeypatch.setattr(hrl, "classifier", lambda: "another")
+    runs.gap(scratch[0], critic=False)
+    assert len(made) == 2
 
 
 def test_cube_path_reads_the_observations_of_a_trace():
@@ -376,3 +404,23 @@ def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
     assert seen["scaled"][0] == HacConfig(**{**BEFORE, "batch": 256})
     assert seen["scaled"][1].endswith("fetch_push_top5.hsl")
     assert seen["quick"][0] == HacConfig().everywhere(batch=64, updates=10, warmup=256)
+
+
+def test_the_commentarys_comparisons_are_said_from_the_numbers():
+    say = hrl_report._times_as
+    assert say(520, 1940, "the agents from scratch") == \
+        "3.7 times sooner than the agents from scratch"
+    assert say(2700, 1940, "them") == "1.4 times later than them"
+    assert say(2180, 2200, "the paper's agent") == "about as soon as the paper's agent"
+    assert say(None, 1940, "them") == "never, where them did"
+    assert say(500, None, "them") == "where them never did"
+
+
+def test_the_pretraining_facts_count_the_seeds_within_the_papers_episodes():
+    size = replace(hrl.SIZES["paper"], seeds=3, variants=())
+    runs = [replace(_run("pretrain", "push", s), history=[
+        hrl.Test(n, 0.9 if n == at else 0.1, {}, 0.0) for n in (1000, at)])
+        for s, at in enumerate((2100, 2300, 2200))]
+    f = hrl_report.facts(_result(size, runs, []))["pretraining"]["push"]
+    assert f["within_paper"] == 2 and f["to90_list"] == "2,100, 2,300 and 2,200"
+    assert f["to90_mean"] == 2200 and f["vs_paper"] == "about as soon as the paper's agent"
