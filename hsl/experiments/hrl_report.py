@@ -415,8 +415,12 @@ def _critic_facts(gap) -> dict:
         return {}
     q = np.array(gap.q)
     iy, ix = np.unravel_index(int(np.argmax(q)), q.shape)
-    return {"q_max_x": gap.x[ix], "q_max_y": gap.y[iy], "q_min": float(q.min()),
-            "q_max": float(q.max())}
+    y = gap.y[iy]
+    # where Top's best subgoal lies: the paper's Fig. 8 finds it behind the gap
+    where = ("" if gap.gap is None else "on the cube's side of the gap" if y < gap.gap[0]
+             else "beyond the gap" if y > gap.gap[1] else "over the gap")
+    return {"q_max_x": gap.x[ix], "q_max_y": y, "q_min": float(q.min()),
+            "q_max": float(q.max()), "q_max_where": where}
 
 
 def facts(res: HrlResult) -> dict:
