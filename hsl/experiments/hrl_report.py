@@ -384,6 +384,9 @@ def _comparison_facts(res: HrlResult, row: dict) -> dict:
     def late(kind: str) -> list[float]:  # the last fifth's tests, every seed's
         return [100 * h.success for r in res.training if r.task == row["task"] and r.kind == kind
                 for h in r.history if h.episode > res.size.episodes - early]
+    def reach_early(kind: str) -> list[float]:  # the first fifth's tests, every seed's
+        return [100 * _reach_rate(h) for r in res.training if r.task == row["task"]
+                and r.kind == kind for h in r.history if h.episode <= early]
     first = {k: [100 * x[0] for x in row[k + "_reach"] if x] for k in KINDS}
     return {"transfer_mean": t, "scratch_mean": s, "with_pretraining_mean": tp,
             "scratch_list": _words(["never" if x is None else x for x in row["scratch"]]),
@@ -393,7 +396,8 @@ def _comparison_facts(res: HrlResult, row: dict) -> dict:
                                for k in KINDS},
             **{f"{k}_early_mean": _mean(at(k)) or 0.0 for k in KINDS},
             **{f"{k}_late_mean": _mean(late(k)) or 0.0 for k in KINDS},
-            **{f"first_reach_{k}_mean": _mean(first[k]) or 0.0 for k in KINDS}}
+            **{f"first_reach_{k}_mean": _mean(first[k]) or 0.0 for k in KINDS},
+            **{f"early_reach_{k}_mean": _mean(reach_early(k)) or 0.0 for k in KINDS}}
 
 
 def _pretrain_facts(res: HrlResult, base: str) -> dict:

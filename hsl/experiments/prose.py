@@ -13,7 +13,7 @@ from typing import Mapping
 
 
 # Numbers that are part of a name, not a measurement: a robot, a figure of a paper.
-NAMES = ("7-DoF", "Fig. 5", "Fig. 6", "Fig. 8", "Figs. 5-6")
+NAMES = ("7-DoF", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8", "Figs. 5-6")
 _CODE = re.compile(r"`[^`]*`")  # commands and file names in backticks are names too
 _NUMBER = re.compile(r"(?<![A-Za-z_\d.,])\d+(?:[.,]\d+)*")
 
