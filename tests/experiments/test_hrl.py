@@ -432,3 +432,22 @@ def test_the_pretraining_facts_count_the_seeds_within_the_papers_episodes():
     f = hrl_report.facts(_result(size, runs, []))["pretraining"]["push"]
     assert f["within_paper"] == 2 and f["to90_list"] == "2,100, 2,300 and 2,200"
     assert f["to90_mean"] == 2200 and f["vs_paper"] == "about as soon as the paper's agent"
+
+
+def test_the_variant_facts_compare_the_kinds_early_and_late():
+    size = replace(hrl.SIZES["scaled"], seeds=1, pretrain_seeds=1, episodes=250,
+                   variants=("push_gate",))
+
+    def run(kind, ok_at, reach):
+        h = [hrl.Test(e, 1.0 if e >= ok_at else 0.0, {hrl.LOW: reach}, 0.0)
+             for e in (50, 100, 150, 200, 250)]
+        return replace(_run(kind, "push_gate", 0), history=h, episodes=250)
+    res = _result(size, [replace(_run("pretrain", "push", 0), episodes=300)],
+                  [run("scratch", 200, 0.8), run("transfer", 50, 0.4)])
+    f = hrl_report.facts(res)["push_gate"]
+    # a fifth of 250 episodes: the test at 50; the last fifth: the test at 250
+    assert (f["early"], f["transfer_early"], f["scratch_early"]) == (50, "100%", "0%")
+    assert (f["transfer_late_mean"], f["scratch_late_mean"]) == (100.0, 100.0)
+    assert f["transfer_vs_scratch"] == "4.0 times sooner than the agents from scratch"
+    assert f["counted_vs_scratch"] == "1.8 times later than the agents from scratch"
+    assert (f["early_reach_transfer_mean"], f["early_reach_scratch_mean"]) == (40.0, 80.0)
