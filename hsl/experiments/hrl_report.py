@@ -292,13 +292,18 @@ def _times(res: HrlResult) -> str:
         for name, rs in parts if rs) + "."
 
 
+# a Push-Gap study's "fell" end: the cube's centre below the table top at the end, so in the
+# gap, or off the table after a skip too far
+FELL = "with the cube fallen below the table top (into the gap or off the table)"
+
+
 def _gap(res: HrlResult) -> list[str]:
     gap = res.push_gap
     if gap is None:
         return []
     e = gap.ends
     lines = ["", f"Push-Gap, transferred agent (seed 0), {gap.episodes} held-out episodes: "
-             f"{e['success']} on the goal, {e['fell']} with the cube in the gap, {e['other']} "
+             f"{e['success']} on the goal, {e['fell']} {FELL}, {e['other']} "
              f"elsewhere{_crossed(gap)}; the subgoal level's critic for the first test "
              f"episode's initial state: ![](img/{CRITIC})"]
     for kind in KINDS:
@@ -306,7 +311,7 @@ def _gap(res: HrlResult) -> list[str]:
         e = g.ends
         who = {"transfer": "transferred agent", "scratch": "agent from scratch"}[kind]
         lines += ["", f"Push-Gap, every {who} ({g.episodes} held-out episodes in all): "
-                  f"{e['success']} on the goal, {e['fell']} with the cube in the gap, "
+                  f"{e['success']} on the goal, {e['fell']} {FELL}, "
                   f"{e['other']} elsewhere{_crossed(g)}."]
     return lines
 
