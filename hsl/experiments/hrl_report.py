@@ -64,7 +64,7 @@ def summary(res: HrlResult) -> dict:
     for v, b in SCENARIOS:
         if v not in size.variants or v in waiting:
             continue
-        row: dict[str, Any] = {"task": v, "base": b, "pretrain_episodes": [
+        row: dict[str, Any] = {"base": b, "pretrain_episodes": [
             pre[(b, s % size.pretrain_seeds)] for s in range(size.seeds)]}
         for kind in ("scratch", "transfer"):
             rs = [r for r in res.training if r.task == v and r.kind == kind]
@@ -199,10 +199,10 @@ def gap_plot(gap, path: Path) -> None:
 # ----------------------------------------------------------------------------- section
 
 def _cell(vals) -> str:
-    got = [v for v in vals if v is not None]
-    if not got:
+    mean = _mean(vals)
+    if mean is None:
         return f"not reached (0/{len(vals)} seeds)"
-    return f"{np.mean(got):,.0f} ({len(got)}/{len(vals)} seeds)"
+    return f"{mean:,.0f} ({sum(v is not None for v in vals)}/{len(vals)} seeds)"
 
 
 def _reach_cell(row: dict) -> str:
@@ -339,7 +339,7 @@ def _variant_facts(res: HrlResult, v: str, row: dict) -> dict:
              for k, rs in runs.items()}
     got = [t for t in row["transfer"] if t is not None]
     with_pre = [t for t in row["transfer_with_pretraining"] if t is not None]
-    return {"transfer_reached": len(got),
+    return _comparison_facts(res, runs, first, row) | {"transfer_reached": len(got),
             "scratch_reached": sum(t is not None for t in row["scratch"]),
             "transfer_list": _words(["never" if t is None else t for t in row["transfer"]]),
             "transfer_to50_max": max(got, default=None),
@@ -375,34 +375,35 @@ def _times_as(a: float | None, b: float | None, what: str) -> str:
     return f"{r:.1f} times {'sooner' if a < b else 'later'} than {what}"
 
 
-def _comparison_facts(res: HrlResult, row: dict) -> dict:
-    """Transfer against scratch on one variant: means, and how they compare in words; the
-    test rates a fifth of the way through (where the paper sees transfer help at once) and
-    over the last fifth (whether the help lasts)."""
+def _fifths(runs: list, fifth: int, episodes: int) -> tuple[list, list, list]:
+    """Over ``runs``: each one's test success at ``fifth`` episodes, every test's success in
+    the last fifth, every test's reach rate in the first (percentages)."""
+    at = [next((100 * h.success for h in r.history if h.episode >= fifth), 0.0) for r in runs]
+    late = [100 * h.success for r in runs for h in r.history if h.episode > episodes - fifth]
+    reach = [100 * _reach_rate(h) for r in runs for h in r.history if h.episode <= fifth]
+    return at, late, reach
+
+
+def _comparison_facts(res: HrlResult, runs: dict, first: dict, row: dict) -> dict:
+    """Transfer against scratch on one variant (``runs`` and the first tests' reach rates
+    ``first`` per kind): means, and how they compare in words; the test rates a fifth of the
+    way through (where the paper sees transfer help at once) and over the last fifth (whether
+    the help lasts)."""
     t, s = _mean(row["transfer"]), _mean(row["scratch"])
     tp = _mean(row["transfer_with_pretraining"])
     early = res.size.episodes // 5
-
-    def at(kind: str) -> list[float]:
-        return [next((100 * h.success for h in r.history if h.episode >= early), 0.0)
-                for r in res.training if r.task == row["task"] and r.kind == kind]
-    def late(kind: str) -> list[float]:  # the last fifth's tests, every seed's
-        return [100 * h.success for r in res.training if r.task == row["task"] and r.kind == kind
-                for h in r.history if h.episode > res.size.episodes - early]
-    def reach_early(kind: str) -> list[float]:  # the first fifth's tests, every seed's
-        return [100 * _reach_rate(h) for r in res.training if r.task == row["task"]
-                and r.kind == kind for h in r.history if h.episode <= early]
-    first = {k: [100 * x[0] for x in row[k + "_reach"] if x] for k in KINDS}
+    fifths = {k: _fifths(rs, early, res.size.episodes) for k, rs in runs.items()}
+    at, late, reach = ({k: f[i] for k, f in fifths.items()} for i in range(3))
     return {"transfer_mean": t, "scratch_mean": s, "with_pretraining_mean": tp,
             "scratch_list": _words(["never" if x is None else x for x in row["scratch"]]),
             "transfer_vs_scratch": _times_as(t, s, "the agents from scratch"),
             "counted_vs_scratch": _times_as(tp, s, "the agents from scratch"),
-            "early": early, **{f"{k}_early": _words([f"{x:.0f}%" for x in at(k)])
+            "early": early, **{f"{k}_early": _words([f"{x:.0f}%" for x in at[k]])
                                for k in KINDS},
-            **{f"{k}_early_mean": _mean(at(k)) or 0.0 for k in KINDS},
-            **{f"{k}_late_mean": _mean(late(k)) or 0.0 for k in KINDS},
+            **{f"{k}_early_mean": _mean(at[k]) or 0.0 for k in KINDS},
+            **{f"{k}_late_mean": _mean(late[k]) or 0.0 for k in KINDS},
             **{f"first_reach_{k}_mean": _mean(first[k]) or 0.0 for k in KINDS},
-            **{f"early_reach_{k}_mean": _mean(reach_early(k)) or 0.0 for k in KINDS}}
+            **{f"early_reach_{k}_mean": _mean(reach[k]) or 0.0 for k in KINDS}}
 
 
 def _pretrain_facts(res: HrlResult, base: str) -> dict:
@@ -415,8 +416,7 @@ def _pretrain_facts(res: HrlResult, base: str) -> dict:
             "to90_mean": _mean(to90), "to90_min": min(got, default=None),
             "to90_max": max(got, default=None),
             "within_paper": sum(t is not None and t <= paper for t in to90),
-            "vs_paper": _times_as(_mean(to90), paper, "the paper's agent"),
-            "cpu_hours": sum(r.cpu_seconds or r.seconds for r in rs) / 3600}
+            "vs_paper": _times_as(_mean(to90), paper, "the paper's agent")}
 
 
 def _critic_facts(gap) -> dict:
@@ -440,7 +440,7 @@ def facts(res: HrlResult) -> dict:
                # None where a record predates CPU times: the prose cites run_hours then
                "cpu_hours": sum(known) / 3600 if len(known) == len(cpu) else None}
     for v, row in summary(res).items():
-        f[v] = _variant_facts(res, v, row) | _comparison_facts(res, row)
+        f[v] = _variant_facts(res, v, row)
     f["pretraining"] = {b: _pretrain_facts(res, b) for b in dict.fromkeys(
         r.task for r in res.pretrain)}
     for r in res.pretrain:
