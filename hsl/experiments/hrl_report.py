@@ -333,28 +333,35 @@ def _words(values) -> str:
 
 def _variant_facts(res: HrlResult, v: str, row: dict) -> dict:
     runs = {k: [r for r in res.training if r.task == v and r.kind == k] for k in KINDS}
-    best = {k: [100 * max(h.success for h in r.history) for r in rs if r.history]
-            for k, rs in runs.items()}
     first = {k: [100 * _reach_rate(r.history[0]) for r in rs if r.history]
              for k, rs in runs.items()}
     got = [t for t in row["transfer"] if t is not None]
     with_pre = [t for t in row["transfer_with_pretraining"] if t is not None]
-    return _comparison_facts(res, runs, first, row) | {"transfer_reached": len(got),
+    return _comparison_facts(res, runs, first, row) | _best_facts(res, runs) | {
+            "transfer_reached": len(got),
             "scratch_reached": sum(t is not None for t in row["scratch"]),
             "transfer_list": _words(["never" if t is None else t for t in row["transfer"]]),
             "transfer_to50_max": max(got, default=None),
             "with_pretraining_min": min(with_pre, default=None),
             "with_pretraining_max": max(with_pre, default=None),
-            "transfer_best_min": min(best["transfer"], default=0),
-            "transfer_best_max": max(best["transfer"], default=0),
-            "scratch_best_max": max(best["scratch"], default=0),
-            "scratch_best_successes": round(max(best["scratch"], default=0) / 100
-                                            * res.size.test_episodes),
             "first_reach_transfer_min": min(first["transfer"], default=0),
             "first_reach_transfer_max": max(first["transfer"], default=0),
             "first_reach_scratch_min": min(first["scratch"], default=0),
             "first_reach_scratch_max": max(first["scratch"], default=0),
             "transfer_finals": _words([f"{100 * x:.0f}%" for x in row["transfer_final"]])}
+
+
+def _best_facts(res: HrlResult, runs: dict) -> dict:
+    """Each run's best test per kind (of ``runs``), as a list and at its extremes: what the
+    prose says where a kind's runs never reach 50%."""
+    best = {k: [100 * max(h.success for h in r.history) for r in rs if r.history]
+            for k, rs in runs.items()}
+    return {"transfer_best_min": min(best["transfer"], default=0),
+            "transfer_best_max": max(best["transfer"], default=0),
+            "scratch_best_max": max(best["scratch"], default=0),
+            "scratch_best_successes": round(max(best["scratch"], default=0) / 100
+                                            * res.size.test_episodes),
+            **{f"{k}_best_list": _words([f"{b:.0f}%" for b in best[k]]) for k in KINDS}}
 
 
 def _mean(values) -> float | None:

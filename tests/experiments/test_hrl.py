@@ -451,3 +451,9 @@ def test_the_variant_facts_compare_the_kinds_early_and_late():
     assert f["transfer_vs_scratch"] == "4.0 times sooner than the agents from scratch"
     assert f["counted_vs_scratch"] == "1.8 times later than the agents from scratch"
     assert (f["early_reach_transfer_mean"], f["early_reach_scratch_mean"]) == (40.0, 80.0)
+    assert (f["transfer_best_list"], f["scratch_best_list"]) == ("100%", "100%")
+    # a kind that never reaches 50%: each run's best test
+    never = _result(size, res.pretrain, [run("scratch", 300, 0.1), run("transfer", 50, 0.4)])
+    f = hrl_report.facts(never)["push_gate"]
+    assert (f["scratch_best_list"], f["scratch_best_max"]) == ("0%", 0.0)
+    assert f["transfer_vs_scratch"] == "where the agents from scratch never did"
