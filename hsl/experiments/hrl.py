@@ -11,7 +11,9 @@ run on a cluster).  Every finished run is recorded in the results folder
 (results/hrl/SIZE/RUN.json, with the settings, the agent and the scenes it ran with), so a
 study stopped part-way is resumed run by run from what is committed, and the report is
 rebuilt from those records without any checkpoint.  A transfer
-run starts from its pretraining's policy file, which lives in the working folder (``--out``).
+run starts from its pretraining's policy file in the working folder (``--out``); a copy of
+it is kept beside the pretraining's record (results/hrl/SIZE/kept/), so a later sitting on
+another machine restores it instead of training the pretraining again.
 """
 
 from __future__ import annotations
@@ -451,6 +453,8 @@ class Runs:
             if r is not None:
                 self.ctx.log(line(r) + " (reused)")
                 done[j] = r
+                if j.kind == "pretrain" and not self.records.is_kept(f"{j.key}.policy.json"):
+                    self._keep_policy(j.key)  # recorded before copies were kept
         todo = [j for j in js if j not in done]
         self._check_inits(todo)
         out = str(self.work)
@@ -459,6 +463,8 @@ class Runs:
             j = todo[i]
             r = decode(Run, doc)
             self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
+            if j.kind == "pretrain":
+                self._keep_policy(j.key)
             self.ctx.log(line(r))
             done[j] = r
         return [done[j] for j in js]
@@ -480,14 +486,29 @@ class Runs:
             self.records.put("gap_" + j.key, j, critic=critic, classifier=classifier(), gap=g)
         return g
 
+    def _keep_policy(self, key: str) -> None:
+        """A copy of pretraining ``key``'s policy beside its record (Records.keep)."""
+        f = self.work / f"{key}.policy.json"
+        if f.exists():  # on a cluster it may be on the worker's disk only
+            self.records.keep(f.name, f.read_bytes())
+
     def _check_inits(self, todo: list[Job]) -> None:
+        """Every policy a transfer run starts from, in the working folder: restored from
+        the copy kept beside its record where the folder lacks it."""
+        from ..demos.format import write_atomic
         for j in todo:
             for k in j.init:
                 f = self.work / f"{k}.policy.json"
-                if not f.exists():
+                if f.exists():
+                    continue
+                data = self.records.kept(f.name)
+                if data is None:
                     raise UsageError(f"{j.key} starts from the policy of {k}, which is not in "
-                                     f"{self.work} (copy {f.name} there from where it was "
-                                     f"trained, or delete its record {k}.json to train it anew)")
+                                     f"{self.work} nor kept beside its record (copy {f.name} "
+                                     f"there from where it was trained, or delete its record "
+                                     f"{k}.json to train it anew)")
+                write_atomic(f, data)
+                self.ctx.log(f"{k}: its policy restored from the copy kept with its record")
 
 
 def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:

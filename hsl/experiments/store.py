@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import lzma
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -147,6 +148,41 @@ class Records:
             return []
         folder = self.store.folder / self.folder
         return sorted(p.stem for p in folder.glob("*.json")) if folder.is_dir() else []
+
+    # A kept file is read back at most this large (a damaged or hostile one is refused).
+    KEPT_MAX = 256 << 20
+
+    def _kept_path(self, name: str) -> Path | None:
+        return self.store.folder / self.folder / "kept" / f"{name}.xz" if self.store else None
+
+    def keep(self, name: str, data: bytes) -> None:
+        """Keep ``data``, a file a later run needs (a pretraining's policy, for the transfer
+        runs that start from it), xz-compressed beside the records: the working folder where
+        it was made may be gone by the next sitting, the committed records are not."""
+        path = self._kept_path(name)
+        if path is None:
+            return
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        tmp.write_bytes(lzma.compress(data, preset=9))
+        tmp.replace(path)
+
+    def is_kept(self, name: str) -> bool:
+        path = self._kept_path(name)
+        return path is not None and path.is_file()
+
+    def kept(self, name: str) -> bytes | None:
+        """The file kept as ``name``, or None if there is none or it does not decompress
+        whole within :attr:`KEPT_MAX`."""
+        path = self._kept_path(name)
+        if path is None or not path.is_file():
+            return None
+        unxz = lzma.LZMADecompressor()
+        try:
+            data = unxz.decompress(path.read_bytes(), max_length=self.KEPT_MAX)
+        except (OSError, lzma.LZMAError):
+            return None
+        return data if unxz.eof else None
 
     def put(self, key: str, job: Any, **data: Any) -> None:
         if self.store:

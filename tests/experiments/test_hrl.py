@@ -257,6 +257,37 @@ def test_a_transfer_run_without_its_pretrained_policy_says_what_to_do(tmp_path, 
         hrl.Runs(_ctx(tmp_path)).all(transfer)
 
 
+def test_a_pretrainings_policy_is_kept_with_its_record_for_a_later_sitting_elsewhere(
+        tmp_path, monkeypatch):
+    """The working folder is gone (another machine): the transfer run still starts from the
+    very policy its pretraining made, restored from the copy kept beside the record."""
+    import shutil
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gate",))
+    pre, _, transfer = hrl.jobs(size)
+    ctx = _ctx(tmp_path, "paper")
+    policy = b'{"skills": {"MoveCube": "trained"}}'
+    seen = []
+
+    def train(task):
+        work = tmp_path / "out" / "hrl"
+        if task.job.kind == "pretrain":
+            (work / f"{task.job.key}.policy.json").write_bytes(policy)
+        for k in task.job.init:
+            seen.append((work / f"{k}.policy.json").read_bytes())
+        return encode(_run(task.job.kind, task.job.task, task.job.seed))
+
+    monkeypatch.setattr(hrl, "train", train)
+    (tmp_path / "out" / "hrl").mkdir(parents=True)
+    hrl.Runs(ctx).all(pre)
+    shutil.rmtree(tmp_path / "out")
+    hrl.Runs(ctx).all(transfer)
+    assert seen == [policy]
+    # a pretraining recorded before copies were kept: kept when a sitting finds its policy
+    (tmp_path / "results" / "hrl" / "paper" / "kept" / f"{pre[0].key}.policy.json.xz").unlink()
+    hrl.Runs(ctx).all(pre)
+    assert hrl.Runs(ctx).records.kept(f"{pre[0].key}.policy.json") == policy
+
+
 def test_each_run_is_recorded_as_it_ends_so_a_stopped_round_keeps_it(tmp_path, monkeypatch):
     """Runs come back in the order they end (the second job first here); the round is
     stopped after that one: its record is kept, the unfinished run has none."""

@@ -25,7 +25,10 @@ RATES = [0.2, 0.5, 0.7, 0.9]  # 50% at 200 episodes, 90% at 400
 
 
 @pytest.fixture(autouse=True)
-def no_training(monkeypatch):
+def no_training(monkeypatch, tmp_path):
+    # the working folder (--out) defaults to one under the current directory: not the one a
+    # study may be training in beside the tests
+    monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(hrl, "train", lambda task: pytest.fail("--progress trained"))
     monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: pytest.fail("--progress ran"))
 

@@ -176,3 +176,22 @@ def test_an_hrl_run_s_digest_covers_its_own_sketch_not_the_others(tmp_path, monk
     pre, _, _ = hrl.jobs(hrl.SIZES["paper"])
     by_task = {j.task: runs.records.code_of(j) for j in pre}
     assert by_task == {"push": push, "pick_and_place": hrl.code_digest(None, "fetch_pick.hsl")}
+
+
+def test_a_kept_file_reads_back_whole_and_a_damaged_or_oversized_one_is_refused(tmp_path,
+                                                                              monkeypatch):
+    ctx = Context(tmp_path / "out", 1, results=tmp_path / "results", size_name="paper")
+    records = Records(ctx, "hrl", "code")
+    assert records.kept("p.policy.json") is None and not records.is_kept("p.policy.json")
+    data = json.dumps({"W0": [[0.125] * 64] * 64}).encode()
+    records.keep("p.policy.json", data)
+    path = tmp_path / "results" / "hrl" / "paper" / "kept" / "p.policy.json.xz"
+    assert records.is_kept("p.policy.json") and path.stat().st_size < len(data)
+    assert records.kept("p.policy.json") == data
+    # not a record: the study's run list does not see it
+    assert records.keys() == []
+    path.write_bytes(path.read_bytes()[:-20])  # cut short
+    assert records.kept("p.policy.json") is None
+    records.keep("p.policy.json", data)
+    monkeypatch.setattr(Records, "KEPT_MAX", len(data) - 1)  # a bomb, as far as it can tell
+    assert records.kept("p.policy.json") is None
