@@ -244,8 +244,10 @@ def test_a_finished_study_read_from_its_records_reports_as_the_finished_study(tm
     assert not hrl_report.pending(stored)
     text = hrl_report.section(stored)
     assert "not recorded yet" not in text and "under way" not in text
-    # the commentary's place: notes/hrl.md is the scaled run's, so it says it has none
-    assert text.startswith("*No commentary for this result: notes/hrl.md was written for")
+    # the commentary's place: notes/hrl.md is the paper size's, written from all four
+    # variants, so for this study of one variant it says it has none
+    assert text.startswith("*No commentary for this result (notes/hrl.md cites a number this "
+                           "result does not have")
     assert "| push_gate | 400 | 200 (1/1 seeds) | 600 (1/1 seeds) | 200 (1/1 seeds)" in text
     assert text.endswith("![](img/hrl_fig5.png)\n![](img/hrl_fig6.png)")
     marked = []
