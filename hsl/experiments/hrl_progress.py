@@ -37,6 +37,7 @@ class Entry:
     final: float | None = None  # the last test's success rate
     seconds: float | None = None
     cpu_seconds: float | None = None  # where the record has it
+    lost: bool = False  # RECORDED, but its policy, which a transfer run to run needs, is gone
 
 
 @dataclass
@@ -118,7 +119,9 @@ def _remaining(runs: list[Entry], planned: list[Job], done: list[Run]) -> int:
         ran = e.episodes or 0
         return max(whole - ran, min(j.test_every, j.episodes - ran))
 
-    return sum(left(e) for e in runs if e.state != RECORDED)
+    # a pretraining whose policy is lost trains again, as long as it did
+    return sum(left(e) for e in runs if e.state != RECORDED) + \
+        sum(e.episodes or 0 for e in runs if e.lost)
 
 
 def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
@@ -139,6 +142,21 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
                                         / p.recorded_episodes, 1)
 
 
+def _note_lost_policies(entries: list[Entry], transfer: list[Job], runs: Runs) -> None:
+    """A recorded pretraining whose policy a transfer run still to run needs, but which is
+    neither in the working folder nor kept beside its record: say so on its row, before a
+    sitting finds out by stopping."""
+    state = {e.key: e.state for e in entries}
+    wanted = {k for j in transfer if state[j.key] != RECORDED for k in j.init}
+    for e in entries:
+        name = f"{e.key}.policy.json"
+        if e.key in wanted and e.state == RECORDED and not (runs.work / name).exists() \
+                and not runs.records.is_kept(name):
+            e.lost, e.why = True, ("its policy is neither in the working folder nor kept with "
+                                   "its record: the transfer runs from it cannot start until "
+                                   "it is trained again")
+
+
 def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
     """The study's progress, and the fields of its result made of the recorded runs (the
     Push-Gap studies only once every one of them is recorded)."""
@@ -150,6 +168,7 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
         entries.append(e)
         if run is not None:
             done.append(run)
+    _note_lost_policies(entries, transfer, runs)
     planned = {j.key for j in pre + scratch + transfer}
     others = [k for k in runs.records.keys()
               if k not in planned and k.removeprefix("gap_") not in planned]
@@ -212,7 +231,8 @@ def text(p: Progress) -> str:
                    f"{p.training_episodes:,} training episodes and "
                    f"{p.training_cpu_seconds:,} CPU s at their last checkpoints (a stopped "
                    "one trains on from there when the study is run again)")
-    left = counts[TO_RUN] + counts[STALE] + counts[FAILED] + counts[TRAINING]
+    left = counts[TO_RUN] + counts[STALE] + counts[FAILED] + counts[TRAINING] + \
+        sum(e.lost for e in p.runs)
     if not left:
         out.append("remaining: nothing; the study is complete")
     elif p.remaining_seconds is None:

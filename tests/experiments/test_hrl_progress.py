@@ -33,13 +33,19 @@ def no_training(monkeypatch, tmp_path):
     monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: pytest.fail("--progress ran"))
 
 
-def _record(docs, job, rates=RATES, code=None, **kw) -> None:
+def _record(docs, job, rates=RATES, code=None, policy=True, **kw) -> None:
     """A record of ``job``, by default with the code a record of it must carry now (a
-    transfer run's: made from its pretraining's record, so record that one first)."""
+    transfer run's: made from its pretraining's record, so record that one first); a
+    pretraining's policy in the working folder of --progress (--out's default, under the
+    current directory), unless not ``policy``."""
     if code is None:
         ctx = Context(docs / "out", 1, results=docs / "results", size_name="paper")
         code = hrl.Runs(ctx).records.code_of(job)
     Store(docs / "results").save_run("hrl/paper", job.key, hrl_record(job, code, rates, **kw))
+    if job.kind == "pretrain" and policy:
+        work = Path("out", "experiments", "paper", "hrl")
+        work.mkdir(parents=True, exist_ok=True)
+        (work / f"{job.key}.policy.json").write_text("{}")
 
 
 def _progress(docs, capsys, *extra) -> dict:
@@ -87,6 +93,37 @@ def test_progress_lists_the_recorded_runs_their_cost_and_what_remains(tmp_path, 
     assert doc["remaining_cpu_seconds"] is None  # these records have no CPU seconds
 
 
+def test_a_pretraining_whose_policy_is_lost_says_its_transfer_runs_cannot_start(tmp_path,
+                                                                               capsys):
+    """A later sitting on another machine: the record is there, the policy file is not, in
+    the working folder nor kept with the record; in the folder or kept, it can start."""
+    docs = tmp_path / "docs"
+    _record(docs, PRE[0], policy=False)
+    key = PRE[0].key
+    lost = _progress(docs, capsys)
+    assert "nor kept with its record" in lost["runs"][0]["why"]
+    # the working folder of --progress: --out's default, under the current directory
+    ctx = Context(tmp_path / "out" / "experiments" / "paper", 1, results=docs / "results",
+                  size_name="paper")
+    runs = hrl.Runs(ctx)
+    runs.records.keep(f"{key}.policy.json", b"{}")
+    kept = _progress(docs, capsys)
+    assert kept["runs"][0]["why"] is None
+    # lost, it trains again: its episodes count in what remains
+    assert lost["remaining_episodes"] - kept["remaining_episodes"] == kept["runs"][0]["episodes"]
+    runs.records.keep(f"{key}.policy.json", b"{}")
+    (docs / "results" / "hrl" / "paper" / "kept" / f"{key}.policy.json.xz").unlink()
+    runs.work.mkdir(parents=True)
+    (runs.work / f"{key}.policy.json").write_text("{}")
+    assert _progress(docs, capsys)["runs"][0]["why"] is None
+    # once every transfer run from it is recorded, its policy is not needed
+    (runs.work / f"{key}.policy.json").unlink()
+    for j in TRANSFER:
+        if key in j.init:
+            _record(docs, j)
+    assert _progress(docs, capsys)["runs"][0]["why"] is None
+
+
 def test_the_estimate_is_in_cpu_time_where_every_record_has_it(tmp_path, capsys):
     """Runs that shared cores took longer in wall time than one core's work: with CPU
     seconds in every record, the estimate counts those."""
@@ -113,6 +150,8 @@ def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, caps
         _record(docs, j, cpu_seconds=RECORDED_SECONDS)
     work = out / "paper" / "hrl"  # the working folder of --out OUT --size paper
     work.mkdir(parents=True)
+    for j in PRE[2:]:
+        (work / f"{j.key}.policy.json").write_text("{}")
     code = hrl.Runs(Context(out / "paper", 1, results=docs / "results",
                             size_name="paper")).records.code_of(SCRATCH[0])
     standin_clock(monkeypatch)  # the mark's seconds are those it started from
