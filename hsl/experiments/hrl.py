@@ -21,12 +21,14 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NamedTuple, cast
 
 from ..bundled import sketch
 from ..errors import UsageError
+from . import provenance
 from .base import Context, Result, decode, encode, run_each
 # crossing and cube_path: hrl.crossing as well, where the study's commentary names it
 from .gap import GapStudy, classifier, crossing, cube_path, gap_study  # noqa: F401
@@ -159,6 +161,9 @@ class Run:
     reused: bool = False
     cpu_seconds: float | None = None  # the worker process's CPU time (records before: none)
     resumed_at: int | None = None  # the episode of the checkpoint it continued from, if any
+    # what computed it (provenance.platform: packages, vector instructions; records before:
+    # none): the same seed elsewhere is not always the same run
+    platform: dict[str, str] | None = None
 
     @property
     def last(self) -> Test:
@@ -243,7 +248,7 @@ def train(task: _Task) -> dict:
     return encode(Run(j.kind, j.task, j.seed, [Path(i).name for i in init], j.program,
                       policy.name, episodes,
                       decode(list[Test], history), error, seconds, cpu_seconds=cpu,
-                      resumed_at=before["episode"] or None))
+                      resumed_at=before["episode"] or None, platform=provenance.platform()))
 
 
 def _reached(j: Job, history: list[dict]) -> bool:
@@ -253,6 +258,16 @@ def _reached(j: Job, history: list[dict]) -> bool:
     row = history[-1]
     rate = row["success"] if j.until_skill is None else row["subgoal"].get(j.until_skill, 0.0)
     return rate >= j.until
+
+
+def same_run(a: dict, b: dict) -> bool:
+    """Whether two runs (:class:`Run` as JSON) are one training run: the same length, end and
+    tests, rate for rate; only the time they took may differ."""
+    def tests(doc: dict) -> list:
+        return [doc.get("episodes"), doc.get("error"),
+                [{k: v for k, v in t.items() if k != "wall"} if isinstance(t, dict) else t
+                 for t in doc.get("history") or []]]
+    return tests(a) == tests(b)
 
 
 def _but_cap(recorded: dict, wanted: dict) -> bool:
@@ -446,10 +461,26 @@ class Runs:
         except (AttributeError, TypeError, KeyError, ValueError):
             return None  # a record of another shape (edited by hand): the run reruns
 
-    def all(self, js: list[Job]) -> list[Run]:
+    def has_policy(self, key: str) -> bool:
+        """Whether run ``key``'s policy is in the working folder or kept beside its record."""
+        name = f"{key}.policy.json"
+        return (self.work / name).exists() or self.records.is_kept(name)
+
+    def lost(self, pre: list[Job], transfer: list[Job]) -> list[Job]:
+        """The recorded pretrainings whose policy a transfer run still to run needs, but which
+        is neither in the working folder nor kept (recorded before policies were kept, in a
+        folder that is gone): the study trains them again (:meth:`all`, ``again``)."""
+        wanted = {k for t in transfer if self.reused(t) is None for k in t.init}
+        return [j for j in pre if j.key in wanted and self.reused(j) is not None
+                and not self.has_policy(j.key)]
+
+    def all(self, js: list[Job], again: Iterable[Job] = ()) -> list[Run]:
+        """Each job's run, reused from its record or trained; the jobs in ``again`` (lost
+        pretrainings) are trained though they are recorded (:meth:`_trained_again`)."""
+        again = set(again)
         done: dict[Job, Run] = {}
         for j in js:
-            r = self.reused(j)
+            r = None if j in again else self.reused(j)
             if r is not None:
                 self.ctx.log(line(r) + " (reused)")
                 done[j] = r
@@ -461,8 +492,11 @@ class Runs:
         tasks = [_Task(j, out, self.records.code_of(j)) for j in todo]
         for i, doc in run_each(train, tasks, self.ctx.jobs):
             j = todo[i]
+            if j in again:
+                doc = self._trained_again(j, doc)
+            else:
+                self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
             r = decode(Run, doc)
-            self.records.put(j.key, j, run=doc)  # at once: a stopped study keeps what ended
             if j.kind == "pretrain":
                 self._keep_policy(j.key)
             self.ctx.log(line(r))
@@ -486,6 +520,26 @@ class Runs:
             self.records.put("gap_" + j.key, j, critic=critic, classifier=classifier(), gap=g)
         return g
 
+    def _trained_again(self, j: Job, doc: dict) -> dict:
+        """The run of pretraining ``j``, trained again for its lost policy.  Training is
+        seeded: where it is the run of its record (same code, packages and processor), the
+        record stays, and so do the transfer runs recorded from it (their digest holds its
+        tests, :meth:`_trained`).  A run that differs replaces the record, and the transfer
+        runs recorded from the old one, made from a policy that is gone, run again."""
+        rec = self.records.get(j.key, j)
+        if rec is not None and same_run(rec["run"], doc):
+            self.ctx.log(f"{j.key}: trained again for its lost policy: the same run as its "
+                         "record (every test equal, the time it took aside); the record stays")
+            return rec["run"]
+        self.records.put(j.key, j, run=doc)
+        was = provenance.differences((rec or {}).get("run", {}).get("platform"),
+                                     doc.get("platform"))
+        self.ctx.log(f"{j.key}: trained again for its lost policy, but its tests differ from "
+                     f"its record's ({was or 'on the same packages and processor'}): the new "
+                     "run replaces the record, and the transfer runs recorded from the old one "
+                     "run again")
+        return doc
+
     def _keep_policy(self, key: str) -> None:
         """A copy of pretraining ``key``'s policy beside its record (Records.keep)."""
         f = self.work / f"{key}.policy.json"
@@ -505,8 +559,7 @@ class Runs:
                 if data is None:
                     raise UsageError(f"{j.key} starts from the policy of {k}, which is not in "
                                      f"{self.work} nor kept beside its record (copy {f.name} "
-                                     f"there from where it was trained, or delete its record "
-                                     f"{k}.json to train it anew)")
+                                     f"there from where it was trained)")
                 write_atomic(f, data)
                 self.ctx.log(f"{k}: its policy restored from the copy kept with its record")
 
@@ -518,8 +571,9 @@ def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:
     runs.work.mkdir(parents=True, exist_ok=True)
     if "push_gap" in size.variants:
         early_gaps(scratch, transfer, runs)
-    first, then = rounds(pre, scratch, transfer, runs)
-    got = dict(zip(first, runs.all(first)))
+    again = runs.lost(pre, transfer)
+    first, then = rounds(pre, scratch, transfer, runs, again)
+    got = dict(zip(first, runs.all(first, again)))
     got.update(zip(then, runs.all(then)))
     pretrained = sorted((got[j] for j in pre), key=lambda r: (r.task, r.seed))
     # in the order of jobs(), whichever order they ran in
@@ -530,14 +584,15 @@ def study(ctx: Context, size: HrlSize, name: str = "hrl") -> dict:
 
 
 def rounds(pre: list[Job], scratch: list[Job], transfer: list[Job],
-           runs: Runs) -> tuple[list[Job], list[Job]]:
+           runs: Runs, again: Iterable[Job] = ()) -> tuple[list[Job], list[Job]]:
     """The study's two rounds of runs.  The first: the pretrainings, the scratch runs (which
     need none: a worker is not idle while another pretrains) and the transfer runs whose
     pretraining is recorded already (a study in a later sitting), variant by variant, the
     seeds of scratch and transfer side by side, so each variant's comparison is complete as
     early as it can be; the second: the transfer runs that wait for a pretraining of the
-    first."""
-    ready = {j.key for j in pre if runs.reused(j) is not None}
+    first (one to train, or one trained ``again`` for its lost policy)."""
+    again = set(again)
+    ready = {j.key for j in pre if runs.reused(j) is not None and j not in again}
     now = [t for t in transfer if all(k in ready for k in t.init)]
     # the variants' order, seed by seed; the scratch run of a seed first
     pair = {p: i for i, p in enumerate(dict.fromkeys((j.task, j.seed) for j in scratch + now))}

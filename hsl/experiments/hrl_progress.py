@@ -142,19 +142,25 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
                                         / p.recorded_episodes, 1)
 
 
-def _note_lost_policies(entries: list[Entry], transfer: list[Job], runs: Runs) -> None:
+def _note_lost_policies(entries: list[Entry], pre: list[Job], transfer: list[Job],
+                        runs: Runs) -> None:
     """A recorded pretraining whose policy a transfer run still to run needs, but which is
-    neither in the working folder nor kept beside its record: say so on its row, before a
-    sitting finds out by stopping."""
-    state = {e.key: e.state for e in entries}
-    wanted = {k for j in transfer if state[j.key] != RECORDED for k in j.init}
-    for e in entries:
-        name = f"{e.key}.policy.json"
-        if e.key in wanted and e.state == RECORDED and not (runs.work / name).exists() \
-                and not runs.records.is_kept(name):
-            e.lost, e.why = True, ("its policy is neither in the working folder nor kept with "
-                                   "its record: the transfer runs from it cannot start until "
-                                   "it is trained again")
+    neither in the working folder nor kept beside its record (Runs.lost): say on its row that
+    the study trains it again, and how far a stopped sitting got with that."""
+    row = {e.key: e for e in entries}
+    for j in runs.lost(pre, transfer):
+        e = row[j.key]
+        mark = under_way(runs.work, j, runs.records.code_of(j))
+        made = sum(j.key in t.init and row[t.key].state == RECORDED for t in transfer)
+        also = (f", and the {_runs(made)} recorded from it "
+                f"{'runs' if made == 1 else 'run'} again") if made else ""
+        e.lost, e.why = True, (
+            "its policy is neither in the working folder nor kept with its record: the study "
+            "trains it again before the transfer runs from it (seeded: on a machine like the "
+            "one that recorded it, the same run, and its record stays; where it differs, it "
+            f"replaces the record{also})"
+            + (f"; last checkpoint at {mark['episode']:,} episodes" if mark is not None
+               else ""))
 
 
 def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
@@ -168,7 +174,7 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
         entries.append(e)
         if run is not None:
             done.append(run)
-    _note_lost_policies(entries, transfer, runs)
+    _note_lost_policies(entries, pre, transfer, runs)
     planned = {j.key for j in pre + scratch + transfer}
     others = [k for k in runs.records.keys()
               if k not in planned and k.removeprefix("gap_") not in planned]

@@ -288,6 +288,65 @@ def test_a_pretrainings_policy_is_kept_with_its_record_for_a_later_sitting_elsew
     assert hrl.Runs(ctx).records.kept(f"{pre[0].key}.policy.json") == policy
 
 
+@pytest.mark.parametrize("again_the_same", [True, False])
+def test_a_pretraining_whose_policy_is_lost_is_trained_again_before_its_transfer_runs(
+        tmp_path, monkeypatch, again_the_same):
+    """Recorded before policies were kept, on a machine whose working folder is gone: the
+    study trains the pretraining again before the transfer runs that need it.  Training is
+    seeded, so it is the run of its record (its wall times aside): the record, and the
+    transfer run recorded from it, stay; a run that differs replaces the record, and that
+    transfer run, made from a policy that is gone, runs again."""
+    size = replace(hrl.SIZES["paper"], seeds=1, variants=("push_gate", "push_gap"))
+    pre, scratch, transfer = hrl.jobs(size)
+    ctx = _ctx(tmp_path, "paper")
+    runs = hrl.Runs(ctx)
+    runs.records.put(pre[0].key, pre[0], run=encode(_run("pretrain", "push", 0, ok_at=150)))
+    gate = next(t for t in transfer if t.task == "push_gate")
+    runs.records.put(gate.key, gate, run=encode(_run("transfer", "push_gate", 0)))
+    record = runs.records.store.run_path(runs.records.folder, pre[0].key)
+    before = record.read_bytes()
+    ran: list[str] = []
+
+    def train(task):
+        j, work = task.job, tmp_path / "out" / "hrl"
+        ran.append(j.key)
+        for k in j.init:
+            assert (work / f"{k}.policy.json").read_text() == "trained"
+        if j.kind != "pretrain":
+            return encode(_run(j.kind, j.task, j.seed))
+        (work / f"{j.key}.policy.json").write_text("trained")
+        r = _run("pretrain", "push", 0, ok_at=150 if again_the_same else 100)
+        return encode(replace(r, history=[replace(t, wall=t.episode / 10) for t in r.history],
+                              seconds=99.0))
+
+    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
+        1, {"success": 1, "fell": 0, "other": 0}, {"bridge": 1, "gap": 0, "not": 0}))
+    assert hrl.Runs(ctx).lost(pre, transfer) == pre
+    said: list[str] = []
+    res = hrl.study(replace(ctx, log=said.append), size)
+    assert any(("the same run as its record" if again_the_same else
+                "its tests differ from its record's (the record does not say what computed "
+                "it)") in s for s in said)
+    gap = next(t for t in transfer if t.task == "push_gap")
+    assert ran[0] == pre[0].key and ran[-1] == gap.key
+    assert (gate.key in ran) == (not again_the_same)
+    assert (record.read_bytes() == before) == again_the_same
+    assert res["pretrain"][0].seconds == (1.0 if again_the_same else 99.0)
+    assert hrl.Runs(ctx).records.kept(f"{pre[0].key}.policy.json") == b"trained"
+    assert hrl.Runs(ctx).lost(pre, transfer) == []
+
+
+def test_same_run_sets_wall_times_aside():
+    a = encode(_run("pretrain", "push", 0, ok_at=100))
+    b = encode(replace(_run("pretrain", "push", 0, ok_at=100), seconds=7.0))
+    b["history"][1]["wall"] = 12.5
+    assert hrl.same_run(a, b)
+    b["history"][2]["success"] = 0.9
+    assert not hrl.same_run(a, b)
+    assert not hrl.same_run(a, {**a, "episodes": 200})
+
+
 def test_each_run_is_recorded_as_it_ends_so_a_stopped_round_keeps_it(tmp_path, monkeypatch):
     """Runs come back in the order they end (the second job first here); the round is
     stopped after that one: its record is kept, the unfinished run has none."""
@@ -342,6 +401,8 @@ def test_quick_trains_the_push_action_level(tmp_path, capsys, monkeypatch):
     assert rec["run"]["history"] and rec["job"]["episodes"] == hrl.SIZES["quick"].pretrain
     # what the run cost: its worker's clocks (stand-ins) across its training
     assert rec["run"]["cpu_seconds"] == rec["run"]["seconds"] == TRAINING_SECONDS
+    # and what computed it, should it not repeat elsewhere
+    assert rec["run"]["platform"]["jax"] and "numpy" in rec["run"]["platform"]
     assert "pretraining push seed 0" in (tmp_path / "docs" / "results.md").read_text()
 
 

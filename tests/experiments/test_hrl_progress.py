@@ -93,19 +93,27 @@ def test_progress_lists_the_recorded_runs_their_cost_and_what_remains(tmp_path, 
     assert doc["remaining_cpu_seconds"] is None  # these records have no CPU seconds
 
 
-def test_a_pretraining_whose_policy_is_lost_says_its_transfer_runs_cannot_start(tmp_path,
-                                                                               capsys):
+def test_a_pretraining_whose_policy_is_lost_says_the_study_trains_it_again(tmp_path,
+                                                                          capsys):
     """A later sitting on another machine: the record is there, the policy file is not, in
-    the working folder nor kept with the record; in the folder or kept, it can start."""
+    the working folder nor kept with the record; in the folder or kept, nothing trains."""
     docs = tmp_path / "docs"
     _record(docs, PRE[0], policy=False)
     key = PRE[0].key
     lost = _progress(docs, capsys)
-    assert "nor kept with its record" in lost["runs"][0]["why"]
+    assert "nor kept with its record: the study trains it again" in lost["runs"][0]["why"]
+    assert lost["runs"][0]["lost"] and lost["runs"][0]["state"] == "recorded"
     # the working folder of --progress: --out's default, under the current directory
     ctx = Context(tmp_path / "out" / "experiments" / "paper", 1, results=docs / "results",
                   size_name="paper")
     runs = hrl.Runs(ctx)
+    # a sitting stopped while it trained it again: how far it got
+    runs.work.mkdir(parents=True)
+    mark = hrl._Mark.of(runs.work, PRE[0], runs.records.code_of(PRE[0]))
+    mark.start({"episode": 0, "seconds": 0.0, "cpu_seconds": 0.0})
+    mark.write({"episode": 300, "success": 0.4})
+    (runs.work / f"{key}.policy.json.train.npz").write_bytes(b"a checkpoint")
+    assert _progress(docs, capsys)["runs"][0]["why"].endswith("last checkpoint at 300 episodes")
     runs.records.keep(f"{key}.policy.json", b"{}")
     kept = _progress(docs, capsys)
     assert kept["runs"][0]["why"] is None
@@ -113,14 +121,16 @@ def test_a_pretraining_whose_policy_is_lost_says_its_transfer_runs_cannot_start(
     assert lost["remaining_episodes"] - kept["remaining_episodes"] == kept["runs"][0]["episodes"]
     runs.records.keep(f"{key}.policy.json", b"{}")
     (docs / "results" / "hrl" / "paper" / "kept" / f"{key}.policy.json.xz").unlink()
-    runs.work.mkdir(parents=True)
     (runs.work / f"{key}.policy.json").write_text("{}")
     assert _progress(docs, capsys)["runs"][0]["why"] is None
-    # once every transfer run from it is recorded, its policy is not needed
+    # a transfer run recorded from it would run again, were it not the same run
     (runs.work / f"{key}.policy.json").unlink()
-    for j in TRANSFER:
-        if key in j.init:
-            _record(docs, j)
+    froms = [j for j in TRANSFER if key in j.init]
+    _record(docs, froms[0])
+    assert "and the 1 run recorded from it runs again" in _progress(docs, capsys)["runs"][0]["why"]
+    # once every transfer run from it is recorded, its policy is not needed
+    for j in froms[1:]:
+        _record(docs, j)
     assert _progress(docs, capsys)["runs"][0]["why"] is None
 
 
