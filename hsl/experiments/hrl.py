@@ -462,9 +462,26 @@ class Runs:
             return None  # a record of another shape (edited by hand): the run reruns
 
     def has_policy(self, key: str) -> bool:
-        """Whether run ``key``'s policy is in the working folder or kept beside its record."""
-        name = f"{key}.policy.json"
-        return (self.work / name).exists() or self.records.is_kept(name)
+        """Whether recorded run ``key``'s policy is kept beside its record or in the working
+        folder (:meth:`_own_policy`)."""
+        return self.records.is_kept(f"{key}.policy.json") or self._own_policy(key)
+
+    def _own_policy(self, key: str) -> bool:
+        """Whether the working folder holds the policy recorded run ``key`` made, not a
+        part-way one: a run of it trained again (or on) writes its policy at every test, so
+        after a sitting stopped before that run's end the file is the stopped run's.  Its
+        mark, written after every test, then stands at another episode than the record."""
+        if not (self.work / f"{key}.policy.json").exists():
+            return False
+        try:
+            mark = json.loads((self.work / f"{key}.job.json").read_text())
+        except (OSError, ValueError):
+            return True  # no mark: recorded before marks were written
+        store = self.records.store
+        rec = store.load_run(self.records.folder, key) if store else None
+        run = rec.get("run") if isinstance(rec, dict) else None
+        return not isinstance(mark, dict) or not isinstance(run, dict) or \
+            mark.get("episode") == run.get("episodes")
 
     def lost(self, pre: list[Job], transfer: list[Job]) -> list[Job]:
         """The recorded pretrainings whose policy a transfer run still to run needs, but which
@@ -484,7 +501,8 @@ class Runs:
             if r is not None:
                 self.ctx.log(line(r) + " (reused)")
                 done[j] = r
-                if j.kind == "pretrain" and not self.records.is_kept(f"{j.key}.policy.json"):
+                if j.kind == "pretrain" and not self.records.is_kept(f"{j.key}.policy.json") \
+                        and self._own_policy(j.key):
                     self._keep_policy(j.key)  # recorded before copies were kept
         todo = [j for j in js if j not in done]
         self._check_inits(todo)
@@ -548,12 +566,13 @@ class Runs:
 
     def _check_inits(self, todo: list[Job]) -> None:
         """Every policy a transfer run starts from, in the working folder: restored from
-        the copy kept beside its record where the folder lacks it."""
+        the copy kept beside its record where the folder lacks it (or holds a part-way one,
+        :meth:`_own_policy`)."""
         from ..demos.format import write_atomic
         for j in todo:
             for k in j.init:
                 f = self.work / f"{k}.policy.json"
-                if f.exists():
+                if self._own_policy(k):
                     continue
                 data = self.records.kept(f.name)
                 if data is None:

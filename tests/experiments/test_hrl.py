@@ -323,6 +323,15 @@ def test_a_pretraining_whose_policy_is_lost_is_trained_again_before_its_transfer
     monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
         1, {"success": 1, "fell": 0, "other": 0}, {"bridge": 1, "gap": 0, "not": 0}))
     assert hrl.Runs(ctx).lost(pre, transfer) == pre
+    # a sitting stopped while it trained it again left a part-way policy: not the record's,
+    # so neither kept nor started from
+    work = tmp_path / "out" / "hrl"
+    work.mkdir(parents=True)
+    (work / f"{pre[0].key}.policy.json").write_text("part-way")
+    (work / f"{pre[0].key}.job.json").write_text(json.dumps({"episode": 50}))
+    hrl.Runs(ctx).all(pre)
+    assert not hrl.Runs(ctx).records.is_kept(f"{pre[0].key}.policy.json")
+    assert hrl.Runs(ctx).lost(pre, transfer) == pre
     said: list[str] = []
     res = hrl.study(replace(ctx, log=said.append), size)
     assert any(("the same run as its record" if again_the_same else

@@ -121,7 +121,10 @@ def test_a_pretraining_whose_policy_is_lost_says_the_study_trains_it_again(tmp_p
     assert lost["remaining_episodes"] - kept["remaining_episodes"] == kept["runs"][0]["episodes"]
     runs.records.keep(f"{key}.policy.json", b"{}")
     (docs / "results" / "hrl" / "paper" / "kept" / f"{key}.policy.json.xz").unlink()
+    # the policy of the run stopped at 300 episodes is not the record's; at its end it is
     (runs.work / f"{key}.policy.json").write_text("{}")
+    assert _progress(docs, capsys)["runs"][0]["lost"]
+    mark.write({"episode": kept["runs"][0]["episodes"], "success": 0.9})
     assert _progress(docs, capsys)["runs"][0]["why"] is None
     # a transfer run recorded from it would run again, were it not the same run
     (runs.work / f"{key}.policy.json").unlink()
