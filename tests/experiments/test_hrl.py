@@ -317,7 +317,7 @@ def test_a_pretraining_whose_policy_is_lost_is_trained_again_before_its_transfer
         (work / f"{j.key}.policy.json").write_text("trained")
         r = _run("pretrain", "push", 0, ok_at=150 if again_the_same else 100)
         return encode(replace(r, history=[replace(t, wall=t.episode / 10) for t in r.history],
-                              seconds=99.0))
+                              policy="again.json"))
 
     monkeypatch.setattr(hrl, "train", train)
     monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
@@ -341,7 +341,8 @@ def test_a_pretraining_whose_policy_is_lost_is_trained_again_before_its_transfer
     assert ran[0] == pre[0].key and ran[-1] == gap.key
     assert (gate.key in ran) == (not again_the_same)
     assert (record.read_bytes() == before) == again_the_same
-    assert res["pretrain"][0].seconds == (1.0 if again_the_same else 99.0)
+    # the result holds the recorded run, or the new one that replaced it
+    assert res["pretrain"][0].policy == ("p.json" if again_the_same else "again.json")
     assert hrl.Runs(ctx).records.kept(f"{pre[0].key}.policy.json") == b"trained"
     assert hrl.Runs(ctx).lost(pre, transfer) == []
 
