@@ -48,12 +48,12 @@ TRAINING_SECONDS = 3.5  # what each training attempt costs on the stand-in clock
 
 
 def standin_clock(monkeypatch) -> None:
-    """hsl.experiments.hrl's clocks as stand-ins: they read 1.0 and move on by
+    """hsl.experiments.hrl_train's clocks as stand-ins: they read 1.0 and move on by
     TRAINING_SECONDS each time a Trainer starts training, and not otherwise, so a run's
     recorded seconds and CPU seconds are known exactly (no real clock is read)."""
     from types import SimpleNamespace
 
-    from hsl.experiments import hrl
+    from hsl.experiments import hrl_train
     from hsl.rl.trainer import Trainer
     state = {"now": 1.0}
     real = Trainer.train
@@ -65,4 +65,4 @@ def standin_clock(monkeypatch) -> None:
     monkeypatch.setattr(Trainer, "train", train)
     clock = SimpleNamespace(perf_counter=lambda: state["now"],
                             process_time=lambda: state["now"])
-    monkeypatch.setattr(hrl, "time", clock)
+    monkeypatch.setattr(hrl_train, "time", clock)

@@ -12,7 +12,10 @@ import dataclasses
 from dataclasses import dataclass, field, replace
 
 from .base import Context, decode
-from .hrl import Job, Run, Runs, episodes_to, gaps, jobs, recorded, under_way
+from .hrl import gaps
+from .hrl_jobs import Job, Run, episodes_to, jobs
+from .hrl_runs import Runs, recorded
+from .hrl_train import under_way
 
 RECORDED, TO_RUN, STALE, FAILED = "recorded", "to run", "stale", "failed"
 # not recorded, with a checkpoint of its job and code: being trained now, or stopped part-way
@@ -179,7 +182,7 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
     others = [k for k in runs.records.keys()
               if k not in planned and k.removeprefix("gap_") not in planned]
     folder = runs.records.store.folder / runs.records.folder if runs.records.store else ""
-    # the digest a record must carry: one per sketch (hrl.code_digest; a transfer run's adds
+    # the digest a record must carry: one per sketch (hrl_train.code_digest; a transfer run's adds
     # its pretraining's, which its row's "why" shows where it differs)
     codes = sorted({(j.program, runs.records.code_of(j)) for j in pre + scratch})
     p = Progress(ctx.size_name, ", ".join(f"{s} {c}" for s, c in codes), str(folder),

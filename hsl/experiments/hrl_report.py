@@ -13,7 +13,8 @@ import numpy as np
 
 from . import hrl, hrl_progress, prose
 from .base import Context
-from .hrl import AGENTS, KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to
+from .hrl_jobs import (AGENTS, KINDS, LOW, SCENARIOS, SIZES, HrlResult, HrlSize, Test, episodes_to,
+                       jobs)
 from .papers import HRL as PAPER
 
 FIG5, FIG6, CRITIC = "hrl_fig5.png", "hrl_fig6.png", "hrl_push_gap_q.png"
@@ -33,7 +34,7 @@ def pending(res: HrlResult) -> dict[str, tuple[int, int]]:
     under way, read from its records): (its runs in the result, its runs in the study).  A
     variant is pending while its base task's pretraining is."""
     have = {(r.kind, r.task, r.seed) for r in res.pretrain + res.training}
-    pre, scratch, transfer = hrl.jobs(res.size)
+    pre, scratch, transfer = jobs(res.size)
     counts: dict[str, list[int]] = {}
     for j in pre + scratch + transfer:
         c = counts.setdefault(j.task, [0, 0])
@@ -106,7 +107,7 @@ def _mark_not_run(ax, what: str) -> None:
 def _fig5(res: HrlResult, path: Path, plt) -> str:
     """Per base task: its pretraining runs (a band over seeds), the 90% they stop at and the
     episodes the paper's agent needed to get there; once all its runs are recorded."""
-    bases = sorted({j.task for j in hrl.jobs(res.size)[0]})
+    bases = sorted({j.task for j in jobs(res.size)[0]})
     waiting = pending(res)
     fig, axes = plt.subplots(1, len(bases), figsize=(5 * len(bases), 3.6), squeeze=False)
     for ax, b in zip(axes[0], bases):
@@ -260,7 +261,7 @@ def table(res: HrlResult) -> list[str]:
 def _pretraining(res: HrlResult) -> list[str]:
     have = {(r.task, r.seed) for r in res.pretrain}
     missing = [(j.task, j.seed, f"- pretraining {j.task} seed {j.seed}: {NOT_RUN}")
-               for j in hrl.jobs(res.size)[0] if (j.task, j.seed) not in have]
+               for j in jobs(res.size)[0] if (j.task, j.seed) not in have]
     out = []
     for r in res.pretrain:
         last = r.last

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import pytest
 
-from hsl.experiments import hrl, hrl_report
+from hsl.experiments import hrl, hrl_report, hrl_runs
 from hsl.experiments.base import Context, encode
 from hsl.experiments.store import Store
 from standin_runs import TRAINING_SECONDS, standin_clock
@@ -100,7 +100,7 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
         ran.append(task.job)
         return encode(_run(task.job.kind, task.job.task, task.job.seed))
 
-    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl_runs, "train", train)
     runs = hrl.Runs(_ctx(tmp_path))
     out = runs.all(scratch)
     assert [j.seed for j in ran] == [0, 2] and [r.seed for r in out] == [0, 1, 2]
@@ -115,7 +115,7 @@ def test_finished_runs_are_reused_from_their_records_and_the_rest_run(tmp_path, 
     hrl.Runs(_ctx(tmp_path)).all(other)
     assert len(ran) == 3
     ran.clear()
-    monkeypatch.setattr(hrl, "code_digest", lambda robot_dir=None, program=None: "other")
+    monkeypatch.setattr(hrl_runs, "code_digest", lambda robot_dir=None, program=None: "other")
     hrl.Runs(_ctx(tmp_path)).all(scratch)
     assert len(ran) == 3
 
@@ -139,7 +139,7 @@ def test_a_raised_cap_keeps_the_runs_that_met_their_rate_and_trains_on_the_rest(
         ran.append(task.job)
         return encode(_run(task.job.kind, task.job.task, task.job.seed, episodes=6000))
 
-    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl_runs, "train", train)
     raised = [replace(j, episodes=6000) for j in pre]
     ctx = _ctx(tmp_path, "paper")
     _, why = hrl.recorded(hrl.Runs(ctx).records, raised[1])
@@ -171,7 +171,7 @@ def test_a_transfer_run_is_not_reused_once_its_pretraining_holds_another_run(
         ran.append(task.job)
         return encode(_run(task.job.kind, task.job.task, task.job.seed))
 
-    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl_runs, "train", train)
     hrl.Runs(ctx).all(transfer)
     hrl.Runs(ctx).all(transfer)
     assert ran == transfer  # recorded once, then reused
@@ -202,8 +202,8 @@ def test_a_later_sitting_runs_each_variants_transfer_runs_beside_its_scratch_run
         (tmp_path / "out" / "hrl" / f"{task.job.key}.policy.json").write_text("{}")
         return encode(_run(task.job.kind, task.job.task, task.job.seed))
 
-    monkeypatch.setattr(hrl, "train", train)
-    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
+    monkeypatch.setattr(hrl_runs, "train", train)
+    monkeypatch.setattr(hrl_runs, "gap_study", lambda *a, **k: hrl.GapStudy(
         1, {"success": 1, "fell": 0, "other": 0}, {"bridge": 1, "gap": 0, "not": 0}))
     (tmp_path / "out" / "hrl").mkdir(parents=True)
     (tmp_path / "out" / "hrl" / "pretrain_push_0.policy.json").write_text("{}")
@@ -242,8 +242,8 @@ def test_a_later_sitting_studies_push_gaps_policies_before_the_rest_trains(
                                    ("transfer_push_gap_0.policy.json", True)]
         return encode(_run(task.job.kind, task.job.task, task.job.seed))
 
-    monkeypatch.setattr(hrl, "gap_study", gap_study)
-    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl_runs, "gap_study", gap_study)
+    monkeypatch.setattr(hrl_runs, "train", train)
     res = hrl.study(ctx, size)
     assert len(studied) == 2  # the study's end reused the recorded studies
     assert res["push_gap_ends"]["transfer"].crossed["bridge"] == 1
@@ -276,7 +276,7 @@ def test_a_pretrainings_policy_is_kept_with_its_record_for_a_later_sitting_elsew
             seen.append((work / f"{k}.policy.json").read_bytes())
         return encode(_run(task.job.kind, task.job.task, task.job.seed))
 
-    monkeypatch.setattr(hrl, "train", train)
+    monkeypatch.setattr(hrl_runs, "train", train)
     (tmp_path / "out" / "hrl").mkdir(parents=True)
     hrl.Runs(ctx).all(pre)
     shutil.rmtree(tmp_path / "out")
@@ -319,8 +319,8 @@ def test_a_pretraining_whose_policy_is_lost_is_trained_again_before_its_transfer
         return encode(replace(r, history=[replace(t, wall=t.episode / 10) for t in r.history],
                               policy="again.json"))
 
-    monkeypatch.setattr(hrl, "train", train)
-    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: hrl.GapStudy(
+    monkeypatch.setattr(hrl_runs, "train", train)
+    monkeypatch.setattr(hrl_runs, "gap_study", lambda *a, **k: hrl.GapStudy(
         1, {"success": 1, "fell": 0, "other": 0}, {"bridge": 1, "gap": 0, "not": 0}))
     assert hrl.Runs(ctx).lost(pre, transfer) == pre
     # a sitting stopped while it trained it again left a part-way policy: not the record's,
@@ -368,7 +368,7 @@ def test_each_run_is_recorded_as_it_ends_so_a_stopped_round_keeps_it(tmp_path, m
         yield 1, done
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(hrl, "run_each", second_then_stop)
+    monkeypatch.setattr(hrl_runs, "run_each", second_then_stop)
     runs = hrl.Runs(_ctx(tmp_path))
     with pytest.raises(KeyboardInterrupt):
         runs.all(js)
@@ -448,11 +448,11 @@ def test_a_push_gap_study_recorded_by_another_classifier_is_made_again(tmp_path,
         made.append(1)
         return hrl.GapStudy(1, {"success": 1, "fell": 0, "other": 0},
                             {"bridge": 0, "gap": 1, "not": 0})
-    monkeypatch.setattr(hrl, "gap_study", gap_study)
+    monkeypatch.setattr(hrl_runs, "gap_study", gap_study)
     runs.gap(scratch[0], critic=False)
     runs.gap(scratch[0], critic=False)
     assert len(made) == 1  # recorded, then reused
-    monkeypatch.setattr(hrl, "classifier", lambda: "another")
+    monkeypatch.setattr(hrl_runs, "classifier", lambda: "another")
     runs.gap(scratch[0], critic=False)
     assert len(made) == 2
 
@@ -509,7 +509,7 @@ def test_each_size_trains_the_agent_it_names(monkeypatch, tmp_path):
     monkeypatch.setattr(T, "Trainer", Fake)
     for name in ("paper", "scaled", "quick"):
         push = next(j for j in hrl.jobs(hrl.SIZES[name])[0] if j.task == "push")
-        hrl.train(hrl._Task(push, str(tmp_path)))
+        hrl.train(hrl.Task(push, str(tmp_path)))
     assert seen["paper"][0] == HacConfig() and seen["paper"][1].endswith("fetch_push.hsl")
     assert seen["scaled"][0] == HacConfig(**{**BEFORE, "batch": 256})
     assert seen["scaled"][1].endswith("fetch_push_top5.hsl")

@@ -12,7 +12,7 @@ from dataclasses import replace
 import pytest
 
 from hsl.cli.main import main
-from hsl.experiments import hrl, hrl_report
+from hsl.experiments import hrl, hrl_report, hrl_runs, hrl_train
 from hsl.experiments.base import Context
 from hsl.experiments.store import Store
 from standin_runs import RECORDED_SECONDS, hrl_record, standin_clock
@@ -29,8 +29,8 @@ def no_training(monkeypatch, tmp_path):
     # the working folder (--out) defaults to one under the current directory: not the one a
     # study may be training in beside the tests
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(hrl, "train", lambda task: pytest.fail("--progress trained"))
-    monkeypatch.setattr(hrl, "gap_study", lambda *a, **k: pytest.fail("--progress ran"))
+    monkeypatch.setattr(hrl_runs, "train", lambda task: pytest.fail("--progress trained"))
+    monkeypatch.setattr(hrl_runs, "gap_study", lambda *a, **k: pytest.fail("--progress ran"))
 
 
 def _record(docs, job, rates=RATES, code=None, policy=True, **kw) -> None:
@@ -109,7 +109,7 @@ def test_a_pretraining_whose_policy_is_lost_says_the_study_trains_it_again(tmp_p
     runs = hrl.Runs(ctx)
     # a sitting stopped while it trained it again: how far it got
     runs.work.mkdir(parents=True)
-    mark = hrl._Mark.of(runs.work, PRE[0], runs.records.code_of(PRE[0]))
+    mark = hrl_train._Mark.of(runs.work, PRE[0], runs.records.code_of(PRE[0]))
     mark.start({"episode": 0, "seconds": 0.0, "cpu_seconds": 0.0})
     mark.write({"episode": 300, "success": 0.4})
     (runs.work / f"{key}.policy.json.train.npz").write_bytes(b"a checkpoint")
@@ -169,7 +169,7 @@ def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, caps
                             size_name="paper")).records.code_of(SCRATCH[0])
     standin_clock(monkeypatch)  # the mark's seconds are those it started from
     for j, c in ((SCRATCH[0], code), (SCRATCH[1], "other code"), (SCRATCH[2], code)):
-        mark = hrl._Mark.of(work, j, c)
+        mark = hrl_train._Mark.of(work, j, c)
         mark.start({"episode": 0, "seconds": 30.0, "cpu_seconds": 20.0})
         mark.write({"episode": 1500, "success": 0.62})
         if j is not SCRATCH[2]:  # its checkpoint is gone: it starts again

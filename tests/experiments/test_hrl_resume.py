@@ -34,7 +34,7 @@ def weights(run: hrl.Run) -> dict:
 
 def run(j: hrl.Job, out, code: str = CODE) -> hrl.Run:
     """The run's record, its policy file named with the working folder for reading."""
-    res = decode(hrl.Run, hrl.train(hrl._Task(j, str(out), code)))
+    res = decode(hrl.Run, hrl.train(hrl.Task(j, str(out), code)))
     # a record is committed: it names its policy file inside the working folder, never the
     # folder's place on the machine that ran it
     assert res.policy == f"{j.key}.policy.json" and str(out) not in json.dumps(encode(res))
