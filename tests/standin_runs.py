@@ -26,7 +26,8 @@ def task_run(task: str, *, program: str = "table.hsl", new_demos: int = 5,
 
 def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
                seconds: float = RECORDED_SECONDS, error: str | None = None,
-               cpu_seconds: float | None = None, resumed_at: int | None = None) -> dict:
+               cpu_seconds: float | None = None, resumed_at: int | None = None,
+               platform: dict | None = None) -> dict:
     """The record of one HRL training run (`hsl experiment hrl`'s RUN.json) of ``job``, made
     with code digest ``code``: a test after every ``every`` episodes with these success
     rates (the action level reaching its subgoals as often)."""
@@ -41,6 +42,8 @@ def hrl_record(job, code: str, rates: list[float], *, every: int = 100,
         run["cpu_seconds"] = cpu_seconds
     if resumed_at is not None:  # a run trained on from its checkpoint in a later sitting
         run["resumed_at"] = resumed_at
+    if platform is not None:  # what computed it (records made since runs say)
+        run["platform"] = platform
     return {"job": encode(job), "code": code, "run": run}
 
 

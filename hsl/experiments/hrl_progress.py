@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field, replace
 
+from . import provenance
 from .base import Context, decode
 from .hrl import gaps
 from .hrl_jobs import Job, Run, episodes_to, jobs
@@ -64,6 +65,12 @@ class Progress:
     # the runs under way (TRAINING): episodes and CPU seconds their checkpoints hold
     training_episodes: int = 0
     training_cpu_seconds: float = 0.0
+    # the same CPU time at the pace of the runs recorded on this platform (the same packages
+    # and vector instructions, provenance.platform), where there are any: the machines of a
+    # study in several sittings may differ twofold in their pace
+    here_runs: int = 0
+    here_cpu_per_episode: float | None = None
+    remaining_here_cpu_seconds: float | None = None
 
     def text(self) -> str:
         return text(self)
@@ -127,7 +134,9 @@ def _remaining(runs: list[Entry], planned: list[Job], done: list[Run]) -> int:
         sum(e.episodes or 0 for e in runs if e.lost)
 
 
-def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
+def _estimate(p: Progress, planned: list[Job], done: list[Run], here: dict | None) -> None:
+    """The recorded runs' cost and the estimate of the rest, also at the pace of the runs
+    recorded on platform ``here`` (this process's)."""
     p.recorded_seconds = round(sum(r.seconds for r in done), 1)
     p.recorded_episodes = sum(r.episodes for r in done)
     p.remaining_episodes = _remaining(p.runs, planned, done)
@@ -143,6 +152,12 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run]) -> None:
         p.recorded_cpu_seconds = round(sum(known), 1)
         p.remaining_cpu_seconds = round(p.remaining_episodes * p.recorded_cpu_seconds
                                         / p.recorded_episodes, 1)
+    mine = [r for r in done if here and r.platform == here and r.cpu_seconds is not None]
+    if sum(r.episodes for r in mine):
+        p.here_runs = len(mine)
+        p.here_cpu_per_episode = round(sum(r.cpu_seconds or 0.0 for r in mine)
+                                       / sum(r.episodes for r in mine), 4)
+        p.remaining_here_cpu_seconds = round(p.remaining_episodes * p.here_cpu_per_episode, 1)
 
 
 def _note_lost_policies(entries: list[Entry], pre: list[Job], transfer: list[Job],
@@ -187,7 +202,7 @@ def progress(ctx: Context, size, name: str = "hrl") -> tuple[Progress, dict]:
     codes = sorted({(j.program, runs.records.code_of(j)) for j in pre + scratch})
     p = Progress(ctx.size_name, ", ".join(f"{s} {c}" for s, c in codes), str(folder),
                  entries, others)
-    _estimate(p, pre + scratch + transfer, done)
+    _estimate(p, pre + scratch + transfer, done, provenance.platform())
     fields = {"size": size,
               "pretrain": sorted((r for r in done if r.kind == "pretrain"),
                                  key=lambda r: (r.task, r.seed)),
@@ -257,5 +272,10 @@ def text(p: Progress) -> str:
                    f"({_hours(left_s)}) of one core each, at the recorded "
                    f"runs' {per:.3f} {what} per training episode (tests included; a pretraining "
                    "counted at its base task's recorded mean length, else at its cap)")
+        if p.remaining_here_cpu_seconds is not None:
+            here = p.remaining_here_cpu_seconds
+            out.append(f"  at this machine's pace ({_runs(p.here_runs)} recorded with its "
+                       f"packages and processor: {p.here_cpu_per_episode:.3f} CPU s per "
+                       f"training episode): {here:,} CPU s ({_hours(here)}) of one core")
     return "\n".join(out)
 

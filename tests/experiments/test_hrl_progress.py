@@ -154,6 +154,31 @@ def test_the_estimate_is_in_cpu_time_where_every_record_has_it(tmp_path, capsys)
     assert f"{3 * RECORDED_SECONDS:,} CPU s" in out
 
 
+def test_the_estimate_also_goes_at_the_pace_of_the_runs_recorded_on_this_platform(
+        tmp_path, capsys, monkeypatch):
+    """A study of several sittings meets machines of different pace: beside the estimate at
+    every recorded run's pace, one at the pace of the runs recorded with this process's
+    packages and processor, where there are any."""
+    from hsl.experiments import provenance
+    here = {"machine": "this one", "simd": "avx avx2"}
+    monkeypatch.setattr(provenance, "platform", lambda *a: here)
+    docs = tmp_path / "docs"
+    for j in PRE[2:]:  # elsewhere, at one cost per 400 episodes
+        _record(docs, j, cpu_seconds=RECORDED_SECONDS, platform={**here, "simd": "avx512f"})
+    assert _progress(docs, capsys)["remaining_here_cpu_seconds"] is None
+    _record(docs, SCRATCH[0], cpu_seconds=3 * RECORDED_SECONDS, platform=here)  # here, slower
+    doc = _progress(docs, capsys)
+    assert doc["here_runs"] == 1
+    assert doc["here_cpu_per_episode"] == pytest.approx(3 * RECORDED_SECONDS / 400)
+    assert doc["remaining_here_cpu_seconds"] == pytest.approx(
+        doc["remaining_episodes"] * 3 * RECORDED_SECONDS / 400, 0.01)
+    assert main([*ARGS, "--progress", "--docs", str(docs)]) == 0
+    out = capsys.readouterr().out
+    assert (f"at this machine's pace (1 run recorded with its packages and processor: "
+            f"{3 * RECORDED_SECONDS / 400:.3f} CPU s per training episode): "
+            f"{doc['remaining_here_cpu_seconds']:,} CPU s") in out
+
+
 def test_a_run_stopped_part_way_is_shown_as_far_as_its_checkpoint(tmp_path, capsys,
                                                                   monkeypatch):
     """A run with no record but a checkpoint of its job and code (its mark says so): its
