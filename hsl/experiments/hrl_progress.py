@@ -152,11 +152,16 @@ def _estimate(p: Progress, planned: list[Job], done: list[Run], here: dict | Non
         p.recorded_cpu_seconds = round(sum(known), 1)
         p.remaining_cpu_seconds = round(p.remaining_episodes * p.recorded_cpu_seconds
                                         / p.recorded_episodes, 1)
+    _at_this_pace(p, done, here)
+
+
+def _at_this_pace(p: Progress, done: list[Run], here: dict | None) -> None:
+    """The estimate at the pace of the runs recorded on platform ``here``, where any were."""
     mine = [r for r in done if here and r.platform == here and r.cpu_seconds is not None]
-    if sum(r.episodes for r in mine):
+    episodes = sum(r.episodes for r in mine)
+    if episodes:
         p.here_runs = len(mine)
-        p.here_cpu_per_episode = round(sum(r.cpu_seconds or 0.0 for r in mine)
-                                       / sum(r.episodes for r in mine), 4)
+        p.here_cpu_per_episode = round(sum(r.cpu_seconds or 0.0 for r in mine) / episodes, 4)
         p.remaining_here_cpu_seconds = round(p.remaining_episodes * p.here_cpu_per_episode, 1)
 
 
