@@ -72,12 +72,17 @@ class Runs:
             return codes[j.program] + "".join(f"; {k} {self._trained(k)}" for k in j.init)
         self.records = Records(ctx, name, code)
 
-    def _trained(self, key: str) -> str:
-        """Which run the record of run ``key`` holds: a hash of its tests ("unrecorded")."""
+    def _run_of(self, key: str) -> dict | None:
+        """The run the record of run ``key`` holds, whatever job and code it was made by."""
         store = self.records.store
         rec = store.load_run(self.records.folder, key) if store else None
         run = rec.get("run") if isinstance(rec, dict) else None
-        if not isinstance(run, dict):
+        return run if isinstance(run, dict) else None
+
+    def _trained(self, key: str) -> str:
+        """Which run the record of run ``key`` holds: a hash of its tests ("unrecorded")."""
+        run = self._run_of(key)
+        if run is None:
             return "unrecorded"
         tests = json.dumps([run.get("episodes"), run.get("history")], sort_keys=True)
         return hashlib.sha256(tests.encode()).hexdigest()[:12]
@@ -108,10 +113,8 @@ class Runs:
             mark = json.loads((self.work / f"{key}.job.json").read_text())
         except (OSError, ValueError):
             return True  # no mark: recorded before marks were written
-        store = self.records.store
-        rec = store.load_run(self.records.folder, key) if store else None
-        run = rec.get("run") if isinstance(rec, dict) else None
-        return not isinstance(mark, dict) or not isinstance(run, dict) or \
+        run = self._run_of(key)
+        return not isinstance(mark, dict) or run is None or \
             mark.get("episode") == run.get("episodes")
 
     def lost(self, pre: list[Job], transfer: list[Job]) -> list[Job]:
