@@ -69,3 +69,26 @@ def standin_clock(monkeypatch) -> None:
     clock = SimpleNamespace(perf_counter=lambda: state["now"],
                             process_time=lambda: state["now"])
     monkeypatch.setattr(hrl_train, "time", clock)
+
+
+def hrl_run(kind: str, task: str, seed: int, ok_at: int | None = None, episodes: int = 150):
+    """An HRL training run (hrl.Run) with tests at 50, 100 and 150 episodes: 0% before
+    ``ok_at`` and 100% from it (never, without it), the action level at 50% throughout."""
+    from hsl.experiments import hrl
+    h = [hrl.Test(e, 1.0 if ok_at and e >= ok_at else 0.0, {hrl.LOW: 0.5}, 0.0)
+         for e in (50, 100, 150)]
+    return hrl.Run(kind, task, seed, [], "fetch_push.hsl", "p.json", episodes, h, None, 1.0)
+
+
+def hrl_result(size, pre, training, **extra):
+    """An HRL study's result (hrl.HrlResult) of these runs: 7,200 s of runs in all."""
+    from hsl.experiments import hrl
+    return hrl.HrlResult(experiment="hrl", title="5. HAC", command="hsl experiment hrl",
+                         size_name="test", seconds=1.0, run_seconds=7200.0, size=size,
+                         pretrain=pre, training=training, **extra)
+
+
+def hrl_context(tmp_path, size_name: str = "scaled"):
+    """A study's context with its working folder and records under ``tmp_path``."""
+    from hsl.experiments.base import Context
+    return Context(tmp_path / "out", 1, results=tmp_path / "results", size_name=size_name)
