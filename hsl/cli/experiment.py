@@ -226,9 +226,9 @@ def _progress(args, names: list[str], plans: dict, store) -> int:
     if args.report_only:
         raise UsageError("--progress reads the run records; --report-only the stored "
                          "results: use one")
-    recorded = [n for n, e in EXPERIMENTS.items() if isinstance(e, Recorded)]
-    e = EXPERIMENTS[names[0]]
-    if len(names) != 1 or not isinstance(e, Recorded):
+    e = EXPERIMENTS[names[0]] if len(names) == 1 else None
+    if not isinstance(e, Recorded):  # the others are made only to say which ones are
+        recorded = [n for n, x in EXPERIMENTS.items() if isinstance(x, Recorded)]
         raise UsageError(f"--progress: name one experiment whose runs are recorded one by "
                          f"one ({', '.join(recorded)})")
     n = names[0]

@@ -63,10 +63,21 @@ def test_fmt_reads_no_manifest_and_runs_no_checker():
     assert out["loaded"] == []
 
 
+def test_experiment_help_and_one_studys_progress_import_no_learner(tmp_path):
+    # the registry makes an experiment when it is looked up: its learners are not imported
+    # to list the experiments, nor to read the HRL study's records
+    learners = ("sklearn", "scipy", "mujoco", "matplotlib", "jax")
+    assert _probe("experiment", "--help", watched=learners)["loaded"] == []
+    out = _probe("experiment", "hrl", "--size", "paper", "--progress", "--out",
+                 str(tmp_path / "out"), watched=learners)
+    assert out["code"] == 0 and out["loaded"] == []
+
+
 def test_learning_commands_still_get_their_libraries():
-    # The probe itself must be able to see a heavy import, or the test above proves nothing.
-    out = _probe("experiment", "--help")
-    assert "sklearn" in out["loaded"]
+    # The probe itself must be able to see a heavy import, or the tests above prove nothing:
+    # looking up an imitation experiment makes it, which imports its learner
+    out = _probe("experiment", "clear_table", "--progress")
+    assert out["code"] == 2 and "sklearn" in out["loaded"]
 
 
 def test_every_command_in_the_table_builds_its_own_parser():
