@@ -5,11 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.model_selection import GroupKFold, KFold
 
 from ..units import show
-from .estimators import unique_rows
 from .features import Layout, SkillData
+
+# scikit-learn (here and through .estimators) is imported where it is used: hsl.learn.rules
+# reads this module's Scores, and `hsl learn --help` lists those rules, so a top-level import
+# would cost every help text and argument error of `learn` and `curve` a second or more.
 
 @dataclass(frozen=True)
 class Gaps:
@@ -158,6 +160,7 @@ def noise_floor(layout: Layout, own: Scores, tol: np.ndarray) -> str | None:
 
 def splits(data: SkillData, folds: int, by: str = "demo", seed: int = 0) -> list:
     """k-fold splits, k = min(folds, demonstrations) (or steps when folding by step)."""
+    from sklearn.model_selection import GroupKFold, KFold
     if by == "demo":
         k = min(folds, data.n_groups)
         if k < 2:
@@ -175,6 +178,7 @@ def conflict(layout: Layout, data: SkillData, tol: np.ndarray, names) -> str | N
     Identical input rows with different operations or enum outputs cannot both be predicted;
     for reals, the spread around each input row's mean bounds the RMSE from below.
     """
+    from .estimators import unique_rows
     if data.n < 2:
         return None
     _, inv = unique_rows(data.X)

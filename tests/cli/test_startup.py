@@ -73,6 +73,13 @@ def test_experiment_help_and_one_studys_progress_import_no_learner(tmp_path):
     assert out["code"] == 0 and out["loaded"] == []
 
 
+@pytest.mark.parametrize("command", ["learn", "curve"])
+def test_learning_commands_help_imports_no_learner(command):
+    # their help lists the validation rules (hsl.learn.rules), which need no scikit-learn
+    out = _probe(command, "--help", watched=("sklearn", "scipy", "mujoco", "matplotlib", "jax"))
+    assert out["code"] == 0 and out["loaded"] == []
+
+
 def test_learning_commands_still_get_their_libraries():
     # The probe itself must be able to see a heavy import, or the tests above prove nothing:
     # looking up an imitation experiment makes it, which imports its learner
