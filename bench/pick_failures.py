@@ -7,12 +7,15 @@ what the action level can do when asked directly.
     python bench/pick_failures.py POLICY [--episodes 50] [--program programs/rl/fetch_pick.hsl]
 
 POLICY is a policy file of fetch_pick.hsl's skills, e.g. a pretraining of `hsl experiment hrl
---size paper` (out/experiments/paper/hrl/pretrain_pick_and_place_0.policy.json).
+--size paper` (out/experiments/paper/hrl/pretrain_pick_and_place_0.policy.json), or the copy
+the study keeps of it, xz-compressed
+(docs/results/hrl/paper/kept/pretrain_pick_and_place_0.policy.json.xz).
 """
 
 from __future__ import annotations
 
 import argparse
+import lzma
 import sys
 import tempfile
 from collections import Counter
@@ -105,21 +108,29 @@ def split(rows) -> str:
             f"in the air {sum(r[0] for r in air)}/{len(air)}")
 
 
+def report(program: Path, policy: str, n: int) -> None:
+    rows = trainer_tests(program, policy, n)
+    print(f"the trainer's test, {n} episodes: {split(rows)}")
+    for ok, gz, cz, dist, moves, calls, hit in rows:
+        if not ok:
+            print(f"  failed: goal z {gz:.3f}, cube z {cz:.3f} at the end, {dist:.3f} m from "
+                  f"the goal; {moves} Moves, {calls} subgoals, {hit} reached")
+    by_move_cube = split(direct(program, policy, n))
+    print(f"MoveCube given the end goal itself, 5 times: {by_move_cube}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("policy")
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--program", default=str(ROOT / "programs/rl/fetch_pick.hsl"))
     a = ap.parse_args()
-    program = Path(a.program)
-    rows = trainer_tests(program, a.policy, a.episodes)
-    print(f"the trainer's test, {a.episodes} episodes: {split(rows)}")
-    for ok, gz, cz, dist, moves, calls, hit in rows:
-        if not ok:
-            print(f"  failed: goal z {gz:.3f}, cube z {cz:.3f} at the end, {dist:.3f} m from "
-                  f"the goal; {moves} Moves, {calls} subgoals, {hit} reached")
-    by_move_cube = split(direct(program, a.policy, a.episodes))
-    print(f"MoveCube given the end goal itself, 5 times: {by_move_cube}")
+    with tempfile.TemporaryDirectory() as tmp:
+        policy = a.policy
+        if policy.endswith(".xz"):  # a study's kept copy
+            policy = str(Path(tmp) / Path(policy).stem)
+            Path(policy).write_bytes(lzma.decompress(Path(a.policy).read_bytes()))
+        report(Path(a.program), policy, a.episodes)
     return 0
 
 
